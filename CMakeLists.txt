@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.22)
+project(headcast VERSION 0.1.0 LANGUAGES CXX C)
+
+# Release (-O3) by default: dlib's shape predictor is ~4x slower at -O2.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(HEADCAST_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(HEADCAST_BUILD_TESTS "Build the tests" ON)
+option(HEADCAST_BUILD_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(HEADCAST_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Where the project's data lives at run time (the ICT model, the sample media).
+# Binaries look here unless HEADCAST_DATA_DIR is set in the environment.
+set(HEADCAST_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "headcast data directory")
+# A copy of the project's shared/ folder (only tests that compare against the original
+# float32 model use it; the product never reads it).
+set(HEADCAST_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder beside the repository")
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio objdetect)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(dlib REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(capture)
+add_subdirectory(client)
+
+if(HEADCAST_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(HEADCAST_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+add_executable(pack_ict_model tools/pack_ict_model.cpp)
+target_link_libraries(pack_ict_model PRIVATE headcast_core)

@@ -1,0 +1,6 @@
+file(GLOB_RECURSE HEADCAST_CAPTURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(HEADCAST_CAPTURE_SOURCES)
+  add_library(headcast_capture STATIC ${HEADCAST_CAPTURE_SOURCES})
+  target_include_directories(headcast_capture PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(headcast_capture PUBLIC ${OpenCV_LIBS} Threads::Threads)
+endif()

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package headcast needs to build, test and run.
+# Idempotent: re-running it only installs what is missing.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libopencv-dev            # image I/O, solvePnP, video decoding (FFmpeg backend)
+  libeigen3-dev            # linear algebra for PCA and fitting
+  libdlib-dev libdlib-data # face detector + 68-point shape predictor model
+  libblas-dev liblapack-dev
+  libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
+  libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev       # JSON output and glTF JSON chunk
+  libcli11-dev             # subcommand CLI parsing with --help per command
+  libturbojpeg0-dev        # fast MJPEG decode / JPEG encode
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# Node.js runs the Khronos glTF-Validator in the tests. Some images ship their own
+# Node (Debian's nodejs package then conflicts with it), so install it only if absent.
+if ! command -v node >/dev/null 2>&1; then
+  ${SUDO:-} apt-get install -y -qq --no-install-recommends nodejs npm
+fi
+
+if [ ! -f /usr/share/dlib/shape_predictor_68_face_landmarks.dat ]; then
+  echo "setup: libdlib-data did not provide shape_predictor_68_face_landmarks.dat" >&2
+  exit 1
+fi
+echo "setup: all packages present"

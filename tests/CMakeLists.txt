@@ -1,0 +1,38 @@
+include(GoogleTest)
+
+# One test executable per folder of tests/, linked against the libraries it tests.
+# Every test runs with HEADCAST_DATA_DIR pointing at the repository's data/.
+function(headcast_test_suite name folder)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  if(NOT srcs)
+    return()
+  endif()
+  add_executable(${name} ${srcs})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gmock ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    HEADCAST_TEST_DATA_DIR="${HEADCAST_DATA_DIR}"
+    HEADCAST_TEST_SHARED_DIR="${HEADCAST_SHARED_DIR}"
+    HEADCAST_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    HEADCAST_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Tests that compare with the original float32 model are compiled only where a
+  # shared/ folder sits beside the checkout (as in CI).
+  if(EXISTS "${HEADCAST_SHARED_DIR}/facemodel/ict/identity.f32")
+    target_compile_definitions(${name} PRIVATE HEADCAST_HAVE_SHARED=1)
+  endif()
+  gtest_discover_tests(${name}
+    PROPERTIES ENVIRONMENT "HEADCAST_DATA_DIR=${HEADCAST_DATA_DIR}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+headcast_test_suite(core_tests core headcast_core)
+if(TARGET headcast_dlib)
+  headcast_test_suite(landmark_tests landmarks headcast_dlib)
+endif()
+if(TARGET headcast_capture)
+  headcast_test_suite(capture_tests capture headcast_capture)
+endif()
+# CLI tests run the built `headcast` binary as a user would.
+headcast_test_suite(cli_tests cli headcast_core)
+if(TARGET cli_tests)
+  add_dependencies(cli_tests headcast)
+endif()
