@@ -25,6 +25,14 @@ function(headcast_test_suite name folder)
 endfunction()
 
 headcast_test_suite(core_tests core headcast_core)
+headcast_test_suite(shape_tests shape headcast_core)
+# Export tests (tests/core/export_*): tinygltf reads our GLBs back in the round-trip test
+# only. Without it that test fails and says to run scripts/setup.sh.
+find_package(TinyGLTF QUIET)
+if(TARGET core_tests AND TinyGLTF_FOUND)
+  target_link_libraries(core_tests PRIVATE TinyGLTF::TinyGLTF)
+  target_compile_definitions(core_tests PRIVATE HEADCAST_HAVE_TINYGLTF=1)
+endif()
 if(TARGET headcast_dlib)
   headcast_test_suite(landmark_tests landmarks headcast_dlib)
 endif()

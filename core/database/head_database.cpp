@@ -216,10 +216,10 @@ void HeadDatabase::save(const std::string& path) const {
 HeadDatabase HeadDatabase::load(const std::string& path, const FaceModel& model) {
   const std::vector<uint8_t> bytes = read_file_bytes(path);
   ByteReader head(bytes.data(), bytes.size(), path);
-  char magic[8];
-  head.raw(magic, sizeof(magic));
-  if (std::memcmp(magic, kMagic, sizeof(magic)) != 0)
+  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     throw Error("'" + path + "' is not a headcast database cache (bad magic)");
+  char magic[sizeof(kMagic)];
+  head.raw(magic, sizeof(magic));
   const uint32_t version = head.get<uint32_t>();
   if (version != kVersion)
     throw Error("database cache '" + path + "' has format version " + std::to_string(version) + ", this build reads " +
