@@ -20,7 +20,7 @@ function(headcast_test_suite name folder)
     target_compile_definitions(${name} PRIVATE HEADCAST_HAVE_SHARED=1)
   endif()
   gtest_discover_tests(${name}
-    PROPERTIES ENVIRONMENT "HEADCAST_DATA_DIR=${HEADCAST_DATA_DIR}"
+    PROPERTIES ENVIRONMENT "HEADCAST_DATA_DIR=${HEADCAST_DATA_DIR}" ${HEADCAST_TEST_EXTRA_PROPERTIES}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -37,7 +37,19 @@ if(TARGET headcast_dlib)
   headcast_test_suite(landmark_tests landmarks headcast_dlib)
 endif()
 if(TARGET headcast_capture)
+  # The V4L2 tests talk to an emulated camera: the LD_PRELOAD shim of tools/v4l2_emulator.
+  set(preload ${HEADCAST_V4L2_EMULATOR_PATH})
+  if(HEADCAST_SANITIZE)  # ASan insists on coming first among preloaded libraries
+    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(preload "${asan}:${preload}")
+  endif()
+  set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}")
   headcast_test_suite(capture_tests capture headcast_capture)
+  unset(HEADCAST_TEST_EXTRA_PROPERTIES)
+  if(TARGET capture_tests)
+    add_dependencies(capture_tests headcast_v4l2_emulator)
+  endif()
 endif()
 # CLI tests run the built `headcast` binary as a user would.
 headcast_test_suite(cli_tests cli headcast_core)

@@ -1,0 +1,67 @@
+#pragma once
+// Recorded media played as a virtual camera: a video file (file:) or a folder of stills
+// (images:). The reader supplies frames in order; PlaybackSource adds the camera-like
+// behaviour: pacing against a steady clock at the media's frame rate, skipping frames the
+// consumer was too slow for (so read() returns the newest, like a live camera), looping,
+// and media-time timestamps that keep increasing across loops.
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "capture/frame_source.h"
+#include "capture/stats_counter.h"
+
+namespace headcast::capture {
+
+// Sequential access to recorded frames.
+class FrameReader {
+ public:
+  virtual ~FrameReader() = default;
+  // Moves to the next frame without decoding it fully (used to skip). False at the end.
+  virtual bool grab() = 0;
+  // Decodes the frame grab() moved to. False if that frame is unreadable.
+  virtual bool retrieve(cv::Mat& bgr) = 0;
+  // Back to the first frame. False if the media cannot be restarted.
+  virtual bool rewind() = 0;
+  virtual double fps() const = 0;  // > 0
+  virtual std::string describe() const = 0;
+};
+
+struct PlaybackOptions {
+  bool realtime = true;  // pace at fps; false: every frame, as fast as read() is called
+  bool loop = false;
+};
+
+class PlaybackSource : public FrameSource {
+ public:
+  PlaybackSource(std::unique_ptr<FrameReader> reader, PlaybackOptions options);
+
+  bool read(Frame& out, std::chrono::milliseconds timeout) override;
+  bool finished() const override;
+  SourceStats stats() const override { return stats_.snapshot(); }
+  std::string describe() const override;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool decode_next(bool skip_only);  // advances index_; fills pending_ unless skip_only
+  bool advance();                    // grab() with looping; false at the final end
+  Clock::time_point due(uint64_t index) const;
+
+  std::unique_ptr<FrameReader> reader_;
+  PlaybackOptions options_;
+  double fps_;
+  std::chrono::nanoseconds period_;
+  bool started_ = false;
+  Clock::time_point start_{};
+  uint64_t index_ = 0;        // timeline index of the next frame the reader will give
+  uint64_t clip_start_ = 0;   // timeline index of the current loop's first frame
+  bool has_pending_ = false;  // a decoded frame waiting for its presentation time
+  uint64_t pending_index_ = 0;
+  cv::Mat pending_;
+  bool finished_ = false;
+  StatsCounter stats_;
+  mutable std::mutex mutex_;  // finished()/describe() may be called from other threads
+};
+
+}  // namespace headcast::capture
