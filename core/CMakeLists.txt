@@ -6,6 +6,9 @@ add_library(headcast_core STATIC ${HEADCAST_CORE_SOURCES})
 target_include_directories(headcast_core PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(headcast_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json
                                            Threads::Threads)
+# The morph's inner loop (exp, sqrt over every vertex for every landmark) only vectorises
+# with -ffast-math and -fopenmp-simd (glibc then declares its SIMD expf); its results stay within float rounding (tests/shape/equations_test).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/shape/landmark_morph.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
 target_compile_definitions(headcast_core PRIVATE HEADCAST_DEFAULT_DATA_DIR="${HEADCAST_DATA_DIR}")
 
 file(GLOB HEADCAST_DLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/dlib_*.cpp)

@@ -14,8 +14,14 @@ class ByteWriter {
  public:
   template <typename T>
   void put(const T& v) { raw(&v, sizeof(T)); }
+  // Arrays start 8-byte aligned (relative to the stream's start), so that a reader over a
+  // memory map can use them in place.
   template <typename T>
-  void put_array(const T* p, size_t n) { put<uint64_t>(n); raw(p, n * sizeof(T)); }
+  void put_array(const T* p, size_t n) {
+    put<uint64_t>(n);
+    bytes_.resize((bytes_.size() + 7) & ~size_t(7), 0);
+    raw(p, n * sizeof(T));
+  }
   void put_string(const std::string& s) { put_array(s.data(), s.size()); }
   void raw(const void* p, size_t n) {
     const auto* b = static_cast<const uint8_t*>(p);
@@ -29,12 +35,14 @@ class ByteWriter {
 
 class ByteReader {
  public:
-  ByteReader(const uint8_t* data, size_t size, std::string name) : p_(data), end_(data + size), name_(std::move(name)) {}
+  ByteReader(const uint8_t* data, size_t size, std::string name)
+      : begin_(data), p_(data), end_(data + size), name_(std::move(name)) {}
   template <typename T>
   T get() { T v; raw(&v, sizeof(T)); return v; }
   template <typename T>
   std::vector<T> get_array(size_t max_count) {
     const uint64_t n = get<uint64_t>();
+    align();
     if (n > max_count || n * sizeof(T) > static_cast<size_t>(end_ - p_)) corrupt();
     std::vector<T> v(n);
     raw(v.data(), n * sizeof(T));
@@ -43,7 +51,18 @@ class ByteReader {
   template <typename T>
   void get_into(T* out, size_t expected_count) {
     if (get<uint64_t>() != expected_count) corrupt();
+    align();
     raw(out, expected_count * sizeof(T));
+  }
+  // The array in place (no copy): valid while the underlying bytes are.
+  template <typename T>
+  const T* view_array(size_t expected_count) {
+    if (get<uint64_t>() != expected_count) corrupt();
+    align();
+    if (expected_count * sizeof(T) > static_cast<size_t>(end_ - p_)) corrupt();
+    const T* out = reinterpret_cast<const T*>(p_);
+    p_ += expected_count * sizeof(T);
+    return out;
   }
   std::string get_string() {
     auto v = get_array<char>(1 << 20);
@@ -55,11 +74,18 @@ class ByteReader {
     p_ += n;
   }
   bool at_end() const { return p_ == end_; }
+  void align() {
+    const size_t pos = static_cast<size_t>(p_ - begin_);
+    const size_t pad = ((pos + 7) & ~size_t(7)) - pos;
+    if (pad > static_cast<size_t>(end_ - p_)) corrupt();
+    p_ += pad;
+  }
   [[noreturn]] void corrupt() const {
     throw Error("database cache '" + name_ + "' is corrupt (truncated or inconsistent); rebuild it with `headcast db build`");
   }
 
  private:
+  const uint8_t* begin_;
   const uint8_t* p_;
   const uint8_t* end_;
   std::string name_;

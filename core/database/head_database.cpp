@@ -4,6 +4,7 @@
 
 #include "core/common/binary_io.h"
 #include "core/common/error.h"
+#include "core/common/mapped_file.h"
 #include "core/database/byte_stream.h"
 #include "core/database/head_sampler.h"
 #include "core/model/face_model.h"
@@ -12,7 +13,7 @@ namespace headcast {
 namespace {
 
 constexpr char kMagic[8] = {'H', 'C', 'A', 'S', 'T', 'D', 'B', '\0'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
 
 Eigen::VectorXf vectorise(const cv::Mat& img) {
   cv::Mat c = img.isContinuous() ? img : img.clone();
@@ -148,9 +149,13 @@ HeadDatabase HeadDatabase::build(const FaceModel& model, std::vector<DatabaseHea
     std::vector<float>().swap(heads[i].vertices);
     if (log != nullptr) log(i + 1, n);
   }
+  db.vertex_data_ = db.vertices_.data();
   for (int r = 0; r < kNumRegions; ++r) {
     RegionModel& rm = db.regions_[r];
-    if (rm.metric == RegionMetric::kSsim) continue;
+    if (rm.metric == RegionMetric::kSsim) {
+      for (const cv::Mat& img : rm.images) rm.ssim.emplace_back(img);
+      continue;
+    }
     const Eigen::VectorXf f0 = features(rm, rm.images[0], params);
     Eigen::MatrixXf samples(n, f0.size());
     for (int i = 0; i < n; ++i) samples.row(i) = features(rm, rm.images[i], params).transpose();
@@ -167,8 +172,8 @@ std::vector<double> HeadDatabase::region_errors(Region r, const cv::Mat& img) co
   const RegionModel& rm = regions_[static_cast<int>(r)];
   if (rm.metric == RegionMetric::kSsim) {
     const SsimQuery q(img);
-    std::vector<double> e(rm.images.size());
-    for (size_t i = 0; i < rm.images.size(); ++i) e[i] = 1.0 - q.against(rm.images[i]);
+    std::vector<double> e(rm.ssim.size());
+    for (size_t i = 0; i < rm.ssim.size(); ++i) e[i] = 1.0 - q.against(rm.ssim[i]);
     return e;
   }
   return rm.pca.score_distances(features(rm, img, params_));
@@ -195,7 +200,7 @@ void HeadDatabase::save(const std::string& path) const {
   w.put_array(&canonical_.landmarks[0].x, 68 * 2);
   for (const cv::Rect2f& rc : canonical_.rects) w.put(rc.x), w.put(rc.y), w.put(rc.width), w.put(rc.height);
   for (const auto& n : names_) w.put_string(n);
-  w.put_array(vertices_.data(), vertices_.size());
+  w.put_array(vertex_data_, static_cast<size_t>(num_heads()) * num_vertices_ * 3);
   for (int r = 0; r < kNumRegions; ++r) {
     const RegionModel& rm = regions_[r];
     for (const cv::Mat& img : rm.images) {
@@ -207,6 +212,7 @@ void HeadDatabase::save(const std::string& path) const {
   ByteWriter file;
   file.raw(kMagic, sizeof(kMagic));
   file.put<uint32_t>(kVersion);
+  file.put<uint32_t>(0);  // reserved: keeps the payload 8-byte aligned in the file
   file.put<uint64_t>(w.bytes().size());
   file.put<uint64_t>(hash_bytes(w.bytes().data(), w.bytes().size()));
   file.raw(w.bytes().data(), w.bytes().size());
@@ -214,9 +220,10 @@ void HeadDatabase::save(const std::string& path) const {
 }
 
 HeadDatabase HeadDatabase::load(const std::string& path, const FaceModel& model) {
-  const std::vector<uint8_t> bytes = read_file_bytes(path);
-  ByteReader head(bytes.data(), bytes.size(), path);
-  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
+  const auto file = MappedFile::open(path);
+  const uint8_t* bytes = file->data();
+  ByteReader head(bytes, file->size(), path);
+  if (file->size() < sizeof(kMagic) || std::memcmp(bytes, kMagic, sizeof(kMagic)) != 0)
     throw Error("'" + path + "' is not a headcast database cache (bad magic)");
   char magic[sizeof(kMagic)];
   head.raw(magic, sizeof(magic));
@@ -224,13 +231,14 @@ HeadDatabase HeadDatabase::load(const std::string& path, const FaceModel& model)
   if (version != kVersion)
     throw Error("database cache '" + path + "' has format version " + std::to_string(version) + ", this build reads " +
                 std::to_string(kVersion) + "; rebuild it with `headcast db build`");
+  head.get<uint32_t>();  // reserved
   const uint64_t size = head.get<uint64_t>();
   const uint64_t hash = head.get<uint64_t>();
-  const size_t offset = sizeof(kMagic) + 4 + 8 + 8;
-  if (size != bytes.size() - offset) head.corrupt();
-  if (hash_bytes(bytes.data() + offset, size) != hash) head.corrupt();
+  const size_t offset = sizeof(kMagic) + 4 + 4 + 8 + 8;
+  if (size != file->size() - offset) head.corrupt();
+  if (hash_bytes(bytes + offset, size) != hash) head.corrupt();
 
-  ByteReader r(bytes.data() + offset, size, path);
+  ByteReader r(bytes + offset, size, path);
   HeadDatabase db;
   const uint32_t n = r.get<uint32_t>();
   db.num_vertices_ = static_cast<int>(r.get<uint32_t>());
@@ -248,20 +256,22 @@ HeadDatabase HeadDatabase::load(const std::string& path, const FaceModel& model)
     rc.height = r.get<float>();
   }
   for (uint32_t i = 0; i < n; ++i) db.names_.push_back(r.get_string());
-  db.vertices_.resize(static_cast<size_t>(n) * db.num_vertices_ * 3);
-  r.get_into(db.vertices_.data(), db.vertices_.size());
+  db.vertex_data_ = r.view_array<float>(static_cast<size_t>(n) * db.num_vertices_ * 3);
+  db.storage_ = file;
   for (int k = 0; k < kNumRegions; ++k) {
     RegionModel& rm = db.regions_[k];
     rm.metric = db.params_.metrics[k];
     const cv::Size s = db.params_.regions.sizes[k];
     for (uint32_t i = 0; i < n; ++i) {
-      cv::Mat img(s, CV_32F);
-      r.get_into(img.ptr<float>(), img.total());
-      rm.images.push_back(img);
+      // In place in the map (read-only: nothing writes region images after the build).
+      const float* pixels = r.view_array<float>(static_cast<size_t>(s.area()));
+      rm.images.emplace_back(s, CV_32F, const_cast<float*>(pixels));
     }
     if (rm.metric != RegionMetric::kSsim) {
       rm.pca = get_pca(r);
       if (rm.pca.scores.rows() != n) r.corrupt();
+    } else {
+      for (const cv::Mat& img : rm.images) rm.ssim.emplace_back(img);
     }
   }
   if (!r.at_end()) r.corrupt();

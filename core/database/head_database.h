@@ -4,6 +4,7 @@
 // similarity models (PCA, SSIM references, LBP+PCA) precomputed. Saved as one binary
 // cache that loads with a few large reads.
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,8 +37,9 @@ struct DatabaseHead {
 
 struct RegionModel {
   RegionMetric metric = RegionMetric::kPca;
-  std::vector<cv::Mat> images;  // one CV_32F region image per head (SSIM references)
+  std::vector<cv::Mat> images;  // one CV_32F region image per head
   PcaModel pca;                 // over the images (kPca) or their LBP histograms (kLbp)
+  std::vector<SsimImage> ssim;  // kSsim: the images with their local statistics (not stored)
 };
 
 class HeadDatabase {
@@ -53,8 +55,8 @@ class HeadDatabase {
   int num_heads() const { return static_cast<int>(names_.size()); }
   int num_vertices() const { return num_vertices_; }
   const std::string& name(int i) const { return names_.at(i); }
-  const float* head_vertices(int i) const { return vertices_.data() + static_cast<size_t>(i) * num_vertices_ * 3; }
-  const float* all_vertices() const { return vertices_.data(); }
+  const float* head_vertices(int i) const { return vertex_data_ + static_cast<size_t>(i) * num_vertices_ * 3; }
+  const float* all_vertices() const { return vertex_data_; }
   // The mean of the database heads (the "mean head" baseline).
   std::vector<float> mean_head() const;
   const DatabaseParams& params() const { return params_; }
@@ -72,7 +74,10 @@ class HeadDatabase {
   DatabaseParams params_;
   CanonicalFace canonical_;
   std::vector<std::string> names_;
+  // Head vertices: owned (built) or in place inside the mapped cache file (loaded).
   std::vector<float> vertices_;
+  std::shared_ptr<const void> storage_;
+  const float* vertex_data_ = nullptr;
   std::array<RegionModel, kNumRegions> regions_;
 };
 

@@ -55,17 +55,20 @@ cv::Mat blur(const cv::Mat& m) {
 }
 }  // namespace
 
-SsimQuery::SsimQuery(const cv::Mat& query) : query_(query) {
-  mu_q_ = blur(query_);
-  sigma_q_ = blur(query_.mul(query_)) - mu_q_.mul(mu_q_);
+SsimImage::SsimImage(const cv::Mat& img) : image(img) {
+  mu = blur(image);
+  sigma2 = blur(image.mul(image)) - mu.mul(mu);
 }
 
-double SsimQuery::against(const cv::Mat& ref) const {
-  if (ref.size() != query_.size() || ref.type() != CV_32F)
+double SsimQuery::against(const SsimImage& reference) const {
+  const cv::Mat& ref = reference.image;
+  if (ref.size() != q_.image.size() || ref.type() != CV_32F)
     throw Error("SSIM needs two CV_32F images of the same size");
-  const cv::Mat mu_r = blur(ref);
-  const cv::Mat sigma_r = blur(ref.mul(ref)) - mu_r.mul(mu_r);
-  const cv::Mat sigma_qr = blur(query_.mul(ref)) - mu_q_.mul(mu_r);
+  const cv::Mat& mu_r = reference.mu;
+  const cv::Mat& sigma_r = reference.sigma2;
+  const cv::Mat& mu_q_ = q_.mu;
+  const cv::Mat& sigma_q_ = q_.sigma2;
+  const cv::Mat sigma_qr = blur(q_.image.mul(ref)) - mu_q_.mul(mu_r);
   double sum = 0;
   for (int y = 0; y < ref.rows; ++y) {
     const float* mq = mu_q_.ptr<float>(y);

@@ -25,14 +25,23 @@ struct PcaModel {
 // dynamic range 255) of two same-size single-channel CV_32F images.
 double ssim(const cv::Mat& a, const cv::Mat& b);
 
-// SSIM of one query against many references, reusing the query's local statistics.
+// An image with its local statistics (Gaussian-window mean and variance), computed once
+// so that comparing a query with many references costs one blur per pair.
+struct SsimImage {
+  cv::Mat image, mu, sigma2;
+  SsimImage() = default;
+  explicit SsimImage(const cv::Mat& img);
+};
+
+// SSIM of one query against many references.
 class SsimQuery {
  public:
-  explicit SsimQuery(const cv::Mat& query);
-  double against(const cv::Mat& reference) const;
+  explicit SsimQuery(const cv::Mat& query) : q_(query) {}
+  double against(const SsimImage& reference) const;
+  double against(const cv::Mat& reference) const { return against(SsimImage(reference)); }
 
  private:
-  cv::Mat query_, mu_q_, sigma_q_;  // query, local mean, local variance
+  SsimImage q_;
 };
 
 // Uniform LBP (8 neighbours, radius 1; 58 uniform codes + 1 for all others) histograms

@@ -17,7 +17,7 @@ struct MorphParams {
   std::array<float, 3> k = {2.0f, 1.0f, 0.5f};
   std::array<float, 3> max_sigma = {10.f, 1.2f, 0.9f};
   // awf below this is treated as zero (saves the exp() for far vertices).
-  float min_weight = 1e-5f;
+  float min_weight = 1e-4f;
 
   static std::array<float, 68> default_sigma();
 };

@@ -1,0 +1,77 @@
+// Shape reconstruction against the default 217-head database (no face detection: the
+// landmarks are the exact projections of a held-out head), and loading the database cache.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <unistd.h>
+
+#include "core/database/head_database.h"
+#include "core/model/face_model.h"
+#include "core/shape/shape_reconstructor.h"
+
+namespace headcast {
+namespace {
+
+struct Fixture {
+  FaceModel model = FaceModel::load(std::string(HEADCAST_BENCH_DATA_DIR) + "/ict");
+  HeadDatabase db = HeadDatabase::build(model, sample_database_heads(model, 217, 20190217));
+  std::string cache = "/tmp/headcast-bench-db-" + std::to_string(::getpid()) + ".hcdb";
+  HeadRender query;
+  Fixture() {
+    db.save(cache);
+    // A head that is not in the database, seen by a 640x480 camera.
+    HeadRenderSetup setup;
+    setup.width = 640;
+    setup.height = 480;
+    setup.horizontal_fov_deg = 50;
+    setup.distance_cm = 55;
+    query = render_head(model, sample_database_heads(model, 1, 4242)[0].vertices, setup, visible_surface_mask(model));
+  }
+  ~Fixture() { std::remove(cache.c_str()); }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void BM_ReconstructShape217(benchmark::State& state) {
+  Fixture& f = fixture();
+  const ShapeReconstructor rec(f.model, f.db);
+  const PinholeIntrinsics k{f.query.camera.fx, f.query.camera.fy, f.query.camera.cx, f.query.camera.cy};
+  double regions = 0, blend = 0, morph = 0;
+  for (auto _ : state) {
+    ShapeResult r = rec.reconstruct(f.query.image, f.query.landmarks, k);
+    regions += r.seconds_regions;
+    blend += r.seconds_blend;
+    morph += r.seconds_morph;
+    benchmark::DoNotOptimize(r.vertices.data());
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["regions_ms"] = 1e3 * regions / n;
+  state.counters["blend_ms"] = 1e3 * blend / n;
+  state.counters["morph_ms"] = 1e3 * morph / n;
+}
+BENCHMARK(BM_ReconstructShape217)->Unit(benchmark::kMillisecond);
+
+void BM_LoadDatabase217(benchmark::State& state) {
+  Fixture& f = fixture();
+  for (auto _ : state) {
+    HeadDatabase db = HeadDatabase::load(f.cache, f.model);
+    benchmark::DoNotOptimize(db.all_vertices());
+  }
+}
+BENCHMARK(BM_LoadDatabase217)->Unit(benchmark::kMillisecond);
+
+void BM_LoadFaceModel(benchmark::State& state) {
+  for (auto _ : state) {
+    FaceModel m = FaceModel::load(std::string(HEADCAST_BENCH_DATA_DIR) + "/ict");
+    benchmark::DoNotOptimize(m.neutral().data());
+  }
+}
+BENCHMARK(BM_LoadFaceModel)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace headcast
+
+BENCHMARK_MAIN();
