@@ -14,6 +14,7 @@ PACKAGES=(
   nlohmann-json3-dev       # JSON output and glTF JSON chunk
   libcli11-dev             # subcommand CLI parsing with --help per command
   libturbojpeg0-dev        # fast MJPEG decode / JPEG encode
+  libtinygltf-dev          # GLB reader for the export round-trip tests only
 )
 
 missing=()
@@ -39,4 +40,17 @@ if [ ! -f /usr/share/dlib/shape_predictor_68_face_landmarks.dat ]; then
   echo "setup: libdlib-data did not provide shape_predictor_68_face_landmarks.dat" >&2
   exit 1
 fi
+# >>> export: Khronos glTF-Validator (tools/gltf_validator) >>>
+# The export tests run the validator from tools/gltf_validator, pinned by its committed
+# package-lock.json. `npm ci` deletes and reinstalls node_modules every time, so it runs only
+# when the installed tree was not made from the current lock file (stamp file below).
+GLTF_VALIDATOR_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/tools/gltf_validator"
+GLTF_VALIDATOR_STAMP="$GLTF_VALIDATOR_DIR/node_modules/.headcast-installed-lock.json"
+if [ ! -f "$GLTF_VALIDATOR_DIR/node_modules/gltf-validator/package.json" ] ||
+   ! cmp -s "$GLTF_VALIDATOR_DIR/package-lock.json" "$GLTF_VALIDATOR_STAMP"; then
+  npm ci --prefix "$GLTF_VALIDATOR_DIR" --no-audit --no-fund --loglevel=error >/dev/null
+  cp "$GLTF_VALIDATOR_DIR/package-lock.json" "$GLTF_VALIDATOR_STAMP"
+fi
+# <<< export: Khronos glTF-Validator <<<
+
 echo "setup: all packages present"
