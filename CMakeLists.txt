@@ -53,3 +53,11 @@ endif()
 
 add_executable(pack_ict_model tools/pack_ict_model.cpp)
 target_link_libraries(pack_ict_model PRIVATE headcast_core)
+
+# Measures the shape pipeline's constants on held-out heads (docs/EVALUATION.md).
+add_executable(shape_sweep tools/shape_sweep.cpp)
+target_link_libraries(shape_sweep PRIVATE headcast_core)
+
+# Renders the bundled sample photo data/samples/frontal.jpg (see the tool's header).
+add_executable(make_sample tools/make_sample.cpp)
+target_link_libraries(make_sample PRIVATE headcast_core)

@@ -20,8 +20,11 @@ struct RegionImageParams {
   // mouth. Defaults keep about one output pixel per canonical pixel for the features and
   // shrink the whole face ("rest") to 48x56, where only its layout matters.
   cv::Size sizes[kNumRegions] = {{48, 56}, {40, 48}, {96, 32}, {64, 32}};
-  // Margin around each feature's landmark box, as a fraction of canonical_size.
-  float margin = 0.05f;
+  // Margin around each feature's landmark box, as a fraction of canonical_size. 0.10 gave
+  // the lowest error on held-out heads of {0.02, 0.05, 0.10, 0.15, 0.20} (tools/shape_sweep,
+  // docs/EVALUATION.md): the context around a feature (cheeks beside the nose, the skin
+  // around the lips) carries shape information too.
+  float margin = 0.10f;
   // Photometric normalisation of every region image: mean and standard deviation of
   // the grey values (inside the face mask for "rest"), so that overall brightness and
   // contrast (lighting, skin tone, render vs photo) do not dominate the comparison.
