@@ -1,0 +1,45 @@
+#pragma once
+// Face detection and the 68 iBUG landmarks behind a small interface, so that the
+// landmark model can be swapped: the default one (dlib's shape_predictor_68, trained on
+// iBUG 300-W) is not licensed for commercial use. This header deliberately does not
+// include dlib; only core/landmarks/dlib_landmark_detector.cpp does.
+//
+// Coordinates are pixels with the origin at the top-left CORNER of the top-left pixel
+// (its centre is (0.5, 0.5)), as in core/render/camera.h, so that a principal point at
+// (width/2, height/2) is the image centre.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace headcast {
+
+struct FaceLandmarks {
+  cv::Rect2f box;                        // the face box the points were fitted in
+  std::array<cv::Point2f, 68> points;    // iBUG / Multi-PIE order: index i = landmark i+1
+  double detector_score = 0;             // detector confidence; 0 when fitted to a given box
+};
+
+// Implementations are not thread-safe: use one instance per thread (or one thread at a
+// time per instance).
+class LandmarkDetector {
+ public:
+  virtual ~LandmarkDetector() = default;
+  // All faces in an 8-bit BGR or gray image, largest first. Throws Error for an empty
+  // image or another pixel type.
+  virtual std::vector<FaceLandmarks> detect(const cv::Mat& image) = 0;
+  // The 68 points inside a given face box (the shape predictor only), for tracking.
+  virtual FaceLandmarks fit(const cv::Mat& image, const cv::Rect2f& box) = 0;
+};
+
+// dlib HOG frontal detector + 68-point shape predictor. model_path empty ->
+// $HEADCAST_LANDMARK_MODEL or /usr/share/dlib/shape_predictor_68_face_landmarks.dat.
+// Throws Error if the model is missing or corrupt.
+std::unique_ptr<LandmarkDetector> make_dlib_landmark_detector(const std::string& model_path = "");
+
+// The model path make_dlib_landmark_detector("") uses.
+std::string default_landmark_model_path();
+
+}  // namespace headcast
