@@ -25,6 +25,7 @@ bool V4l2Device::fail(V4l2Failure& failure, const std::string& step, bool perman
   failure.err = errno;
   failure.permanent = permanent;
   failure.message = path_ + ": " + step + (failure.err ? std::string(": ") + std::strerror(failure.err) : "");
+  if (failure.err == EBUSY) failure.message += " (another program may be using the camera)";
   return false;
 }
 

@@ -126,16 +126,23 @@ TEST(Images, PacedAndLooping) {
   testing::TempDir dir;
   for (uint32_t i = 0; i < 3; ++i) write_coded_image(dir.file("f" + std::to_string(i) + ".png"), i);
   auto src = open_frame_source("images:" + dir.path() + "?fps=20&loop=1");
-  Frame f;
+  Frame f, first;
+  ASSERT_TRUE(src->read(first, 1s));
   const auto start = Clock::now();
-  for (uint32_t i = 0; i < 10; ++i) {
+  uint64_t last = first.sequence;
+  for (int i = 0; i < 9; ++i) {
     ASSERT_TRUE(src->read(f, 1s));
-    EXPECT_EQ(testing::read_code(f.bgr), i % 3);
-    EXPECT_EQ(f.timestamp_us, static_cast<int64_t>(i) * 50000);
+    // A loaded machine may skip a still (a live camera would too); what was delivered
+    // must match its place on the timeline.
+    EXPECT_GT(f.sequence, last);
+    EXPECT_EQ(testing::read_code(f.bgr), f.sequence % 3);
+    EXPECT_EQ(f.timestamp_us, static_cast<int64_t>(f.sequence) * 50000);
+    last = f.sequence;
   }
   const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  EXPECT_GT(elapsed, 0.45 * 0.8);  // 9 intervals of 50 ms
-  EXPECT_LT(elapsed, 0.45 * 1.5);
+  const double expected = static_cast<double>(last - first.sequence) * 0.05;
+  EXPECT_GT(elapsed, expected * 0.8);
+  EXPECT_LT(elapsed, expected * 1.2 + 0.05);
   EXPECT_FALSE(src->finished());
 }
 

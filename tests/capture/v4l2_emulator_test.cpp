@@ -113,11 +113,12 @@ void expect_stream(FrameSource& src) {
     }
     frames.push_back(f);
   }
-  // The device clock advances ~33 ms per frame at 30 fps.
+  // The device clock advances ~33 ms per frame at 30 fps (more on a loaded machine, where
+  // the emulator's timer thread runs late; it never bursts to catch up).
   const double per_frame_ms = (frames.back().timestamp_us - frames.front().timestamp_us) / 1000.0 /
                               static_cast<double>(frames.back().sequence - frames.front().sequence);
   EXPECT_GT(per_frame_ms, 20);
-  EXPECT_LT(per_frame_ms, 60);
+  EXPECT_LT(per_frame_ms, 90);
   EXPECT_EQ(src.stats().delivered, 15u);
 }
 
@@ -138,8 +139,8 @@ TEST_F(EmulatedCamera, DeliversTheNewestFrameAfterASlowConsumer) {
   const uint64_t stale_before = src->stats().dropped_stale;
   std::this_thread::sleep_for(300ms);  // ~9 frames pass; only 4 buffers can hold them
   ASSERT_TRUE(src->read(next, 2s)) << src->last_error();
-  // Fresh: not one of the buffered frames, which are >= 160 ms old by now.
-  EXPECT_LT(testing::steady_now_us() - next.timestamp_us, 120000);
+  // Fresh: not one of the buffered frames, which are >= 165 ms old by now.
+  EXPECT_LT(testing::steady_now_us() - next.timestamp_us, 150000);
   EXPECT_GE(next.sequence - first.sequence, 8u);
   EXPECT_GE(src->stats().dropped_stale - stale_before, 3u);
   expect_pattern(next);

@@ -15,7 +15,9 @@ target_link_libraries(headcast_v4l2_emulator PRIVATE opencv_core opencv_imgproc 
 set_target_properties(headcast_v4l2_emulator PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tools/v4l2_emulator)
-target_compile_options(headcast_v4l2_emulator PRIVATE -U_FORTIFY_SOURCE)
+# Optimised in every build type: a Debug emulator could not produce 720p YUYV at 30 fps,
+# and the tests time its frames.
+target_compile_options(headcast_v4l2_emulator PRIVATE -U_FORTIFY_SOURCE -O2)
 # The shim goes into programs built without sanitizers too; an ASan shim would require
 # the ASan runtime to be loaded first.
 if(HEADCAST_SANITIZE)
