@@ -9,17 +9,14 @@
 #include <Eigen/Core>
 #include <array>
 
+#include "core/landmarks/head_pose.h"
 #include "core/render/camera.h"
 #include "core/shape/face_regions.h"
 
 namespace headcast {
 
-struct PinholeIntrinsics {
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-  // The default guess for a photo of unknown focal length: fx = fy = image width
-  // (about 53 degrees horizontal field of view), principal point at the centre.
-  static PinholeIntrinsics guess(int width, int height);
-};
+// Camera intrinsics: head_pose.h's (PoseIntrinsics::for_image guesses fx = image width).
+using PinholeIntrinsics = PoseIntrinsics;
 
 struct LandmarkTargets {
   std::array<Eigen::Vector3f, 68> points;  // F_i, model frame, cm

@@ -35,7 +35,7 @@ class EmulatedCamera : public ::testing::Test {
  protected:
   void SetUp() override {
     if (!testing::emulator_loaded())
-      GTEST_SKIP() << "needs the V4L2 emulator: run through ctest, or with "
+      GTEST_FAIL() << "needs the V4L2 emulator: run through ctest, or with "
                       "LD_PRELOAD=<build>/tools/v4l2_emulator/libheadcast_v4l2_emulator.so";
     control_ = dir_.file("control");
     testing::write_file(control_, "");

@@ -210,7 +210,9 @@ TEST(Pca, RecoversTheTrainingScoresAndRanksTheNearestSample) {
     const auto d = m.score_distances(samples.row(i).transpose());
     EXPECT_NEAR(d[i], 0.0, 1e-5);
     for (int j = 0; j < 5; ++j)
-      if (j != i) EXPECT_GT(d[j], 0.5);
+      if (j != i) {
+        EXPECT_GT(d[j], 0.5);
+      }
   }
 }
 
