@@ -15,21 +15,15 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "tests/cli/cli_runner.h"
+
 namespace {
 
-const std::string kHeadcast = HEADCAST_TEST_BINARY_DIR "/client/headcast";
 const std::string kFacePhoto = "/usr/share/doc/libdlib19.1/examples/faces/2008_002470.jpg";
-
-struct Result {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using headcast::testing::CliResult;
+using Result = CliResult;
+using headcast::testing::shell_quoted;
+inline std::string quoted(const std::string& s) { return shell_quoted(s); }
 
 class LandmarksCli : public testing::Test {
  protected:
@@ -42,20 +36,7 @@ class LandmarksCli : public testing::Test {
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   Result run(const std::string& args) const {
-    const std::string err_file = path("stderr.txt");
-    Result r;
-    FILE* p = popen((quoted(kHeadcast) + " landmarks " + args + " 2>" + quoted(err_file)).c_str(), "r");
-    if (p == nullptr) {
-      ADD_FAILURE() << "cannot run " << kHeadcast;
-      return r;
-    }
-    char buf[4096];
-    for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-    const int status = pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream e(err_file);
-    r.err.assign(std::istreambuf_iterator<char>(e), {});
-    return r;
+    return headcast::testing::run_headcast("landmarks " + args, path("stderr.txt"));
   }
 
   // A photo with faces, or a failure that says where it was looked for.

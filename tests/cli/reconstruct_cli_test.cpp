@@ -1,0 +1,149 @@
+// `headcast reconstruct` and `headcast db build` as a user runs them: the bundled sample
+// becomes a valid GLB whose extras carry the 68 landmarks, and each kind of bad input
+// gets a one-line error naming the problem and a non-zero exit code.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tests/cli/cli_runner.h"
+
+namespace headcast {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CliResult;
+using testing::shell_quoted;
+
+const std::string kSample = HEADCAST_TEST_DATA_DIR "/samples/frontal.jpg";
+// One database for all CLI tests (built by the first one that needs it; the cache is
+// written atomically, so concurrent builders cannot corrupt it).
+const std::string kDb = HEADCAST_TEST_BINARY_DIR "/test-cache/heads-217.hcdb";
+
+class ReconstructCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("headcast_reconstruct_cli_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    fs::create_directories(fs::path(kDb).parent_path());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  CliResult reconstruct(const std::string& image, const std::string& extra = "", const std::string& db = kDb) const {
+    return testing::run_headcast("reconstruct --frontal " + shell_quoted(image) + " -o " + shell_quoted(path("out.glb")) +
+                                     " --db " + shell_quoted(db) + " " + extra,
+                                 path("stderr.txt"));
+  }
+  static int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+  fs::path dir_;
+};
+
+nlohmann::json glb_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> b((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_GE(b.size(), 20u);
+  EXPECT_EQ(std::memcmp(b.data(), "glTF", 4), 0);
+  uint32_t json_len = 0;
+  std::memcpy(&json_len, b.data() + 12, 4);
+  return nlohmann::json::parse(std::string(b.data() + 20, json_len));
+}
+
+TEST_F(ReconstructCli, TheSamplePhotoBecomesAGlbWithTheLandmarkExtras) {
+  const CliResult r = reconstruct(kSample, "--obj " + shell_quoted(path("out.obj")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote"), std::string::npos);
+  const nlohmann::json j = glb_json(path("out.glb"));
+  const auto& lm = j["nodes"][0]["extras"]["headcast"]["landmarks68"];
+  ASSERT_EQ(lm.size(), 68u);
+  for (const auto& p : lm) ASSERT_EQ(p.size(), 3u);
+  // The nose tip (landmark 31) is in front of the eye corners, in metres.
+  EXPECT_GT(lm[30][2].get<double>(), lm[36][2].get<double>());
+  EXPECT_LT(std::abs(lm[30][0].get<double>()), 0.01);
+  EXPECT_EQ(j["meshes"][0]["extras"]["targetNames"].size(), 53u);
+  EXPECT_TRUE(fs::exists(path("out.obj")));
+  EXPECT_TRUE(fs::exists(path("out.mtl")));
+  // No temporary files are left behind.
+  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
+}
+
+TEST_F(ReconstructCli, MissingAndNonImageFilesAreOneLineErrors) {
+  CliResult r = reconstruct(path("nope.jpg"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("nope.jpg"), std::string::npos) << r.err;
+  std::ofstream(path("text.jpg")) << "this is not an image\n";
+  r = reconstruct(path("text.jpg"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("text.jpg"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("out.glb")));
+}
+
+TEST_F(ReconstructCli, NoFaceAndATooSmallFaceAreOneLineErrors) {
+  cv::imwrite(path("wall.png"), cv::Mat(480, 640, CV_8UC3, cv::Scalar(120, 110, 90)));
+  CliResult r = reconstruct(path("wall.png"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("no face found"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  r = reconstruct(kSample, "--min-face 1000");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("too small"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("out.glb")));
+}
+
+TEST_F(ReconstructCli, SeveralFacesUseTheLargestAndSaySo) {
+  const cv::Mat face = cv::imread(kSample);
+  ASSERT_FALSE(face.empty());
+  cv::Mat small;
+  cv::resize(face, small, {}, 0.75, 0.75, cv::INTER_AREA);
+  cv::Mat both(face.rows, face.cols + small.cols, CV_8UC3, cv::Scalar(120, 110, 90));
+  face.copyTo(both(cv::Rect(0, 0, face.cols, face.rows)));
+  small.copyTo(both(cv::Rect(face.cols, 0, small.cols, small.rows)));
+  cv::imwrite(path("two.png"), both);
+  const CliResult r = reconstruct(path("two.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("2 faces"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("using the largest"), std::string::npos) << r.err;
+}
+
+TEST_F(ReconstructCli, CorruptOrForeignDatabaseCachesAreOneLineErrors) {
+  std::ofstream(path("bad.hcdb")) << "not a database";
+  CliResult r = reconstruct(kSample, "", path("bad.hcdb"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("not a headcast database"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  // A real cache cut short.
+  ASSERT_EQ(reconstruct(kSample).exit_code, 0);  // makes sure kDb exists
+  std::ifstream in(kDb, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  std::ofstream(path("cut.hcdb"), std::ios::binary).write(bytes.data(), bytes.size() / 2);
+  r = reconstruct(kSample, "", path("cut.hcdb"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("corrupt"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+TEST_F(ReconstructCli, DbBuildWritesACacheThatReconstructLoads) {
+  const CliResult b = testing::run_headcast("db build --count 8 -o " + shell_quoted(path("small.hcdb")), path("stderr.txt"));
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.out.find("8 heads"), std::string::npos) << b.out;
+  const CliResult r = reconstruct(kSample, "", path("small.hcdb"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("ict-00"), std::string::npos) << r.out;
+}
+
+TEST_F(ReconstructCli, EverySubcommandHasHelp) {
+  for (const char* cmd : {"reconstruct", "landmarks", "db build"}) {
+    const CliResult r = testing::run_headcast(std::string(cmd) + " --help", path("stderr.txt"));
+    EXPECT_EQ(r.exit_code, 0) << cmd;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd << ": " << r.out;
+  }
+}
+
+}  // namespace
+}  // namespace headcast
