@@ -39,6 +39,8 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(capture)
+add_subdirectory(proto)
+add_subdirectory(service)
 add_subdirectory(client)
 
 if(HEADCAST_BUILD_TESTS)
@@ -61,3 +63,8 @@ target_link_libraries(shape_sweep PRIVATE headcast_core)
 # Renders the bundled sample photo data/samples/frontal.jpg (see the tool's header).
 add_executable(make_sample tools/make_sample.cpp)
 target_link_libraries(make_sample PRIVATE headcast_core)
+
+# Compares reconstruction methods (mean, regions, landmark fit, regions + fit) on
+# held-out heads (docs/EVALUATION.md).
+add_executable(method_eval tools/method_eval.cpp)
+target_link_libraries(method_eval PRIVATE headcast_core)

@@ -1,0 +1,102 @@
+#include "core/fitting/landmark_fit.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "core/common/error.h"
+#include "core/model/face_model.h"
+
+namespace headcast {
+namespace {
+constexpr int kNarrowFaceLast = 6705;  // ICT narrow face area: vertices 0..6705
+}
+
+LandmarkFitter::LandmarkFitter(const FaceModel& model, int modes)
+    : model_(model), modes_(std::min(modes, model.num_identity_modes())) {
+  const auto& lm = model.landmark_vertices();
+  landmark_basis_.resize(68 * 3, modes_);
+  landmark_neutral_.resize(68 * 3);
+  for (int v = 0; v <= kNarrowFaceLast; ++v) face_vertices_.push_back(v);
+  face_basis_.resize(static_cast<Eigen::Index>(face_vertices_.size()) * 3, modes_);
+  for (int k = 0; k < modes_; ++k) {
+    const std::vector<float> d = model.identity_mode(k);
+    for (int i = 0; i < 68; ++i)
+      for (int a = 0; a < 3; ++a) landmark_basis_(3 * i + a, k) = d[3 * lm[i] + a];
+    for (size_t j = 0; j < face_vertices_.size(); ++j)
+      for (int a = 0; a < 3; ++a) face_basis_(3 * j + a, k) = d[3 * face_vertices_[j] + a];
+  }
+  for (int i = 0; i < 68; ++i)
+    for (int a = 0; a < 3; ++a) landmark_neutral_(3 * i + a) = model.neutral()[3 * lm[i] + a];
+  Eigen::MatrixXd normal = (face_basis_.transpose() * face_basis_).cast<double>();
+  normal.diagonal().array() += 1e-3 * normal.diagonal().mean();
+  face_normal_.compute(normal);
+}
+
+std::vector<float> LandmarkFitter::shape(const Eigen::VectorXd& c) const {
+  return add_identity(model_.neutral(), c);
+}
+
+std::vector<float> LandmarkFitter::add_identity(std::vector<float> x, const Eigen::VectorXd& dc) const {
+  std::vector<float> coeffs(dc.size());
+  for (int k = 0; k < dc.size(); ++k) coeffs[k] = static_cast<float>(dc[k]);
+  model_.add_identity(coeffs, x);
+  return x;
+}
+
+Eigen::VectorXd LandmarkFitter::project_shape(const std::vector<float>& x) const {
+  Eigen::VectorXf d(face_basis_.rows());
+  for (size_t j = 0; j < face_vertices_.size(); ++j)
+    for (int a = 0; a < 3; ++a)
+      d(3 * j + a) = x[3 * face_vertices_[j] + a] - model_.neutral()[3 * face_vertices_[j] + a];
+  return face_normal_.solve((face_basis_.transpose() * d).cast<double>());
+}
+
+LandmarkFitResult LandmarkFitter::fit(const std::vector<FitView>& views, const LandmarkFitParams& p,
+                                      const Eigen::VectorXd& c0_in) const {
+  if (views.empty()) throw Error("landmark fit: no views");
+  const int K = modes_;
+  const Eigen::VectorXd c0 = c0_in.size() == K ? c0_in : Eigen::VectorXd::Zero(K);
+  LandmarkFitResult res;
+  res.coeffs = c0;
+  res.poses.resize(views.size());
+  const double w_data = 1.0 / (p.sigma_px * p.sigma_px);
+  const double w_prior = 1.0 / (p.prior_sd * p.prior_sd);
+  for (int it = 0; it < p.iterations; ++it) {
+    const Eigen::VectorXd L = landmark_neutral_ + landmark_basis_ * res.coeffs;
+    Eigen::MatrixXd A = Eigen::MatrixXd::Identity(K, K) * w_prior;
+    Eigen::VectorXd b = -w_prior * (res.coeffs - c0);
+    double sq = 0;
+    int n = 0;
+    for (size_t v = 0; v < views.size(); ++v) {
+      const FitView& view = views[v];
+      std::vector<cv::Point2f> img(view.landmarks.begin(), view.landmarks.end());
+      std::vector<Eigen::Vector3d> obj(68);
+      for (int i = 0; i < 68; ++i) obj[i] = L.segment<3>(3 * i);
+      res.poses[v] = solve_head_pose(img, obj, view.intrinsics, it > 0 ? &res.poses[v] : nullptr);
+      const Eigen::Matrix3d& R = res.poses[v].camera_from_model;
+      const Eigen::Vector3d& t = res.poses[v].translation_cm;
+      const PoseIntrinsics& k = view.intrinsics;
+      // In a turned view the jaw contour follows the silhouette, not fixed vertices: the
+      // jaw points (1-17) count only in views within 15 degrees of frontal.
+      const bool use_jaw = std::abs(res.poses[v].yaw_deg) < 15;
+      for (int i = use_jaw ? 0 : 17; i < 68; ++i) {
+        const Eigen::Vector3d P = R * obj[i] + t;
+        const double iz = 1.0 / P.z();
+        const Eigen::Vector2d proj(k.fx * P.x() * iz + k.cx, k.fy * P.y() * iz + k.cy);
+        const Eigen::Vector2d r(view.landmarks[i].x - proj.x(), view.landmarks[i].y - proj.y());
+        Eigen::Matrix<double, 2, 3> dproj;
+        dproj << k.fx * iz, 0, -k.fx * P.x() * iz * iz, 0, k.fy * iz, -k.fy * P.y() * iz * iz;
+        const Eigen::MatrixXd J = dproj * R * landmark_basis_.middleRows(3 * i, 3);  // 2 x K
+        A.noalias() += w_data * J.transpose() * J;
+        b.noalias() += w_data * J.transpose() * r;
+        sq += r.squaredNorm();
+        ++n;
+      }
+    }
+    res.rms_px = std::sqrt(sq / std::max(n, 1));
+    res.coeffs += A.ldlt().solve(b);
+  }
+  return res;
+}
+
+}  // namespace headcast

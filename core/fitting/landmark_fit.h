@@ -1,0 +1,66 @@
+#pragma once
+// A landmark-only morphable-model fit (the approach of libraries such as eos): the ICT
+// identity coefficients c and one head pose per view that best explain the 68 image
+// points of one or more views, with a Gaussian prior on c:
+//
+//   min_c  sum_views sum_i |proj_v(L_i(c)) - p_vi|^2 / sigma_px^2  +  |c - c0|^2 / prior_sd^2
+//
+// where L_i(c) = neutral_i + sum_k c_k identity_k,i is landmark vertex i. Gauss-Newton on
+// c, alternating with a PnP re-estimate of each view's pose. Several views (frontal and
+// about ±30 degrees yaw) constrain depth that one frontal view cannot.
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/landmarks/head_pose.h"
+#include "core/shape/face_regions.h"
+
+namespace headcast {
+
+class FaceModel;
+
+struct FitView {
+  Landmarks2d landmarks;
+  PoseIntrinsics intrinsics;
+};
+
+struct LandmarkFitParams {
+  int modes = 100;          // identity modes fitted (of the model's 100)
+  double sigma_px = 2.0;    // expected landmark noise, pixels
+  double prior_sd = 1.0;    // prior standard deviation of each coefficient around c0
+  int iterations = 6;       // pose / shape alternations
+};
+
+struct LandmarkFitResult {
+  Eigen::VectorXd coeffs;        // c, standard deviations
+  std::vector<HeadPose> poses;   // one per view
+  double rms_px = 0;             // landmark residual over all views
+};
+
+class LandmarkFitter {
+ public:
+  explicit LandmarkFitter(const FaceModel& model, int modes = 100);
+
+  // c0: prior mean (empty = zeros, the mean face).
+  LandmarkFitResult fit(const std::vector<FitView>& views, const LandmarkFitParams& params,
+                        const Eigen::VectorXd& c0 = {}) const;
+
+  // Least-squares identity coefficients of a shape over the face vertices (the ICT narrow
+  // face area), with a small ridge: how the identity basis sees a given head.
+  Eigen::VectorXd project_shape(const std::vector<float>& vertices) const;
+
+  // neutral + sum_k c_k identity_k (V*3 floats, cm).
+  std::vector<float> shape(const Eigen::VectorXd& coeffs) const;
+  // vertices + sum_k dc_k identity_k.
+  std::vector<float> add_identity(std::vector<float> vertices, const Eigen::VectorXd& dc) const;
+
+ private:
+  const FaceModel& model_;
+  int modes_;
+  Eigen::MatrixXd landmark_basis_;   // (68*3) x modes
+  Eigen::VectorXd landmark_neutral_; // 68*3
+  Eigen::MatrixXf face_basis_;       // (face vertices*3) x modes, for project_shape
+  Eigen::LDLT<Eigen::MatrixXd> face_normal_;  // (B^T B + ridge) of face_basis_
+  std::vector<int> face_vertices_;
+};
+
+}  // namespace headcast
