@@ -68,3 +68,8 @@ target_link_libraries(make_sample PRIVATE headcast_core)
 # held-out heads (docs/EVALUATION.md).
 add_executable(method_eval tools/method_eval.cpp)
 target_link_libraries(method_eval PRIVATE headcast_core)
+
+# Renders the synthetic head-turn video and its pose sidecar, data/samples/head_turn.avi
+# (see the tool's header).
+add_executable(make_head_turn_video tools/make_head_turn_video.cpp)
+target_link_libraries(make_head_turn_video PRIVATE headcast_core)

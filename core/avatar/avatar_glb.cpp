@@ -1,0 +1,20 @@
+#include "core/avatar/avatar_glb.h"
+
+#include "core/common/error.h"
+#include "core/io/glb_writer.h"
+
+namespace headcast {
+
+ExportMesh avatar_export_mesh(const FaceModel& model, const AvatarVersion& version) {
+  if (!version.vertices_cm) throw Error("avatar: the version has no mesh yet");
+  ExportMesh mesh = build_export_mesh(model, *version.vertices_cm);
+  // The texture pipeline textures the face tile, which the "skin" primitive samples.
+  if (version.texture) attach_texture(mesh, "skin", *version.texture);
+  return mesh;
+}
+
+std::vector<uint8_t> encode_avatar_glb(const FaceModel& model, const AvatarVersion& version) {
+  return encode_glb(avatar_export_mesh(model, version));
+}
+
+}  // namespace headcast

@@ -1,0 +1,18 @@
+#pragma once
+// An AvatarVersion as the GLB file that GetAvatar serves and --out-dir keeps.
+#include <cstdint>
+#include <vector>
+
+#include "core/avatar/avatar_version.h"
+
+namespace headcast {
+
+class FaceModel;
+
+// The export mesh of the version (with its 53 morph targets), the texture, if any, on the
+// skin. Throws Error if the version has no mesh.
+ExportMesh avatar_export_mesh(const FaceModel& model, const AvatarVersion& version);
+
+std::vector<uint8_t> encode_avatar_glb(const FaceModel& model, const AvatarVersion& version);
+
+}  // namespace headcast

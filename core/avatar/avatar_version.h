@@ -1,0 +1,32 @@
+#pragma once
+// One complete avatar of a session: the shape and (once side views gave one) the texture.
+// Versions are immutable once made and shared by pointer between the reconstruction
+// worker, the publisher and every subscriber, so handing one on never copies a mesh.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/io/mesh_export.h"
+
+namespace headcast {
+
+// The three views of the paper's frame picking, in the order of core/tracking's Slot:
+// frontal, yaw ~ -30 degrees (the camera sees the subject's left cheek), yaw ~ +30.
+// core/avatar keeps its own copy of this small vocabulary so that it depends on the
+// tracker only through the daemon that connects them.
+enum class AvatarSlot { kFrontal = 0, kLeft = 1, kRight = 2 };
+constexpr int kNumAvatarSlots = 3;
+const char* avatar_slot_name(AvatarSlot s);
+
+struct AvatarVersion {
+  uint64_t mesh_version = 0;     // 1 = the first mesh; +1 per new shape
+  uint64_t texture_version = 0;  // 0 = untextured; +1 per new texture
+  std::shared_ptr<const std::vector<float>> vertices_cm;  // V*3, model frame
+  std::shared_ptr<const ExportTexture> texture;            // null while untextured
+  // The slot revisions (AvatarSlots::revision) this version was made from.
+  std::array<uint64_t, kNumAvatarSlots> slot_revisions{};
+  double seconds_shape = 0, seconds_texture = 0;  // what making it cost
+};
+
+}  // namespace headcast

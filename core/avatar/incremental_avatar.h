@@ -1,0 +1,66 @@
+#pragma once
+// Incremental reconstruction of one person: a first mesh from the first good frontal
+// frame, then a new AvatarVersion each time a slot improves. A better frontal frame
+// re-runs the shape pipeline (ShapeReconstructor, ~12 ms); a new side view (or a new
+// shape) re-runs the texture, when a texture function is given. Every version is a
+// complete avatar: the newest shape with the newest texture made for it.
+//
+// Not thread-safe: one per session, driven by one reconstruction worker.
+#include <functional>
+#include <optional>
+
+#include "core/avatar/avatar_version.h"
+#include "core/shape/shape_reconstructor.h"
+#include "core/landmarks/head_pose.h"
+#include "core/landmarks/landmark_detector.h"
+
+namespace headcast {
+
+// A frame chosen for a slot (the tracker's SelectedFrame, as far as reconstruction needs it).
+struct AvatarView {
+  cv::Mat image;            // BGR, full frame
+  FaceLandmarks landmarks;
+  HeadPose pose;
+  double score = 0;         // the selector's quality score
+  int64_t timestamp_us = 0;
+  uint64_t sequence = 0;
+};
+
+// The best frame of each slot so far; revision[s] increases whenever best[s] is replaced,
+// so a consumer can tell what changed since the version it made last.
+struct AvatarSlots {
+  std::array<std::optional<AvatarView>, kNumAvatarSlots> best;
+  std::array<uint64_t, kNumAvatarSlots> revision{};
+
+  const AvatarView* frontal() const {
+    const auto& f = best[static_cast<int>(AvatarSlot::kFrontal)];
+    return f ? &*f : nullptr;
+  }
+  int filled() const;
+};
+
+// Makes the texture of a shape from the slots' frames; nullopt when it cannot (yet).
+// Throws Error on bad input.
+using AvatarTextureFn =
+    std::function<std::optional<ExportTexture>(const std::vector<float>& vertices_cm, const AvatarSlots& slots)>;
+
+class IncrementalAvatar {
+ public:
+  // Keeps a reference to the reconstructor. texture may be empty: versions stay untextured.
+  explicit IncrementalAvatar(const ShapeReconstructor& shape, AvatarTextureFn texture = {});
+
+  // A new version when the slots changed anything that matters, else nullopt (also while
+  // there is no frontal frame: side views alone make no shape). Throws Error if the
+  // shape pipeline rejects the frontal frame; the previous version then stays the latest.
+  std::optional<AvatarVersion> update(const AvatarSlots& slots);
+
+  // The latest version, or null before the first mesh.
+  const AvatarVersion* latest() const { return latest_ ? &*latest_ : nullptr; }
+
+ private:
+  const ShapeReconstructor& shape_;
+  AvatarTextureFn texture_;
+  std::optional<AvatarVersion> latest_;
+};
+
+}  // namespace headcast

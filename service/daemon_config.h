@@ -1,0 +1,37 @@
+#pragma once
+// headcastd's settings: defaults, then an optional JSON config file, then flags (each
+// later one wins). The JSON keys are the flag names without dashes, e.g.
+//   {"source": "v4l2:/dev/video0", "listen": "0.0.0.0:50051", "out_dir": "/var/lib/headcast",
+//    "token_file": "/etc/headcast/token", "gone_timeout_s": 3}
+#include <string>
+
+namespace headcast::service {
+
+struct DaemonConfig {
+  std::string source;                   // empty: default_source()
+  std::string listen = "127.0.0.1:50051";
+  std::string db;                       // empty: default_database_path() (built on first use)
+  std::string out_dir;                  // empty: finished avatars only in memory
+  std::string token_file;               // empty: no authentication
+  std::string tls_cert, tls_key;        // both or neither
+  std::string landmark_model;           // empty: dlib's default model
+  double gone_timeout_s = 2.0;          // a face absent this long ends the session
+  size_t max_push_frame_bytes = 2 << 20;
+  double max_push_fps = 60;
+
+  // Merges the keys of a JSON object file over this. Throws headcast::Error naming the
+  // file and the key on a missing file, bad JSON, an unknown key or a wrongly typed value.
+  void merge_json_file(const std::string& path);
+  // Throws Error on inconsistent settings (one of tls_cert/tls_key, bad numbers).
+  void check() const;
+};
+
+// The bundled sample as a virtual camera: the folder data/samples played as a looping
+// 10 fps camera (the still sample photo; see README).
+std::string default_source();
+
+// The token in a token file (surrounding whitespace trimmed). Throws Error if it is
+// unreadable or empty.
+std::string read_token_file(const std::string& path);
+
+}  // namespace headcast::service

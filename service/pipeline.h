@@ -1,0 +1,105 @@
+#pragma once
+// The daemon's frame path, one thread per stage so that no stage waits for a slower one:
+//
+//   capture  --LatestSlot-->  tracking + selection + sessions  --JobBoard-->  reconstruction
+//   (camera or PushFrames)    (face, pose, slots, kiosk logic)               (IncrementalAvatar)
+//                                         |                                         |
+//                                         +------------> AvatarHub <----------------+
+//                                                   (subscribers, poses, sessions)
+//
+// Kiosk sessions: a session starts on the first frame with a face and ends when no face
+// was seen for gone_timeout_s; the next face starts a new session. A finished session's
+// avatar is written to out_dir as <session id>.glb (atomically).
+#include <atomic>
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "capture/frame_source.h"
+#include "core/avatar/avatar_topology.h"
+#include "core/avatar/view_selector.h"
+#include "service/avatar_hub.h"
+#include "service/face_follower.h"
+#include "service/job_board.h"
+#include "service/push_source.h"
+
+namespace headcast {
+class FaceModel;
+class ShapeReconstructor;
+}  // namespace headcast
+
+namespace headcast::service {
+
+struct PipelineConfig {
+  double gone_timeout_s = 2.0;
+  std::string out_dir;  // empty: finished avatars are kept in memory only
+  ViewSelectorParams selection;
+};
+
+class Pipeline {
+ public:
+  // Keeps references to everything but the detector and the source, which it owns.
+  Pipeline(const FaceModel& model, const ShapeReconstructor& shape, const AvatarTopology& topology,
+           std::unique_ptr<LandmarkDetector> detector, std::unique_ptr<capture::FrameSource> source,
+           AvatarHub& hub, DaemonStats& stats, PipelineConfig config);
+  ~Pipeline();
+
+  void start();
+  // Stops capture and tracking, finishes the live session (its avatar is written) and
+  // waits for the reconstruction worker to drain.
+  void stop();
+
+  PushSource& push_source() { return push_; }
+  std::string source_description() const { return source_->describe(); }
+
+  // Session control. Both return the session's new view, or null when none is live.
+  SessionPtr reset_live();
+  SessionPtr finalise_live();
+
+ private:
+  void capture_loop();
+  void tracking_loop();
+  void worker_loop();
+
+  // Under session_mutex_.
+  void start_session_locked();
+  SessionPtr end_session_locked(bool discard);
+  void handle_frame_locked(const capture::Frame& frame, const FollowedFace& face,
+                           std::chrono::steady_clock::time_point now);
+
+  // Applies `change` to the session's record and publishes a copy of it.
+  template <typename F>
+  SessionPtr update_view(const std::string& id, F&& change);
+
+  const FaceModel& model_;
+  const ShapeReconstructor& shape_;
+  const AvatarTopology& topology_;
+  FaceFollower follower_;
+  std::unique_ptr<capture::FrameSource> source_;
+  AvatarHub& hub_;
+  DaemonStats& stats_;
+  PipelineConfig config_;
+
+  PushSource push_;
+  LatestSlot<capture::Frame> frames_;
+  JobBoard jobs_;
+  std::atomic<bool> running_{false}, worker_running_{false};
+  std::thread capture_thread_, tracking_thread_, worker_thread_;
+
+  // The live session (tracking thread and session-control RPCs).
+  std::mutex session_mutex_;
+  std::string live_id_;
+  ViewSelector selector_;
+  std::chrono::steady_clock::time_point last_face_seen_{}, first_frontal_{};
+  PoseSample last_pose_;
+  uint64_t session_counter_ = 0;
+
+  // Every known session's current view, the source of what the hub publishes.
+  std::mutex views_mutex_;
+  std::map<std::string, SessionView> views_;
+};
+
+}  // namespace headcast::service
