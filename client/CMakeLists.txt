@@ -9,3 +9,7 @@ endif()
 if(TARGET headcast_capture)
   target_link_libraries(headcast PRIVATE headcast_capture)
 endif()
+# The gRPC client commands (watch, push) speak headcast.v1 through headcast_wire.
+if(TARGET headcast_wire)
+  target_link_libraries(headcast PRIVATE headcast_wire)
+endif()

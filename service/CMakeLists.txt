@@ -6,8 +6,8 @@ find_package(gRPC CONFIG REQUIRED)
 
 # headcast_wire: core/avatar's types <-> headcast.v1 messages and the position encodings;
 # used by the daemon, `headcast watch`, the tests and the delivery benchmark.
-add_library(headcast_wire STATIC wire/position_codec.cpp wire/avatar_messages.cpp)
-target_link_libraries(headcast_wire PUBLIC headcast_proto headcast_core PRIVATE ZLIB::ZLIB)
+add_library(headcast_wire STATIC wire/position_codec.cpp wire/avatar_messages.cpp wire/client_channel.cpp)
+target_link_libraries(headcast_wire PUBLIC headcast_proto headcast_core gRPC::grpc++ PRIVATE ZLIB::ZLIB)
 
 # headcast_service: the daemon without main(), so the end-to-end tests can run it in-process.
 add_library(headcast_service STATIC

@@ -1,0 +1,198 @@
+// headcast watch ADDR [--session ID] --out DIR: subscribes to a headcastd, rebuilds the
+// avatar from the stream (topology once, then mesh and texture updates) and writes the
+// newest one as DIR/<session>.glb on every update, atomically, so a viewer watching the
+// file never reads half of one. When a session finishes, its full rig (with the 53
+// expression morph targets, which the live stream does not carry) replaces it via GetAvatar.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+
+#include "client/command_registry.h"
+#include "core/common/binary_io.h"
+#include "core/common/error.h"
+#include "core/io/glb_writer.h"
+#include "headcast/v1/headcast.grpc.pb.h"
+#include "service/wire/avatar_messages.h"
+#include "service/wire/client_channel.h"
+
+namespace headcast::cli {
+namespace {
+
+namespace v1 = headcast::v1;
+
+struct WatchOptions {
+  std::string address, session, out, encoding = "int16-delta";
+  wire::ClientOptions client;
+  bool skip_texture = false, json = false, exit_when_finished = false, no_rig = false;
+};
+
+std::string grpc_error(const char* what, const grpc::Status& s) {
+  static const char* names[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT", "DEADLINE_EXCEEDED", "NOT_FOUND",
+                                "ALREADY_EXISTS", "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
+                                "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL", "UNAVAILABLE", "DATA_LOSS",
+                                "UNAUTHENTICATED"};
+  const int c = s.error_code();
+  return std::string(what) + ": " + (c >= 0 && c <= 16 ? names[c] : "?") + ": " + s.error_message();
+}
+
+int64_t unix_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+// One session as the stream has built it so far.
+struct SessionMirror {
+  std::string id;
+  std::optional<AvatarTopology> topology;
+  std::vector<float> positions;
+  uint64_t mesh_version = 0, texture_version = 0;
+  std::optional<ExportTexture> texture;
+  std::string texture_parts;  // chunks of the texture being received
+};
+
+class Watcher {
+ public:
+  explicit Watcher(const WatchOptions& o) : o_(o) {
+    std::filesystem::create_directories(o.out);
+    stub_ = v1::Headcast::NewStub(wire::make_channel(o.address, o.client));
+  }
+
+  void run() {
+    v1::SubscribeRequest req;
+    req.set_session_id(o_.session);
+    req.set_skip_texture(o_.skip_texture);
+    if (o_.encoding == "float32") req.set_encoding(v1::FLOAT32);
+    else if (o_.encoding == "int16") req.set_encoding(v1::INT16);
+    else req.set_encoding(v1::INT16_DELTA);
+    ctx_ = wire::make_context(o_.client);
+    auto reader = stub_->Subscribe(ctx_.get(), req);
+    v1::AvatarUpdate u;
+    bool done = false;
+    while (!done && reader->Read(&u)) {
+      bytes_ += u.ByteSizeLong();
+      done = handle(u);
+    }
+    if (done) ctx_->TryCancel();
+    const grpc::Status s = reader->Finish();
+    if (!done && !s.ok()) throw Error(grpc_error("watch", s));
+  }
+
+ private:
+  // True when the watch is over.
+  bool handle(const v1::AvatarUpdate& u) {
+    if (u.session_id() != m_.id) {
+      m_ = SessionMirror{};
+      m_.id = u.session_id();
+    }
+    switch (u.kind_case()) {
+      case v1::AvatarUpdate::kTopology:
+        m_.topology = wire::topology_from_proto(u.topology());
+        m_.positions = m_.topology->base_positions_m;
+        event("topology", "\"positions\":" + std::to_string(m_.topology->num_positions()) +
+                              ",\"bytes\":" + std::to_string(u.ByteSizeLong()));
+        return false;
+      case v1::AvatarUpdate::kMesh: {
+        if (!m_.topology) throw Error("watch: a mesh update came before the topology");
+        m_.positions = wire::decode_positions(wire::positions_from_proto(u.mesh()), m_.topology->base_positions_m,
+                                              m_.topology->num_positions());
+        m_.mesh_version = u.mesh().version();
+        const double latency_ms = (unix_us() - u.mesh().ready_unix_us()) / 1e3;
+        write_glb_file();
+        char extra[160];
+        std::snprintf(extra, sizeof extra, "\"version\":%llu,\"bytes\":%zu,\"latency_ms\":%.2f",
+                      static_cast<unsigned long long>(m_.mesh_version), u.ByteSizeLong(), latency_ms);
+        event("mesh", extra);
+        return false;
+      }
+      case v1::AvatarUpdate::kTexture: {
+        const v1::TextureChunk& c = u.texture();
+        if (c.offset() == 0) m_.texture_parts.clear();
+        m_.texture_parts += c.data();
+        if (!c.last()) return false;
+        if (m_.texture_parts.size() != c.total_size()) throw Error("watch: a texture arrived incomplete");
+        m_.texture = ExportTexture{c.mime(), {m_.texture_parts.begin(), m_.texture_parts.end()}};
+        m_.texture_version = c.version();
+        if (m_.mesh_version > 0) write_glb_file();
+        event("texture", "\"version\":" + std::to_string(c.version()) + ",\"bytes\":" + std::to_string(c.total_size()));
+        return false;
+      }
+      case v1::AvatarUpdate::kStatus: return on_status(u.status());
+      default: return false;
+    }
+  }
+
+  bool on_status(const v1::SessionStatus& s) {
+    std::string slots;
+    int filled = 0;
+    for (const v1::SlotStatus& slot : s.slots())
+      if (slot.filled()) ++filled, slots += std::string(slots.empty() ? "" : ",") + "\"" + v1::Slot_Name(slot.slot()) + "\"";
+    const bool finished = s.state() == v1::FINISHED || s.state() == v1::DISCARDED;
+    event("status", "\"state\":\"" + v1::SessionState_Name(s.state()) + "\",\"slots\":[" + slots +
+                        "],\"mesh_version\":" + std::to_string(s.mesh_version()) + ",\"message\":\"" + s.message() +
+                        "\"");
+    if (s.state() == v1::FINISHED && s.mesh_version() > 0 && !o_.no_rig) fetch_rig();
+    return finished && (o_.exit_when_finished || !o_.session.empty());
+  }
+
+  void write_glb_file() {
+    const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, m_.texture ? &*m_.texture : nullptr);
+    const std::vector<uint8_t> glb = encode_glb(mesh);
+    write_file_atomic(path(), glb.data(), glb.size());
+  }
+
+  // The finished avatar with its morph targets, as headcastd's GetAvatar serves it.
+  void fetch_rig() {
+    v1::GetAvatarRequest req;
+    req.set_session_id(m_.id);
+    auto ctx = wire::make_context(o_.client);
+    auto reader = stub_->GetAvatar(ctx.get(), req);
+    std::string glb;
+    v1::AvatarChunk c;
+    while (reader->Read(&c)) glb += c.data();
+    const grpc::Status s = reader->Finish();
+    if (!s.ok()) throw Error(grpc_error("watch: GetAvatar", s));
+    write_file_atomic(path(), glb.data(), glb.size());
+    event("avatar", "\"bytes\":" + std::to_string(glb.size()) + ",\"path\":\"" + path() + "\"");
+  }
+
+  std::string path() const { return (std::filesystem::path(o_.out) / (m_.id + ".glb")).string(); }
+
+  void event(const char* kind, const std::string& fields) {
+    if (o_.json) {
+      std::printf("{\"event\":\"%s\",\"session\":\"%s\",%s,\"total_bytes\":%zu}\n", kind, m_.id.c_str(),
+                  fields.c_str(), bytes_);
+    } else {
+      std::printf("[%s] %-8s %s (received %.1f KB)\n", m_.id.c_str(), kind, fields.c_str(), bytes_ / 1024.0);
+    }
+    std::fflush(stdout);
+  }
+
+  WatchOptions o_;
+  std::unique_ptr<v1::Headcast::Stub> stub_;
+  std::unique_ptr<grpc::ClientContext> ctx_;
+  SessionMirror m_;
+  size_t bytes_ = 0;
+};
+
+CommandRegistrar registrar([](CLI::App& app) {
+  auto o = std::make_shared<WatchOptions>();
+  auto* cmd = app.add_subcommand("watch", "Receive a headcastd's avatar live and keep the newest GLB in a folder");
+  cmd->add_option("address", o->address, "headcastd address, host:port")->required();
+  cmd->add_option("--session", o->session, "Follow this session only (default: the kiosk, session after session)");
+  cmd->add_option("--out", o->out, "Folder for <session>.glb")->required();
+  cmd->add_option("--encoding", o->encoding, "Mesh positions: int16-delta (smallest), int16 or float32")
+      ->check(CLI::IsMember({"int16-delta", "int16", "float32"}))
+      ->capture_default_str();
+  cmd->add_option("--token-file", o->client.token_file, "Bearer token file (default: $HEADCAST_TOKEN)");
+  cmd->add_option("--tls-ca", o->client.tls_ca, "PEM CA certificates: connect with TLS");
+  cmd->add_flag("--skip-texture", o->skip_texture, "Geometry only");
+  cmd->add_flag("--json", o->json, "Progress as JSON lines");
+  cmd->add_flag("--exit-when-finished", o->exit_when_finished, "Exit after the first session finishes");
+  cmd->add_flag("--no-rig", o->no_rig, "Do not fetch the full rig (GetAvatar) when a session finishes");
+  cmd->callback([o] { Watcher(*o).run(); });
+});
+
+}  // namespace
+}  // namespace headcast::cli
