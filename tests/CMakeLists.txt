@@ -51,6 +51,7 @@ if(TARGET headcast_capture)
     add_dependencies(capture_tests headcast_v4l2_emulator)
   endif()
 endif()
+headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture)
 # CLI tests run the built `headcast` binary as a user would.
 headcast_test_suite(cli_tests cli headcast_core)
 if(TARGET cli_tests)

@@ -1,0 +1,63 @@
+#pragma once
+// The vocabulary shared by tracking (core/tracking/face_tracker.h), frame selection
+// (core/tracking/frame_selector.h) and their users (the CLI's `track`, the daemon).
+// capture -> track -> select -> reconstruct -> publish: these types are the arrows
+// between track, select and reconstruct.
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "core/landmarks/head_pose.h"
+#include "core/landmarks/landmark_detector.h"
+
+namespace headcast {
+
+enum class TrackingState { kSearching, kTracking };
+const char* tracking_state_name(TrackingState s);
+
+// One frame's tracking result.
+struct TrackedFace {
+  TrackingState state = TrackingState::kSearching;
+  bool found = false;         // a face was followed or detected in this frame
+  bool detected = false;      // the detector ran in this frame (not just the tracker)
+  FaceLandmarks landmarks;    // valid when found
+  HeadPose pose;              // raw (unsmoothed) pose of this frame, valid when found
+  HeadPose smoothed_pose;     // temporally smoothed pose (for display / live animation)
+  double fit_quality = 0;     // 0..1: how well the 68 points fit (re-detect when low)
+  uint64_t track_id = 0;      // changes whenever the tracker acquires a face anew (0: none yet)
+  int64_t timestamp_us = 0;
+  uint64_t sequence = 0;
+};
+
+// The three slots of the paper's frame picking: frontal, and the two ~30 degree views.
+// kLeft: yaw ~ -30 degrees (head turned to the subject's right, the camera sees the
+// subject's LEFT cheek); kRight: yaw ~ +30 degrees.
+enum class Slot { kFrontal = 0, kLeft = 1, kRight = 2 };
+constexpr int kNumSlots = 3;
+const char* slot_name(Slot s);
+
+// The factors of a frame's quality score, each in [0, 1] (frame_selector.h defines them).
+struct FrameFactors {
+  double pose = 0;       // yaw error to the slot's target
+  double pitch = 0;      // |pitch|
+  double roll = 0;       // |roll|
+  double sharpness = 0;  // contrast-normalised variance of the Laplacian in the face box
+  double size = 0;       // face height in pixels
+  double eyes = 0;       // eye aspect ratio (landmarks 37-48)
+  double stability = 0;  // landmark speed since the previous frame (motion blur, jitter)
+};
+
+// The best frame of one slot so far.
+struct SelectedFrame {
+  Slot slot = Slot::kFrontal;
+  cv::Mat image;            // BGR, the full frame (owned copy)
+  FaceLandmarks landmarks;
+  HeadPose pose;
+  double score = 0;         // quality score, higher is better (frame_selector.h defines it)
+  FrameFactors factors;     // what the score is made of
+  int64_t timestamp_us = 0;
+  uint64_t sequence = 0;
+};
+
+}  // namespace headcast
