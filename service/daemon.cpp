@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include <algorithm>
 #include <fstream>
 #include <mutex>
 #include <sstream>
@@ -71,9 +72,11 @@ Daemon::Daemon(const DaemonConfig& config) {
   grpc::ServerBuilder builder;
   builder.AddListeningPort(config.listen, creds, &port_);
   builder.RegisterService(&parts_->service);
-  // Frames up to 4x the push limit still arrive whole, so the handler can answer them
-  // RESOURCE_EXHAUSTED in band and the stream goes on; beyond that gRPC ends the stream.
-  builder.SetMaxReceiveMessageSize(static_cast<int>(std::min<size_t>(4 * config.max_push_frame_bytes, 1 << 30)));
+  // Frames up to 4x the push limit (at least 16 MiB) still arrive whole, so the handler
+  // can answer them RESOURCE_EXHAUSTED in band and the stream goes on; only beyond that
+  // does gRPC itself end the stream (also RESOURCE_EXHAUSTED).
+  builder.SetMaxReceiveMessageSize(
+      static_cast<int>(std::clamp<size_t>(4 * config.max_push_frame_bytes, size_t{16} << 20, size_t{1} << 30)));
   server_ = builder.BuildAndStart();
   if (!server_ || port_ == 0) throw Error("cannot listen on '" + config.listen + "'");
   server_->GetHealthCheckService()->SetServingStatus("headcast.v1.Headcast", true);

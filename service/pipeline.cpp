@@ -166,6 +166,9 @@ void Pipeline::handle_frame_locked(const capture::Frame& frame, const FollowedFa
   last_pose_.roll_deg = face.pose.roll_deg;
   for (int a = 0; a < 3; ++a) last_pose_.translation_cm[a] = face.pose.translation_cm[a];
 
+  HC_LOG_DEBUG("frame %llu: face %.0f px, yaw %.1f pitch %.1f roll %.1f",
+               static_cast<unsigned long long>(frame.sequence), face.landmarks.box.width, face.pose.yaw_deg,
+               face.pose.pitch_deg, face.pose.roll_deg);
   const std::optional<AvatarSlot> improved =
       selector_.offer(frame.bgr, face.landmarks, face.pose, frame.timestamp_us, frame.sequence);
   if (!improved) return;

@@ -26,6 +26,7 @@ endfunction()
 
 headcast_test_suite(core_tests core headcast_core)
 headcast_test_suite(shape_tests shape headcast_core)
+headcast_test_suite(texture_tests texture headcast_core)
 # Export tests (tests/core/export_*): tinygltf reads our GLBs back in the round-trip test
 # only. Without it that test fails and says to run scripts/setup.sh.
 find_package(TinyGLTF QUIET)
@@ -56,4 +57,12 @@ headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture)
 headcast_test_suite(cli_tests cli headcast_core)
 if(TARGET cli_tests)
   add_dependencies(cli_tests headcast)
+endif()
+# The daemon and its gRPC API (tests/service: units; tests/e2e: headcastd on 127.0.0.1).
+if(TARGET headcast_service)
+  headcast_test_suite(service_tests service headcast_service)
+  headcast_test_suite(e2e_tests e2e headcast_service)
+  if(TARGET e2e_tests)
+    add_dependencies(e2e_tests headcast headcastd)
+  endif()
 endif()

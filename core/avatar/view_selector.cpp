@@ -15,8 +15,10 @@ double ViewSelector::score(AvatarSlot slot, const FaceLandmarks& f, const HeadPo
   double target = 0, window = params_.frontal_window_deg;
   if (slot == AvatarSlot::kLeft) target = -params_.side_yaw_deg, window = params_.side_window_deg;
   if (slot == AvatarSlot::kRight) target = params_.side_yaw_deg, window = params_.side_window_deg;
-  return f.box.width * falloff(pose.yaw_deg - target, window) * falloff(pose.pitch_deg, params_.max_pitch_deg) *
-         falloff(pose.roll_deg, params_.max_roll_deg);
+  auto tilt = [&](double deg) {
+    return falloff(std::max(0.0, std::abs(deg) - params_.tilt_tolerance_deg), params_.tilt_window_deg);
+  };
+  return f.box.width * falloff(pose.yaw_deg - target, window) * tilt(pose.pitch_deg) * tilt(pose.roll_deg);
 }
 
 std::optional<AvatarSlot> ViewSelector::offer(const cv::Mat& bgr, const FaceLandmarks& landmarks,

@@ -5,7 +5,7 @@
 //
 // Score of a frame for a slot: face width in pixels (more pixels, better regions and
 // texture) times a triangle falloff in |yaw - slot yaw| over the slot's window and in
-// |pitch|, |roll|. A slot takes a frame only if it beats the slot's best by
+// |pitch|, |roll| beyond a tolerance. A slot takes a frame only if it beats the slot's best by
 // min_improvement: every accepted frame costs a reconstruction and a version on the wire,
 // and consecutive video frames differ by noise.
 #include <optional>
@@ -16,8 +16,10 @@ namespace headcast {
 
 struct ViewSelectorParams {
   double side_yaw_deg = 30;
-  double frontal_window_deg = 10, side_window_deg = 12;
-  double max_pitch_deg = 20, max_roll_deg = 20;
+  double frontal_window_deg = 10, side_window_deg = 15;
+  // Pitch and roll within the tolerance cost nothing (a person looking at a kiosk camera
+  // is rarely level with it); beyond it the score falls to 0 over the window.
+  double tilt_tolerance_deg = 8, tilt_window_deg = 15;
   double min_face_px = 80;
   double min_improvement = 0.10;  // relative score gain that replaces a slot's frame
 };

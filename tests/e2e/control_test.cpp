@@ -1,0 +1,198 @@
+// Daemons of their own: authentication, PushFrames limits, session control, and the
+// headcastd binary's SIGTERM handling.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "tests/e2e/e2e_support.h"
+
+namespace headcast::e2e {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+grpc::StatusCode stats_code(int port, const std::string& authorization) {
+  grpc::ClientContext ctx;
+  if (!authorization.empty()) ctx.AddMetadata("authorization", authorization);
+  v1::Stats s;
+  return stub(port)->GetStats(&ctx, {}, &s).error_code();
+}
+
+TEST(Auth, AWrongOrMissingTokenIsRefusedWithUnauthenticated) {
+  const std::string token_file = scratch_dir() + "/token";
+  std::ofstream(token_file) << "s3cret-token\n";
+  service::DaemonConfig c = test_config();
+  c.token_file = token_file;
+  service::Daemon d(c);
+  EXPECT_EQ(stats_code(d.port(), ""), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(stats_code(d.port(), "Bearer wrong"), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(stats_code(d.port(), "s3cret-token"), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(stats_code(d.port(), "Bearer s3cret-token"), grpc::StatusCode::OK);
+  // Streams too.
+  RecordingSubscriber anonymous(d.port());
+  EXPECT_EQ(anonymous.finish().error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_TRUE(anonymous.events().empty());
+  RecordingSubscriber authorised(d.port(), 0ms, "s3cret-token");
+  EXPECT_FALSE(authorised.wait_for_complete_session(30s).empty());
+}
+
+std::string jpeg_of(const cv::Mat& m) {
+  std::vector<uint8_t> b;
+  cv::imencode(".jpg", m, b, {cv::IMWRITE_JPEG_QUALITY, 90});
+  return {b.begin(), b.end()};
+}
+
+TEST(PushFrames, OversizedAndMalformedFramesAreRefusedInBandAndTheStreamGoesOn) {
+  service::DaemonConfig c = test_config();
+  c.max_push_frame_bytes = 200 * 1024;
+  c.max_push_fps = 1000;  // this test pushes back to back
+  service::Daemon d(c);
+
+  cv::VideoCapture clip(head_turn_clip());
+  cv::Mat frontal;
+  ASSERT_TRUE(clip.read(frontal));
+  const std::string good = jpeg_of(frontal);
+  ASSERT_LT(good.size(), c.max_push_frame_bytes);
+  cv::Mat noise(1400, 1400, CV_8UC3);
+  cv::randu(noise, 0, 255);
+  const std::string huge = jpeg_of(noise);  // incompressible: ~1.5 MB
+  ASSERT_GT(huge.size(), c.max_push_frame_bytes);
+  std::string broken = good.substr(0, 200);  // a JPEG header and nothing else
+  const std::string garbage = "this is not a JPEG at all";
+
+  grpc::ClientContext ctx;
+  auto stream = stub(d.port())->PushFrames(&ctx);
+  const std::vector<std::pair<std::string, int>> plan = {
+      {good, 0}, {huge, grpc::StatusCode::RESOURCE_EXHAUSTED}, {broken, grpc::StatusCode::INVALID_ARGUMENT},
+      {garbage, grpc::StatusCode::INVALID_ARGUMENT}, {good, 0}};
+  for (size_t i = 0; i < plan.size(); ++i) {
+    v1::PushedFrame f;
+    f.set_jpeg(plan[i].first);
+    f.set_sequence(i + 1);
+    ASSERT_TRUE(stream->Write(f));
+    v1::FrameAck ack;
+    ASSERT_TRUE(stream->Read(&ack)) << "the stream must go on after frame " << i;
+    EXPECT_EQ(ack.sequence(), i + 1);
+    EXPECT_EQ(ack.code(), plan[i].second) << "frame " << i << ": " << ack.message();
+  }
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+  grpc::ClientContext sctx;
+  v1::Stats s;
+  ASSERT_TRUE(stub(d.port())->GetStats(&sctx, {}, &s).ok());
+  EXPECT_EQ(s.frames_pushed(), 2u);
+  EXPECT_EQ(s.frames_rejected(), 3u);
+}
+
+TEST(PushFrames, FramesFasterThanTheRateLimitAreRefused) {
+  service::DaemonConfig c = test_config();
+  c.max_push_fps = 5;
+  service::Daemon d(c);
+  cv::Mat grey(240, 320, CV_8UC3, cv::Scalar(128, 128, 128));
+  const std::string jpeg = jpeg_of(grey);
+  grpc::ClientContext ctx;
+  auto stream = stub(d.port())->PushFrames(&ctx);
+  int ok = 0, refused = 0;
+  for (int i = 0; i < 10; ++i) {  // back to back: far above 5 fps
+    v1::PushedFrame f;
+    f.set_jpeg(jpeg);
+    f.set_sequence(i);
+    ASSERT_TRUE(stream->Write(f));
+    v1::FrameAck ack;
+    ASSERT_TRUE(stream->Read(&ack));
+    (ack.code() == 0 ? ok : refused)++;
+    if (ack.code() != 0) {
+      EXPECT_EQ(ack.code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    }
+  }
+  stream->WritesDone();
+  EXPECT_TRUE(stream->Finish().ok());
+  EXPECT_GE(ok, 1);
+  EXPECT_GE(refused, 5);
+}
+
+TEST(SessionControl, FinaliseWritesTheAvatarAndResetDiscards) {
+  service::DaemonConfig c = test_config();
+  c.gone_timeout_s = 30;  // only the RPCs end sessions here
+  c.out_dir = scratch_dir() + "/control_out";
+  service::Daemon d(c);
+  RecordingSubscriber sub(d.port());
+  // Wait for a first mesh.
+  std::string id;
+  for (int i = 0; i < 200 && id.empty(); ++i) {
+    for (const auto& e : sub.events())
+      if (e.kind == v1::AvatarUpdate::kMesh) id = e.session;
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_FALSE(id.empty());
+  grpc::ClientContext fctx;
+  v1::SessionInfo info;
+  ASSERT_TRUE(stub(d.port())->FinaliseSession(&fctx, {}, &info).ok());
+  EXPECT_EQ(info.session_id(), id);
+  for (int i = 0; i < 100 && !fs::exists(c.out_dir + "/" + id + ".glb"); ++i) std::this_thread::sleep_for(50ms);
+  EXPECT_TRUE(fs::exists(c.out_dir + "/" + id + ".glb"));
+  // The face is still there: a new session starts; reset discards it.
+  std::this_thread::sleep_for(500ms);
+  grpc::ClientContext rctx;
+  v1::SessionInfo reset;
+  ASSERT_TRUE(stub(d.port())->ResetSession(&rctx, {}, &reset).ok());
+  EXPECT_NE(reset.session_id(), id);
+  EXPECT_EQ(reset.state(), v1::DISCARDED);
+  std::this_thread::sleep_for(300ms);
+  grpc::ClientContext lctx;
+  v1::ListSessionsResponse list;
+  ASSERT_TRUE(stub(d.port())->ListSessions(&lctx, {}, &list).ok());
+  bool saw_finished = false, saw_discarded = false;
+  for (const auto& s : list.sessions()) {
+    if (s.session_id() == id) saw_finished = s.state() == v1::FINISHED && !s.glb_path().empty();
+    if (s.session_id() == reset.session_id()) saw_discarded = s.state() == v1::DISCARDED;
+  }
+  EXPECT_TRUE(saw_finished);
+  EXPECT_TRUE(saw_discarded);
+}
+
+// The real binary: flags, a config file, logs, and SIGTERM writing the live session.
+TEST(Headcastd, SigtermFinishesTheLiveSessionWritesItsAvatarAndExits) {
+  const std::string out = scratch_dir() + "/sigterm_out", log = scratch_dir() + "/headcastd.log";
+  const std::string config = scratch_dir() + "/headcastd.json";
+  std::ofstream(config) << "{\"gone_timeout_s\": 30, \"out_dir\": \"" << out << "\"}";
+  const std::string bin = std::string(HEADCAST_TEST_BINARY_DIR) + "/service/headcastd";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    freopen(log.c_str(), "w", stderr);
+    freopen((log + ".out").c_str(), "w", stdout);
+    const std::string source = "file:" + head_turn_clip() + "?realtime=1&loop=1";
+    execl(bin.c_str(), bin.c_str(), "--config", config.c_str(), "--source", source.c_str(), "--listen",
+          "127.0.0.1:0", "--db", small_db_path().c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait until the log says a first mesh was made.
+  bool meshed = false;
+  for (int i = 0; i < 300 && !meshed; ++i) {
+    std::this_thread::sleep_for(50ms);
+    std::ifstream in(log);
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    meshed = text.find("first mesh") != std::string::npos;
+  }
+  ASSERT_TRUE(meshed) << "headcastd made no mesh; see " << log;
+  kill(pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  std::vector<fs::path> glbs;
+  for (const auto& e : fs::directory_iterator(out)) glbs.push_back(e.path());
+  ASSERT_EQ(glbs.size(), 1u);
+  std::string vlog;
+  EXPECT_EQ(gltf_validator_errors(glbs[0].string(), vlog), 0) << vlog;
+}
+
+}  // namespace
+}  // namespace headcast::e2e

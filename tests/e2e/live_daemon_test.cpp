@@ -1,0 +1,250 @@
+// headcastd end to end, in-process on 127.0.0.1 with an ephemeral port: the rendered
+// head-turn clip (e2e_support.h) is the daemon's virtual camera, looping, so a new kiosk
+// session starts every ~1.8 s.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "tests/e2e/e2e_support.h"
+
+namespace headcast::e2e {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using Kind = v1::AvatarUpdate::KindCase;
+
+class LiveDaemon : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    service::DaemonConfig c = test_config();
+    c.out_dir = scratch_dir() + "/live_out";
+    out_dir_ = new std::string(c.out_dir);
+    daemon_ = new service::Daemon(c);
+  }
+  static void TearDownTestSuite() {
+    delete daemon_;
+    delete out_dir_;
+  }
+  static int port() { return daemon_->port(); }
+  static service::Daemon* daemon_;
+  static std::string* out_dir_;
+};
+service::Daemon* LiveDaemon::daemon_ = nullptr;
+std::string* LiveDaemon::out_dir_ = nullptr;
+
+v1::SessionInfo session_info(int port, const std::string& id) {
+  grpc::ClientContext ctx;
+  v1::ListSessionsResponse r;
+  EXPECT_TRUE(stub(port)->ListSessions(&ctx, {}, &r).ok());
+  for (const auto& s : r.sessions())
+    if (s.session_id() == id) return s;
+  return {};
+}
+
+uint64_t last_mesh_version(const std::vector<RecordingSubscriber::Event>& events) {
+  uint64_t v = 0;
+  for (const auto& e : events)
+    if (e.kind == Kind::kMesh) v = e.version;
+  return v;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+TEST_F(LiveDaemon, ASubscriberGetsStatusTopologyThenMeshUpdatesOfEachSession) {
+  RecordingSubscriber sub(port());
+  const std::string id = sub.wait_for_complete_session(30s);
+  ASSERT_FALSE(id.empty()) << "no complete session within 30 s";
+  const auto events = sub.events_of(id);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.front().kind, Kind::kStatus);
+  int topologies = 0;
+  size_t topology_at = 0, first_mesh_at = events.size();
+  uint64_t previous = 0;
+  int meshes = 0, textures = 0;
+  for (size_t i = 0; i < events.size(); ++i) {
+    const auto& e = events[i];
+    if (e.kind == Kind::kTopology) ++topologies, topology_at = i;
+    if (e.kind == Kind::kTexture) ++textures;
+    if (e.kind != Kind::kMesh) continue;
+    ++meshes;
+    first_mesh_at = std::min(first_mesh_at, i);
+    EXPECT_GT(e.version, previous) << "mesh versions must increase";
+    previous = e.version;
+    EXPECT_LE(e.bytes, 100u * 1024) << "a mesh update must stay under 100 KB";
+  }
+  EXPECT_EQ(topologies, 1);
+  EXPECT_LT(topology_at, first_mesh_at);
+  // The clip has a far and then a closer frontal view: two shapes.
+  EXPECT_GE(meshes, 2);
+  EXPECT_EQ(previous, session_info(port(), id).mesh_version());
+  std::cout << "[ e2e ] session " << id << ": " << meshes << " mesh updates, " << textures
+            << " texture chunks (0 until the texture pipeline is wired in)\n";
+}
+
+TEST_F(LiveDaemon, TwentyConcurrentSubscribersAllGetTheFinalVersion) {
+  std::vector<std::unique_ptr<RecordingSubscriber>> subs;
+  for (int i = 0; i < 20; ++i) subs.push_back(std::make_unique<RecordingSubscriber>(port()));
+  const std::string id = subs[0]->wait_for_complete_session(30s);
+  ASSERT_FALSE(id.empty());
+  const uint64_t final_version = session_info(port(), id).mesh_version();
+  ASSERT_GE(final_version, 1u);
+  for (auto& s : subs) {
+    ASSERT_EQ(s->wait_for_complete_session(10s), id);
+    EXPECT_EQ(last_mesh_version(s->events_of(id)), final_version);
+  }
+}
+
+TEST_F(LiveDaemon, ASlowSubscriberDoesNotDelayTheOthers) {
+  // 300 ms per message: the ~1 MB topology alone keeps its gRPC thread blocked in
+  // flow control while the others are served.
+  RecordingSubscriber slow(port(), 300ms);
+  std::vector<std::unique_ptr<RecordingSubscriber>> fast;
+  for (int i = 0; i < 5; ++i) fast.push_back(std::make_unique<RecordingSubscriber>(port()));
+  std::string id = fast[0]->wait_for_complete_session(30s);
+  ASSERT_FALSE(id.empty());
+  // A second complete session, so that the slow client has fallen well behind.
+  std::string id2;
+  for (int i = 0; i < 3 && (id2.empty() || id2 == id); ++i) {
+    std::this_thread::sleep_for(500ms);
+    for (const auto& e : fast[0]->events())
+      if (e.session != id && e.kind == Kind::kStatus && e.state == v1::FINISHED) id2 = e.session;
+  }
+  std::vector<double> lat;
+  for (auto& f : fast)
+    for (const auto& e : f->events())
+      if (e.kind == Kind::kMesh && e.latency_ms < 1000) lat.push_back(e.latency_ms);  // skip late joiners' first
+  const size_t slow_msgs = slow.events().size();
+  size_t fast_msgs = fast[0]->events().size();
+  std::cout << "[ e2e ] with a slow subscriber: fast delivery p50 " << percentile(lat, 0.5) << " ms, max "
+            << percentile(lat, 1.0) << " ms over " << lat.size() << " updates; slow client got " << slow_msgs
+            << " messages, a fast one " << fast_msgs << "\n";
+  ASSERT_FALSE(lat.empty());
+  EXPECT_LT(percentile(lat, 1.0), 250.0);
+  EXPECT_LT(slow_msgs, fast_msgs);
+}
+
+TEST_F(LiveDaemon, AClientThatDisconnectsMidStreamLeavesTheDaemonHealthy) {
+  {
+    RecordingSubscriber quitter(port());
+    const auto end = std::chrono::steady_clock::now() + 10s;
+    while (std::chrono::steady_clock::now() < end) {
+      const auto ev = quitter.events();
+      if (std::any_of(ev.begin(), ev.end(), [](const auto& e) { return e.kind == Kind::kTopology; })) break;
+      std::this_thread::sleep_for(20ms);
+    }
+    quitter.cancel();
+    EXPECT_EQ(quitter.finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+  // Raw connection dropped mid-write: a client with a tiny deadline.
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + 50ms);
+    auto reader = stub(port())->Subscribe(&ctx, {});
+    v1::AvatarUpdate u;
+    while (reader->Read(&u)) {
+    }
+    reader->Finish();
+  }
+  EXPECT_EQ(health_status(port(), ""), 1) << "SERVING";
+  EXPECT_EQ(health_status(port(), "headcast.v1.Headcast"), 1) << "SERVING";
+
+  RecordingSubscriber after(port());
+  EXPECT_FALSE(after.wait_for_complete_session(30s).empty());
+  // The two that left are unsubscribed (the stats count only the live one).
+  std::this_thread::sleep_for(300ms);
+  grpc::ClientContext sctx;
+  v1::Stats stats;
+  ASSERT_TRUE(stub(port())->GetStats(&sctx, {}, &stats).ok());
+  EXPECT_EQ(stats.subscribers(), 1u);
+}
+
+TEST_F(LiveDaemon, WatchCommandWritesTheNewestAvatarAndItValidates) {
+  const std::string out = scratch_dir() + "/watch_out";
+  const std::string cmd = "timeout 60 '" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' watch " +
+                          address(port()) + " --out '" + out + "' --json --exit-when-finished";
+  std::string stdout_text;
+  ASSERT_EQ(run_command(cmd, stdout_text), 0) << stdout_text;
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(stdout_text);
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_FALSE(lines.empty());
+  const std::string id = lines.back()["session"];
+  std::vector<std::string> kinds;
+  for (const auto& l : lines)
+    if (l["session"] == id) kinds.push_back(l["event"]);
+  const auto topo = std::find(kinds.begin(), kinds.end(), "topology");
+  const auto mesh = std::find(kinds.begin(), kinds.end(), "mesh");
+  ASSERT_NE(topo, kinds.end());
+  ASSERT_NE(mesh, kinds.end());
+  EXPECT_LT(topo - kinds.begin(), mesh - kinds.begin());
+  // FINISHED ends the watch, after the full rig was fetched.
+  EXPECT_EQ(kinds.back(), "avatar");
+  const std::string glb = out + "/" + id + ".glb";
+  ASSERT_TRUE(fs::exists(glb));
+  std::string log;
+  EXPECT_EQ(gltf_validator_errors(glb, log), 0) << log;
+  // The daemon kept the same finished avatar in --out-dir.
+  EXPECT_TRUE(fs::exists(*out_dir_ + "/" + id + ".glb"));
+}
+
+TEST_F(LiveDaemon, GetAvatarServesTheLatestGlbInChunks) {
+  RecordingSubscriber sub(port());
+  const std::string id = sub.wait_for_complete_session(30s);
+  ASSERT_FALSE(id.empty());
+  grpc::ClientContext ctx;
+  v1::GetAvatarRequest req;
+  req.set_session_id(id);
+  auto reader = stub(port())->GetAvatar(&ctx, req);
+  std::string glb;
+  v1::AvatarChunk c;
+  uint64_t total = 0;
+  int chunks = 0;
+  while (reader->Read(&c)) {
+    EXPECT_EQ(c.offset(), glb.size());
+    EXPECT_LE(c.data().size(), 1u << 20);
+    glb += c.data();
+    total = c.total_size();
+    ++chunks;
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(glb.size(), total);
+  EXPECT_GT(chunks, 1);
+  const std::string path = scratch_dir() + "/get_avatar.glb";
+  std::ofstream(path, std::ios::binary).write(glb.data(), static_cast<std::streamsize>(glb.size()));
+  std::string log;
+  EXPECT_EQ(gltf_validator_errors(path, log), 0) << log;
+
+  grpc::ClientContext ctx2;
+  req.set_session_id("no-such-session");
+  auto missing = stub(port())->GetAvatar(&ctx2, req);
+  while (missing->Read(&c)) {
+  }
+  EXPECT_EQ(missing->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST_F(LiveDaemon, WatchPoseStreamsPosesAtCameraRate) {
+  grpc::ClientContext ctx;
+  auto reader = stub(port())->WatchPose(&ctx, {});
+  v1::Pose p;
+  int n = 0, found = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  while (n < 20 && reader->Read(&p)) ++n, found += p.found();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ctx.TryCancel();
+  reader->Finish();
+  EXPECT_EQ(n, 20);
+  EXPECT_GT(found, 0);
+  EXPECT_LT(s, 4.0) << "20 poses of a 10 fps camera";
+}
+
+}  // namespace
+}  // namespace headcast::e2e
