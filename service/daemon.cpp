@@ -49,7 +49,7 @@ struct Daemon::Parts {
         hub(stats),
         pipeline(model, shape, topology, make_dlib_landmark_detector(c.landmark_model),
                  capture::open_frame_source(c.source.empty() ? default_source() : c.source), hub, stats,
-                 PipelineConfig{c.gone_timeout_s, c.out_dir, {}}),
+                 PipelineConfig{c.gone_timeout_s, c.out_dir, {}, {}}),
         service(model, topology, hub, pipeline, stats, c.token_file.empty() ? "" : read_token_file(c.token_file),
                 ServiceLimits{c.max_push_frame_bytes, c.max_push_fps, 1 << 20}) {}
 };

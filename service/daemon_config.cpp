@@ -55,7 +55,7 @@ void DaemonConfig::check() const {
   if (max_push_frame_bytes == 0) throw Error("max_push_frame_bytes must be positive");
 }
 
-std::string default_source() { return "images:" + data_path("samples") + "?fps=10&loop=1"; }
+std::string default_source() { return "file:" + data_path("samples/head_turn.avi") + "?realtime=1&loop=1"; }
 
 std::string read_token_file(const std::string& path) {
   std::ifstream in(path);

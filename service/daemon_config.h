@@ -26,8 +26,8 @@ struct DaemonConfig {
   void check() const;
 };
 
-// The bundled sample as a virtual camera: the folder data/samples played as a looping
-// 10 fps camera (the still sample photo; see README).
+// The bundled sample video (data/samples/head_turn.avi: a rendered person who holds
+// still, then turns to +-40 degrees) as a looping real-time virtual camera.
 std::string default_source();
 
 // The token in a token file (surrounding whitespace trimmed). Throws Error if it is

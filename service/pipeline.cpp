@@ -51,7 +51,7 @@ Pipeline::Pipeline(const FaceModel& model, const ShapeReconstructor& shape, cons
     : model_(model),
       shape_(shape),
       topology_(topology),
-      follower_(std::move(detector), LandmarkModelPoints::from_model(model)),
+      tracker_(std::move(detector), LandmarkModelPoints::from_model(model), config.tracking),
       source_(std::move(source)),
       hub_(hub),
       stats_(stats),
@@ -129,9 +129,9 @@ void Pipeline::tracking_loop() {
         end_session_locked(false);
       continue;
     }
-    FollowedFace face;
+    TrackedFace face;
     try {
-      face = follower_.track(f->bgr);
+      face = tracker_.track(f->bgr, f->timestamp_us, f->sequence);
     } catch (const Error& e) {
       HC_LOG_WARN("tracking: %s", e.what());
       continue;
@@ -147,7 +147,13 @@ void Pipeline::tracking_loop() {
   }
 }
 
-void Pipeline::handle_frame_locked(const capture::Frame& frame, const FollowedFace& face, Clock::time_point now) {
+void Pipeline::handle_frame_locked(const capture::Frame& frame, const TrackedFace& face, Clock::time_point now) {
+  if (face.found) {
+    last_face_seen_ = now;
+    if (live_id_.empty()) start_session_locked();  // resets the selector for the new person
+  }
+  // Every frame, found or not: the selector's stability factor needs consecutive frames.
+  const std::vector<SelectedFrame> improved = selector_.offer(frame.bgr, face);
   last_pose_ = PoseSample{};
   last_pose_.found = face.found;
   last_pose_.timestamp_us = frame.timestamp_us;
@@ -158,24 +164,26 @@ void Pipeline::handle_frame_locked(const capture::Frame& frame, const FollowedFa
       end_session_locked(false);
     return;
   }
-  last_face_seen_ = now;
-  if (live_id_.empty()) start_session_locked();
   last_pose_.session_id = live_id_;
-  last_pose_.yaw_deg = face.pose.yaw_deg;
-  last_pose_.pitch_deg = face.pose.pitch_deg;
-  last_pose_.roll_deg = face.pose.roll_deg;
-  for (int a = 0; a < 3; ++a) last_pose_.translation_cm[a] = face.pose.translation_cm[a];
+  // The smoothed pose: it drives a live avatar, where the raw pose's jitter would show.
+  last_pose_.yaw_deg = face.smoothed_pose.yaw_deg;
+  last_pose_.pitch_deg = face.smoothed_pose.pitch_deg;
+  last_pose_.roll_deg = face.smoothed_pose.roll_deg;
+  for (int a = 0; a < 3; ++a) last_pose_.translation_cm[a] = face.smoothed_pose.translation_cm[a];
 
-  HC_LOG_DEBUG("frame %llu: face %.0f px, yaw %.1f pitch %.1f roll %.1f",
+  HC_LOG_DEBUG("frame %llu: face %.0f px, yaw %.1f pitch %.1f roll %.1f, fit %.2f",
                static_cast<unsigned long long>(frame.sequence), face.landmarks.box.width, face.pose.yaw_deg,
-               face.pose.pitch_deg, face.pose.roll_deg);
-  const std::optional<AvatarSlot> improved =
-      selector_.offer(frame.bgr, face.landmarks, face.pose, frame.timestamp_us, frame.sequence);
-  if (!improved) return;
-  const AvatarSlots& slots = selector_.slots();
-  if (*improved == AvatarSlot::kFrontal && slots.revision[0] == 1) first_frontal_ = now;
-  HC_LOG_INFO("session %s: better %s view (yaw %.1f, score %.0f)", live_id_.c_str(), avatar_slot_name(*improved),
-              face.pose.yaw_deg, slots.best[static_cast<int>(*improved)]->score);
+               face.pose.pitch_deg, face.pose.roll_deg, face.fit_quality);
+  if (improved.empty()) return;
+  for (const SelectedFrame& s : improved) {
+    const int i = static_cast<int>(s.slot);  // Slot and AvatarSlot share their order
+    slots_.best[i] = AvatarView{s.image, s.landmarks, s.pose, s.score, s.timestamp_us, s.sequence};
+    ++slots_.revision[i];
+    if (s.slot == Slot::kFrontal && slots_.revision[i] == 1) first_frontal_ = now;
+    HC_LOG_DEBUG("session %s: better %s view (yaw %.1f, score %.3f)", live_id_.c_str(), slot_name(s.slot),
+                 s.pose.yaw_deg, s.score);
+  }
+  const AvatarSlots& slots = slots_;
   if (jobs_.put({live_id_, slots, false, false, first_frontal_})) ++stats_.jobs_superseded;
   const PoseSample pose = last_pose_;
   update_view(live_id_, [&](SessionView& v) {
@@ -188,13 +196,14 @@ void Pipeline::handle_frame_locked(const capture::Frame& frame, const FollowedFa
 
 void Pipeline::start_session_locked() {
   live_id_ = make_session_id(++session_counter_);
+  slots_ = {};
   selector_.reset();
   ++stats_.sessions_started;
   HC_LOG_INFO("session %s started: a face appeared", live_id_.c_str());
   update_view(live_id_, [&](SessionView& v) {
     v.state = SessionState::kLive;
     v.started_unix_ms = unix_ms();
-    v.message = guidance(selector_.slots());
+    v.message = guidance(slots_);
   });
 }
 
@@ -203,7 +212,8 @@ SessionPtr Pipeline::end_session_locked(bool discard) {
   live_id_.clear();
   HC_LOG_INFO("session %s %s", id.c_str(), discard ? "reset" : "ended: finishing its avatar");
   // The worker publishes the final state once the last version is made (and written).
-  jobs_.put({id, selector_.slots(), !discard, discard, first_frontal_});
+  jobs_.put({id, slots_, !discard, discard, first_frontal_});
+  slots_ = {};
   selector_.reset();
   std::lock_guard<std::mutex> lock(views_mutex_);
   auto it = views_.find(id);

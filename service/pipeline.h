@@ -20,9 +20,10 @@
 
 #include "capture/frame_source.h"
 #include "core/avatar/avatar_topology.h"
-#include "core/avatar/view_selector.h"
+#include "core/avatar/incremental_avatar.h"
+#include "core/tracking/face_tracker.h"
+#include "core/tracking/frame_selector.h"
 #include "service/avatar_hub.h"
-#include "service/face_follower.h"
 #include "service/job_board.h"
 #include "service/push_source.h"
 
@@ -36,7 +37,8 @@ namespace headcast::service {
 struct PipelineConfig {
   double gone_timeout_s = 2.0;
   std::string out_dir;  // empty: finished avatars are kept in memory only
-  ViewSelectorParams selection;
+  SelectorParams selection;
+  TrackerParams tracking;
 };
 
 class Pipeline {
@@ -67,7 +69,7 @@ class Pipeline {
   // Under session_mutex_.
   void start_session_locked();
   SessionPtr end_session_locked(bool discard);
-  void handle_frame_locked(const capture::Frame& frame, const FollowedFace& face,
+  void handle_frame_locked(const capture::Frame& frame, const TrackedFace& face,
                            std::chrono::steady_clock::time_point now);
 
   // Applies `change` to the session's record and publishes a copy of it.
@@ -77,7 +79,7 @@ class Pipeline {
   const FaceModel& model_;
   const ShapeReconstructor& shape_;
   const AvatarTopology& topology_;
-  FaceFollower follower_;
+  FaceTracker tracker_;  // tracking thread only
   std::unique_ptr<capture::FrameSource> source_;
   AvatarHub& hub_;
   DaemonStats& stats_;
@@ -92,7 +94,8 @@ class Pipeline {
   // The live session (tracking thread and session-control RPCs).
   std::mutex session_mutex_;
   std::string live_id_;
-  ViewSelector selector_;
+  FrameSelector selector_;
+  AvatarSlots slots_;  // the selector's best frames, with revisions
   std::chrono::steady_clock::time_point last_face_seen_{}, first_frontal_{};
   PoseSample last_pose_;
   uint64_t session_counter_ = 0;

@@ -161,6 +161,17 @@ std::string RecordingSubscriber::wait_for_complete_session(std::chrono::seconds 
   return "";
 }
 
+bool RecordingSubscriber::wait_for_finished(const std::string& session, std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    for (const Event& e : events())
+      if (e.session == session && e.kind == v1::AvatarUpdate::kStatus && e.state == v1::FINISHED) return true;
+    if (done_) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
 void RecordingSubscriber::cancel() { ctx_.TryCancel(); }
 
 grpc::Status RecordingSubscriber::finish() {

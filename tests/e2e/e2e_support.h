@@ -60,6 +60,8 @@ class RecordingSubscriber {
   // Waits until some session that this subscriber saw from its very beginning (topology
   // before any mesh) finished; returns its id, or "" on timeout.
   std::string wait_for_complete_session(std::chrono::seconds timeout);
+  // Waits until this subscriber received the FINISHED status of `session`.
+  bool wait_for_finished(const std::string& session, std::chrono::seconds timeout);
   std::vector<Event> events() const;
   std::vector<Event> events_of(const std::string& session) const;
   void cancel();

@@ -98,7 +98,7 @@ TEST_F(LiveDaemon, TwentyConcurrentSubscribersAllGetTheFinalVersion) {
   const uint64_t final_version = session_info(port(), id).mesh_version();
   ASSERT_GE(final_version, 1u);
   for (auto& s : subs) {
-    ASSERT_EQ(s->wait_for_complete_session(10s), id);
+    ASSERT_TRUE(s->wait_for_finished(id, 10s));
     EXPECT_EQ(last_mesh_version(s->events_of(id)), final_version);
   }
 }
