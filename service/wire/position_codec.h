@@ -7,8 +7,9 @@
 // (q of every position for x, then y, then z), each plane as successive differences
 // (int16, wrapping), then all low bytes followed by all high bytes, then zlib (deflate)
 // if that is smaller. Why: a mesh update must stay under 100 KB, and plain int16 of the
-// ~22k exported positions is 130 KB. Neighbouring vertex ids lie close on the ICT mesh,
-// so the differences are small and the high bytes nearly constant, which deflate squeezes.
+// 25959 exported positions is 156 KB. Neighbouring vertex ids lie close on the ICT mesh,
+// so the differences are small and the high bytes nearly constant, which deflate squeezes:
+// 77-83 KB for sampled identities (tests/service/position_codec_test.cpp).
 #include <array>
 #include <cstdint>
 #include <string>

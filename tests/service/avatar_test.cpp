@@ -1,0 +1,124 @@
+// core/avatar: the topology matches the GLB's export mesh, the wire mesh rebuilds it, and
+// the incremental avatar makes a version only when a slot changed something.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/avatar/avatar_glb.h"
+#include "core/avatar/incremental_avatar.h"
+#include "core/database/head_database.h"
+#include "core/io/glb_writer.h"
+#include "core/landmarks/landmark_detector.h"
+#include "core/model/face_model.h"
+#include "headcast/v1/headcast.pb.h"
+#include "service/wire/avatar_messages.h"
+
+namespace headcast {
+namespace {
+
+const FaceModel& model() {
+  static const FaceModel m = FaceModel::load(std::string(HEADCAST_TEST_DATA_DIR) + "/ict");
+  return m;
+}
+
+TEST(AvatarTopology, ExpandsToTheExportMeshPositions) {
+  const AvatarTopology t = AvatarTopology::build(model());
+  const ExportMesh mesh = build_export_mesh(model(), model().neutral());
+  ASSERT_EQ(t.num_export_vertices(), mesh.num_vertices());
+  EXPECT_LT(t.num_positions(), mesh.num_vertices());  // seams are sent once
+  const std::vector<float> expanded = t.expand(t.positions_m(model().neutral()));
+  ASSERT_EQ(expanded.size(), mesh.positions.size());
+  for (size_t i = 0; i < expanded.size(); ++i) ASSERT_NEAR(expanded[i], mesh.positions[i], 1e-6f);
+  EXPECT_EQ(t.primitives.size(), mesh.primitives.size());
+  EXPECT_EQ(t.landmark_positions.size(), 68u);
+  EXPECT_EQ(t.morph_target_names.size(), 53u);
+}
+
+TEST(AvatarTopology, SurvivesTheWireAndRebuildsAnEncodableMesh) {
+  const AvatarTopology t = AvatarTopology::build(model());
+  v1::Topology msg;
+  wire::fill_topology(t, &msg);
+  std::printf("[ avatar ] topology message: %zu bytes\n", msg.ByteSizeLong());
+  const AvatarTopology back = wire::topology_from_proto(msg);
+  EXPECT_EQ(back.position_index, t.position_index);
+  EXPECT_EQ(back.base_positions_m, t.base_positions_m);
+  const ExportMesh m = wire::export_mesh_from_wire(back, back.base_positions_m, nullptr);
+  EXPECT_NO_THROW(check_export_mesh(m));
+  EXPECT_GT(encode_glb(m).size(), 1000u);
+  msg.mutable_position_index()->Set(0, 1u << 30);
+  EXPECT_THROW(wire::topology_from_proto(msg), std::exception);
+}
+
+class IncrementalAvatarTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    db_ = new HeadDatabase(HeadDatabase::build(model(), sample_database_heads(model(), 12, 5)));
+    shape_ = new ShapeReconstructor(model(), *db_);
+    const cv::Mat img = cv::imread(std::string(HEADCAST_TEST_DATA_DIR) + "/samples/frontal.jpg");
+    view_ = new AvatarView{img, make_dlib_landmark_detector()->detect(img).at(0), {}, 1.0, 0, 0};
+  }
+  static void TearDownTestSuite() {
+    delete shape_;
+    delete db_;
+    delete view_;
+  }
+  static HeadDatabase* db_;
+  static ShapeReconstructor* shape_;
+  static AvatarView* view_;
+};
+HeadDatabase* IncrementalAvatarTest::db_ = nullptr;
+ShapeReconstructor* IncrementalAvatarTest::shape_ = nullptr;
+AvatarView* IncrementalAvatarTest::view_ = nullptr;
+
+TEST_F(IncrementalAvatarTest, VersionsFollowSlotRevisions) {
+  IncrementalAvatar avatar(*shape_);
+  AvatarSlots slots;
+  EXPECT_FALSE(avatar.update(slots)) << "no frontal, no shape";
+  slots.best[1] = *view_;  // a side view alone
+  slots.revision[1] = 1;
+  EXPECT_FALSE(avatar.update(slots));
+  slots.best[0] = *view_;
+  slots.revision[0] = 1;
+  auto v1 = avatar.update(slots);
+  ASSERT_TRUE(v1);
+  EXPECT_EQ(v1->mesh_version, 1u);
+  EXPECT_EQ(v1->texture_version, 0u);
+  EXPECT_FALSE(avatar.update(slots)) << "nothing changed";
+  slots.revision[2] = 1;
+  slots.best[2] = *view_;
+  EXPECT_FALSE(avatar.update(slots)) << "without a texture function a side view changes nothing";
+  slots.revision[0] = 2;
+  auto v2 = avatar.update(slots);
+  ASSERT_TRUE(v2);
+  EXPECT_EQ(v2->mesh_version, 2u);
+  // Every version is a complete avatar.
+  EXPECT_GT(encode_avatar_glb(model(), *v2).size(), 100000u);
+}
+
+TEST_F(IncrementalAvatarTest, SideViewsRetextureWhenATextureFunctionIsGiven) {
+  int calls = 0;
+  IncrementalAvatar avatar(*shape_, [&](const std::vector<float>&, const AvatarSlots&) {
+    ++calls;
+    cv::Mat img(64, 64, CV_8UC3, cv::Scalar(90, 120, 200));
+    std::vector<uint8_t> jpg;
+    cv::imencode(".jpg", img, jpg);
+    return std::optional<ExportTexture>(ExportTexture{"image/jpeg", jpg});
+  });
+  AvatarSlots slots;
+  slots.best[0] = *view_;
+  slots.revision[0] = 1;
+  auto v1 = avatar.update(slots);
+  ASSERT_TRUE(v1);
+  EXPECT_EQ(v1->texture_version, 1u);
+  slots.best[1] = *view_;
+  slots.revision[1] = 1;
+  auto v2 = avatar.update(slots);
+  ASSERT_TRUE(v2);
+  EXPECT_EQ(v2->mesh_version, 1u) << "a side view keeps the shape";
+  EXPECT_EQ(v2->texture_version, 2u);
+  EXPECT_EQ(calls, 2);
+  EXPECT_GT(encode_avatar_glb(model(), *v2).size(), 100000u);
+}
+
+}  // namespace
+}  // namespace headcast
