@@ -97,6 +97,7 @@ void track_frames(benchmark::State& state, bool select) {
   }
   const TrackerStats& st = tracker.stats();
   state.counters["detections_per_frame"] = double(st.detections) / double(i);
+  state.counters["refits_per_frame"] = double(st.refits) / double(i);
   state.counters["found_fraction"] = double(found) / double(i);
   state.counters["jpeg_kB"] = double(jpeg_bytes) / double(i) / 1024.0;
 }

@@ -97,11 +97,14 @@ FaceTracker::Fit FaceTracker::fit(const cv::Mat& image, const cv::Rect2f& box) c
   return f;
 }
 
-FaceTracker::Fit FaceTracker::follow(const cv::Mat& image) const {
+FaceTracker::Fit FaceTracker::follow(const cv::Mat& image) {
   Fit f = fit(image, last_.implied_box);
   // The face moved further than the predictor can follow from one box: once more from
   // where the points say it is now.
-  if (f.pose_ok && iou(f.implied_box, f.box) < params_.refit_iou) f = fit(image, f.implied_box);
+  if (f.pose_ok && iou(f.implied_box, f.box) < params_.refit_iou) {
+    ++stats_.refits;
+    f = fit(image, f.implied_box);
+  }
   return f;
 }
 

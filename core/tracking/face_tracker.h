@@ -69,6 +69,7 @@ struct TrackerStats {
   uint64_t detections = 0;          // detector runs
   uint64_t lost = 0;                // tracks ended because the fit went bad
   uint64_t reanchored = 0;          // detections that matched the tracked face
+  uint64_t refits = 0;              // second shape-predictor fits after fast motion
 };
 
 class FaceTracker {
@@ -100,7 +101,7 @@ class FaceTracker {
   cv::Mat checked(const cv::Mat& image);
   std::vector<FaceLandmarks> detect(const cv::Mat& image);
   Fit fit(const cv::Mat& image, const cv::Rect2f& box) const;
-  Fit follow(const cv::Mat& image) const;
+  Fit follow(const cv::Mat& image);
   Fit from_detection(const cv::Mat& image, const FaceLandmarks& detection);
   // confirmed: a detection just found the face, so its appearance needs no check.
   double quality(const Fit& f, bool confirmed) const;

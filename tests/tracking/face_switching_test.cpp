@@ -87,7 +87,9 @@ TEST(FaceSwitching, ReDetectsWhenTheFaceJumps) {
       EXPECT_EQ(detect_calls, calls_before + 1);
       EXPECT_EQ(t.track_id, 2u) << "the cut should start a new track";
     }
-    if (i > 0 && i != 12) EXPECT_FALSE(t.detected) << "frame " << i << ": needless detection";
+    if (i > 0 && i != 12) {
+      EXPECT_FALSE(t.detected) << "frame " << i << ": needless detection";
+    }
   }
   EXPECT_EQ(tracker.stats().lost, 1u);
 }

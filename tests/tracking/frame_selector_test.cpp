@@ -1,5 +1,5 @@
-// The frame selector's score, one factor at a time, on a real tracked frame of the
-// synthetic subject (dlib's points on a render) with one thing changed.
+// The frame selector's score, one factor at a time, on a frame of the synthetic subject
+// with one thing changed.
 #include "core/tracking/frame_selector.h"
 
 #include <gtest/gtest.h>
@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
+#include "core/tracking/face_box.h"
 #include "tests/tracking/tracking_support.h"
 
 namespace headcast {
@@ -19,14 +20,26 @@ struct Sample {
   TrackedFace face;
 };
 
-// A frontal frame and its tracking result (computed once).
+// A frontal frame and a tracking result for it: the render's exact points and the pose
+// solved from them, so that these tests need no detector and each factor is what the
+// test makes it.
 const Sample& frontal() {
   static const Sample s = [] {
     const SyntheticSubject subject(testing::ict_model(), SubjectSetup{});
+    const HeadRender r = subject.render({});
     Sample out;
-    out.image = subject.render({}).image;
-    FaceTracker tracker = testing::make_tracker();
-    out.face = tracker.track(out.image, 0, 0);
+    out.image = r.image;
+    TrackedFace& f = out.face;
+    f.state = TrackingState::kTracking;
+    f.found = true;
+    f.track_id = 1;
+    f.fit_quality = 1;
+    f.landmarks.points = r.landmarks;
+    f.landmarks.box = FaceBoxModel(testing::neutral_points())
+                          .box(r.landmarks, nullptr, subject.focal_px());
+    f.pose = estimate_head_pose(r.landmarks, testing::neutral_points(),
+                                PoseIntrinsics::for_image(r.image.size()), JawHandling::kAllPoints);
+    f.smoothed_pose = f.pose;
     return out;
   }();
   return s;

@@ -33,30 +33,30 @@ struct HeadTurnRun {
   int slot_events = 0;
 };
 
-const HeadTurnRun& head_turn_run() {
-  static const HeadTurnRun run = [] {
-    HeadTurnRun r;
-    TempDir dir;
-    const std::string path = dir.file("head_turn.avi");
-    const SyntheticSubject subject(testing::ict_model(), SubjectSetup{});
-    r.truth = testing::write_head_turn_video(path, HeadTurnScript{}, subject);
-    FaceTracker tracker = testing::make_tracker();
-    FrameSelector selector;
-    const auto source = capture::open_frame_source("file:" + path + "?realtime=0");
-    capture::Frame frame;
-    while (source->read(frame, std::chrono::seconds(5))) {
-      r.tracked.push_back(tracker.track(frame.bgr, frame.timestamp_us, frame.sequence));
-      r.slot_events += int(selector.offer(frame.bgr, r.tracked.back()).size());
-    }
-    for (int i = 0; i < kNumSlots; ++i) r.best[i] = selector.best(Slot(i));
-    r.stats = tracker.stats();
-    return r;
-  }();
-  return run;
+// Writes the clip, reads it back through capture, tracks and selects.
+HeadTurnRun head_turn_run() {
+  HeadTurnRun r;
+  TempDir dir;
+  const std::string path = dir.file("head_turn.avi");
+  const SyntheticSubject subject(testing::ict_model(), SubjectSetup{});
+  r.truth = testing::write_head_turn_video(path, HeadTurnScript{}, subject);
+  FaceTracker tracker = testing::make_tracker();
+  FrameSelector selector;
+  const auto source = capture::open_frame_source("file:" + path + "?realtime=0");
+  capture::Frame frame;
+  while (source->read(frame, std::chrono::seconds(5))) {
+    r.tracked.push_back(tracker.track(frame.bgr, frame.timestamp_us, frame.sequence));
+    r.slot_events += int(selector.offer(frame.bgr, r.tracked.back()).size());
+  }
+  for (int i = 0; i < kNumSlots; ++i) r.best[i] = selector.best(Slot(i));
+  r.stats = tracker.stats();
+  return r;
 }
 
-TEST(HeadTurnTracking, FollowsEveryFrameWithFewDetections) {
-  const HeadTurnRun& r = head_turn_run();
+// The checks share one run of the pipeline (3 s; CTest runs each TEST in a process of its
+// own), so they are sections of one test.
+void follows_every_frame_with_few_detections(const HeadTurnRun& r) {
+  SCOPED_TRACE("follows every frame with few detections");
   ASSERT_EQ(r.tracked.size(), r.truth.size());
   for (const TrackedFace& t : r.tracked) {
     EXPECT_TRUE(t.found) << "frame " << t.sequence;
@@ -65,13 +65,13 @@ TEST(HeadTurnTracking, FollowsEveryFrameWithFewDetections) {
   EXPECT_EQ(r.stats.lost, 0u);
   // The first frame plus the safety net every 30 frames: nothing else should fire.
   EXPECT_LE(r.stats.detections, 1 + r.truth.size() / 30 + 1);
-  std::printf("detector ran on %llu of %zu frames, re-anchored %llu\n",
+  std::printf("detector ran on %llu of %zu frames, re-anchored %llu, refits %llu\n",
               (unsigned long long)r.stats.detections, r.truth.size(),
-              (unsigned long long)r.stats.reanchored);
+              (unsigned long long)r.stats.reanchored, (unsigned long long)r.stats.refits);
 }
 
-TEST(HeadTurnTracking, MeanYawErrorIsWithinThreeDegrees) {
-  const HeadTurnRun& r = head_turn_run();
+void mean_yaw_error_is_within_three_degrees(const HeadTurnRun& r) {
+  SCOPED_TRACE("mean yaw error within 3 degrees");
   ASSERT_EQ(r.tracked.size(), r.truth.size());
   double raw = 0, smoothed = 0, pitch = 0, worst = 0;
   int n = 0;
@@ -92,8 +92,8 @@ TEST(HeadTurnTracking, MeanYawErrorIsWithinThreeDegrees) {
   EXPECT_LE(smoothed / n, 3.0);
 }
 
-TEST(HeadTurnTracking, SmoothedPoseFollowsTheTurnWithoutLargeLag) {
-  const HeadTurnRun& r = head_turn_run();
+void smoothed_pose_follows_the_turn_without_large_lag(const HeadTurnRun& r) {
+  SCOPED_TRACE("smoothed pose without large lag");
   ASSERT_EQ(r.tracked.size(), r.truth.size());
   // The head turns at up to 28 deg/s; a filter that lagged by a third of a second would be
   // ~9 degrees behind. The One-Euro filter stays within a few degrees of the raw pose.
@@ -104,8 +104,8 @@ TEST(HeadTurnTracking, SmoothedPoseFollowsTheTurnWithoutLargeLag) {
   EXPECT_LT(worst, 4.0);
 }
 
-TEST(HeadTurnTracking, SelectsAFrameForEverySlotNearItsTarget) {
-  const HeadTurnRun& r = head_turn_run();
+void selects_a_frame_for_every_slot_near_its_target(const HeadTurnRun& r) {
+  SCOPED_TRACE("a frame for every slot near its target");
   const double target[kNumSlots] = {0, -30, 30};
   // The frontal slot must come from the still hold; the side slots are held to the bound
   // the file header explains.
@@ -126,6 +126,14 @@ TEST(HeadTurnTracking, SelectsAFrameForEverySlotNearItsTarget) {
   }
   // A slot is replaced only when clearly better: a handful of events, not one per frame.
   EXPECT_LT(r.slot_events, 40);
+}
+
+TEST(HeadTurnTracking, TracksPosesAndSelectsTheThreeViews) {
+  const HeadTurnRun r = head_turn_run();
+  follows_every_frame_with_few_detections(r);
+  mean_yaw_error_is_within_three_degrees(r);
+  smoothed_pose_follows_the_turn_without_large_lag(r);
+  selects_a_frame_for_every_slot_near_its_target(r);
 }
 
 }  // namespace
