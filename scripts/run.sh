@@ -1,16 +1,14 @@
 #!/usr/bin/env bash
 # The README's main command: installs what is missing, builds headcast (Release), and
-# runs the main job on the embedded default, the bundled sample photo:
-#   headcast reconstruct --frontal data/samples/frontal.jpg -o out/head.glb --obj out/head.obj
-# Extra arguments are passed to `headcast reconstruct` (e.g. --frontal my_photo.jpg).
+# starts the daemon on the embedded default, the bundled head-turn video played as a
+# looping virtual camera (data/samples/head_turn.avi), serving gRPC on 127.0.0.1:50051
+# and writing each finished avatar to out/avatars/<session>.glb.
+# Extra arguments go to headcastd (e.g. --source v4l2:/dev/video0 --listen 0.0.0.0:50051).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 BUILD_DIR=${BUILD_DIR:-build}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$BUILD_DIR" -j "$(nproc)" --target headcast
-mkdir -p out
-if [ "$#" -eq 0 ]; then
-  set -- --frontal data/samples/frontal.jpg
-fi
-"$BUILD_DIR"/client/headcast reconstruct -o out/head.glb --obj out/head.obj "$@"
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target headcast headcastd
+mkdir -p out/avatars
+exec "$BUILD_DIR"/service/headcastd --out-dir out/avatars "$@"
