@@ -1,0 +1,81 @@
+#include "core/texture/skin_tone.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "core/common/error.h"
+
+namespace headcast {
+namespace {
+
+std::vector<cv::Point> polygon(const Landmarks2d& lm, int first, int last) {
+  std::vector<cv::Point> out;
+  for (int i = first; i <= last; ++i) out.push_back(cv::Point(cvRound(lm[i].x * 16), cvRound(lm[i].y * 16)));
+  return out;
+}
+
+double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+double linear_to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
+
+}  // namespace
+
+cv::Mat face_skin_mask(cv::Size size, const Landmarks2d& lm) {
+  cv::Mat mask = cv::Mat::zeros(size, CV_8U);
+  std::vector<cv::Point> all = polygon(lm, 0, 67), hull;
+  cv::convexHull(all, hull);
+  const int shift = 4;
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255), cv::LINE_8, shift);
+  // Margins scale with the inter-ocular distance (outer eye corners 37 and 46).
+  const double iod = cv::norm(lm[36] - lm[45]);
+  const auto cut = [&](const std::vector<cv::Point>& p, bool closed, double grow) {
+    if (closed) cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{p}, cv::Scalar(0), cv::LINE_8, shift);
+    cv::polylines(mask, std::vector<std::vector<cv::Point>>{p}, closed, cv::Scalar(0),
+                  std::max(1, cvRound(grow * iod)), cv::LINE_8, shift);
+  };
+  cut(polygon(lm, 36, 41), true, 0.12);  // eyes: lids and lashes too
+  cut(polygon(lm, 42, 47), true, 0.12);
+  cut(polygon(lm, 17, 21), false, 0.10);  // brows: hair, not skin
+  cut(polygon(lm, 22, 26), false, 0.10);
+  cut(polygon(lm, 48, 59), true, 0.06);  // mouth: lips, teeth
+  cut(polygon(lm, 31, 35), false, 0.06);  // nostrils: shadowed
+  return mask;
+}
+
+cv::Vec3b median_bgr(const cv::Mat& bgr, const cv::Mat& mask, int min_pixels) {
+  if (bgr.type() != CV_8UC3 || mask.type() != CV_8U || bgr.size() != mask.size())
+    throw Error("texture: the skin colour needs an 8-bit BGR image and a mask of its size");
+  int hist[3][256] = {};
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* p = bgr.ptr<cv::Vec3b>(y);
+    const uint8_t* m = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (m[x] == 0) continue;
+      ++n;
+      for (int c = 0; c < 3; ++c) ++hist[c][p[x][c]];
+    }
+  }
+  if (n < min_pixels)
+    throw Error("texture: the face shows too little skin (" + std::to_string(n) + " pixels) to measure its colour");
+  cv::Vec3b out;
+  for (int c = 0; c < 3; ++c) {
+    int acc = 0, v = 0;
+    while (acc + hist[c][v] < (n + 1) / 2) acc += hist[c][v++];  // the lower median
+    out[c] = static_cast<uint8_t>(v);
+  }
+  return out;
+}
+
+cv::Mat tone_shift_lut(const cv::Vec3b& from, const cv::Vec3b& to) {
+  cv::Mat lut(1, 256, CV_8UC3);
+  for (int c = 0; c < 3; ++c) {
+    // A black channel has no gain that would reach the target; treat it as one level.
+    const double g = srgb_to_linear(to[c] / 255.0) / srgb_to_linear(std::max<int>(from[c], 1) / 255.0);
+    for (int v = 0; v < 256; ++v)
+      lut.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<uint8_t>(255.0 * linear_to_srgb(std::min(1.0, g * srgb_to_linear(v / 255.0))));
+  }
+  return lut;
+}
+
+}  // namespace headcast

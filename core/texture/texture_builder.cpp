@@ -1,0 +1,140 @@
+#include "core/texture/texture_builder.h"
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "core/common/error.h"
+#include "core/model/face_model.h"
+#include "core/texture/large_buffers.h"
+#include "core/texture/skin_texture.h"
+#include "core/texture/skin_tone.h"
+#include "core/texture/texture_compose.h"
+
+namespace headcast {
+
+const char* texture_method_name(TextureMethod m) {
+  return m == TextureMethod::kPaper ? "paper" : "projective";
+}
+
+namespace {
+
+void check_params(const TextureParams& p) {
+  if (p.head_size < 1 || p.head_size > 8192 || p.eye_size < 16 || p.eye_size > 8192)
+    throw Error("texture: head and eye texture sizes must be within 1..8192 and 16..8192");
+  if (!(p.feather >= 0.f && p.feather < 0.5f) || p.feather_downscale < 1 || p.feather_downscale > 64)
+    throw Error("texture: feather must be in [0, 0.5) and its downscale in 1..64");
+}
+
+}  // namespace
+
+TextureBuilder::TextureBuilder(const FaceModel& model, const TextureParams& params)
+    : model_(model), params_(params), layout_(face_uv_layout(model, params.size)) {
+  check_params(params_);
+  average_ = make_skin_texture(layout_, params_.average);
+  cv::Mat skin_uv = face_skin_mask(average_.size(), layout_.landmarks) & layout_.chart;
+  average_median_ = median_bgr(average_, skin_uv);
+  not_chart_ = ~layout_.chart;
+  cv::Mat scratch;
+  border_ramp_ = coarse_feather(~layout_.outside, cv::Mat(), params_.average.border_fade * params_.size,
+                                params_.feather_downscale, scratch);
+  eyes_ = make_eye_texture(model, params_.eye_size, params_.eyes);
+  paper_ = headcast::paper_triangulation(layout_, params_.paper);
+  for (int k = 1; k <= 3; ++k) {
+    cv::Mat small;
+    cv::resize(average_, small, cv::Size(params_.size >> k, params_.size >> k), 0, 0, cv::INTER_AREA);
+    average_small_.push_back(small);
+  }
+  projective_ = std::make_unique<ProjectiveTexturer>(model, layout_);
+}
+
+int TextureBuilder::work_size(const std::vector<TextureView>& views) const {
+  if (params_.min_texels_per_pixel <= 0.f) return params_.size;
+  const double texels = cv::norm(layout_.landmarks[36] - layout_.landmarks[45]);
+  double ratio = 1e9;  // texels per image pixel in the sharpest view
+  for (const TextureView& v : views) {
+    const double px = cv::norm(v.landmarks[36] - v.landmarks[45]);
+    if (px > 1.0) ratio = std::min(ratio, texels / px);
+  }
+  int k = 0;
+  while (k < 3 && (params_.size >> (k + 1)) >= 16 && ratio / (1 << (k + 1)) >= params_.min_texels_per_pixel) ++k;
+  return params_.size >> k;
+}
+
+TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vector<TextureView>& views) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (views.empty()) throw Error("texture: no view to take the texture from");
+  if (x.size() != static_cast<size_t>(model_.num_vertices()) * 3)
+    throw Error("texture: the mesh has " + std::to_string(x.size() / 3) + " vertices, the model " +
+                std::to_string(model_.num_vertices()));
+  size_t frontal = 0;
+  for (size_t k = 0; k < views.size(); ++k) {
+    if (views[k].image.type() != CV_8UC3 || views[k].image.empty())
+      throw Error("texture: view " + std::to_string(k) + " is not an 8-bit BGR image");
+    if (std::abs(views[k].yaw_deg) < std::abs(views[frontal].yaw_deg)) frontal = k;
+  }
+
+  TextureResult out;
+  out.method = params_.method;
+  const TextureView& f = views[frontal];
+  out.skin_median = median_bgr(f.image, face_skin_mask(f.image.size(), f.landmarks));
+  const cv::Mat lut = tone_shift_lut(average_median_, out.skin_median);
+
+  std::unique_lock<std::mutex> lock(workspace_mutex_, std::try_to_lock);
+  Workspace own;
+  Workspace& ws = lock.owns_lock() ? workspace_ : own;
+  const int work = work_size(views);
+  // The result is always a fresh buffer (the caller keeps it); at full size the photo
+  // part is written straight into it.
+  create_large(out.face_bgr, params_.size, params_.size, CV_8UC3);
+  cv::Mat& colour = work == params_.size ? out.face_bgr : ws.colour;
+  cv::Mat& coverage = ws.coverage;
+  if (params_.method == TextureMethod::kPaper) {
+    paper_partial_texture(paper_, params_.size, work, views, params_.paper, colour, coverage);
+  } else {
+    projective_->partial_texture(x, views, params_.projective, work, colour, coverage, &out.seconds_views);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  out.seconds_texels = std::chrono::duration<double>(t1 - t0).count() - out.seconds_views;
+  if (work != params_.size) {
+    // Unseen texels take the shifted average first, so that scaling up does not smear
+    // undefined colours into the seen ones next to them.
+    const cv::Mat& avg = average_small_[static_cast<size_t>(std::log2(params_.size / work)) - 1];
+    const cv::Vec3b* table = lut.ptr<cv::Vec3b>();
+    for (int y = 0; y < work; ++y) {
+      cv::Vec3b* c = colour.ptr<cv::Vec3b>(y);
+      const cv::Vec3b* a = avg.ptr<cv::Vec3b>(y);
+      const uint8_t* w = coverage.ptr<uint8_t>(y);
+      for (int xx = 0; xx < work; ++xx)
+        if (w[xx] == 0) c[xx] = cv::Vec3b(table[a[xx][0]][0], table[a[xx][1]][1], table[a[xx][2]][2]);
+    }
+    // Bicubic for the colour: bilinear twice (photo -> work texels -> full texels)
+    // blurred enough to cost 0.02 SSIM in the evaluation (docs/TEXTURE.md).
+    cv::resize(colour, out.face_bgr, out.face_bgr.size(), 0, 0, cv::INTER_CUBIC);
+    create_large(ws.coverage_full, params_.size, params_.size, CV_8U);
+    cv::resize(coverage, ws.coverage_full, ws.coverage_full.size(), 0, 0, cv::INTER_LINEAR);
+  }
+  const cv::Mat& cover = work == params_.size ? coverage : ws.coverage_full;
+  // Fade: the feathered coverage of the photos (the chart's own holes do not count as
+  // gaps) times the head-border ramp.
+  cv::Mat ramp =
+      coarse_feather(cover, not_chart_, params_.feather * params_.size, params_.feather_downscale, ws.scratch);
+  cv::multiply(ramp, border_ramp_, ramp);
+  compose_texture(out.face_bgr, cover, ramp, average_, lut, ws.scratch);
+
+  // The head tile is the shifted base tone: the face tile fades to exactly that colour.
+  for (int c = 0; c < 3; ++c) out.skin[c] = lut.at<cv::Vec3b>(0, params_.average.base[c])[c];
+  out.head_bgr = cv::Mat(params_.head_size, params_.head_size, CV_8UC3, cv::Scalar(out.skin[0], out.skin[1], out.skin[2]));
+  out.eyes_bgr = eyes_.clone();
+  const auto t2 = std::chrono::steady_clock::now();
+  out.seconds_compose = std::chrono::duration<double>(t2 - t1).count();
+  out.seconds = std::chrono::duration<double>(t2 - t0).count();
+  return out;
+}
+
+TextureResult build_texture(const FaceModel& model, const std::vector<float>& mesh_vertices_cm,
+                            const std::vector<TextureView>& views, const TextureParams& params) {
+  return TextureBuilder(model, params).build(mesh_vertices_cm, views);
+}
+
+}  // namespace headcast

@@ -1,0 +1,105 @@
+#pragma once
+// What goes into and comes out of texture creation (core/texture/texture_builder.h).
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "core/render/camera.h"
+#include "core/shape/face_regions.h"
+#include "core/texture/skin_texture.h"
+
+namespace headcast {
+
+enum class TextureMethod {
+  kPaper,       // paper 2.6: piecewise-affine warps of the frames by the landmarks
+  kProjective,  // the mesh's texels projected into every view, z-buffer visibility
+};
+const char* texture_method_name(TextureMethod m);
+
+// One input frame: the image, its 68 landmarks, and the camera that sees the
+// reconstructed mesh as the image shows it (landmark_targets() / PnP), with the head's
+// yaw in camera.h's convention (> 0: the camera sees more of the subject's right cheek).
+struct TextureView {
+  cv::Mat image;  // CV_8UC3 BGR
+  Landmarks2d landmarks;
+  Camera camera;
+  double yaw_deg = 0;
+};
+
+struct PaperParams {
+  // Extra points beyond the landmarks, so the warp reaches up the forehead and under the
+  // chin. Forehead: each brow point moved up the face by forehead_extent times the
+  // brows-to-chin distance (mean of 18-27 minus 9). Chin: jaw points 5-13 pushed away
+  // from the landmarks' centroid by jaw_extent of their distance. Both are affine
+  // combinations of landmarks, so they are built the same way in UV space and in every
+  // image. The upper jaw (1-4, 14-17) gets none: frontal photos see it edge-on, and
+  // anything beyond it is ear or background.
+  float forehead_extent = 0.3f, jaw_extent = 0.1f;
+  // Views whose |yaw| is below this use every triangle; others only the triangles on
+  // the side of the face they look at (UV x of the centroid on that side of the nose line).
+  double frontal_yaw_deg = 12;
+  // Per view and triangle weight = (image area / UV area relative to the best view) ^ power:
+  // the view that sees a triangle largest (least foreshortened) dominates.
+  int area_power = 2;
+  float saturation = 0.5f;  // best frame's weight that counts as fully covered
+  int sharpness = 0;        // as ProjectiveParams::sharpness; 0: the plain weighted mean
+};
+
+struct ProjectiveParams {
+  // Weight per view = ramp(cos(angle between the normal and the direction to the
+  // camera)): 0 below cos_floor, ((cos - floor) / (1 - floor)) ^ cos_power above.
+  // Measured on the synthetic evaluation (docs/TEXTURE.md): power 1 beat 2 and 3, a floor
+  // of 0.1 beat 0.2 and 0.3.
+  float cos_floor = 0.1f;
+  int cos_power = 1;
+  // Weight falloff over this many pixels towards the rendered silhouette and the image
+  // border (where the mesh and the photo disagree most and the background is a pixel
+  // away), and, shorter, towards depth edges inside the head (neighbours more than
+  // depth_edge_cm apart: lips against the mouth, nostrils), which a long falloff would
+  // wipe off thin features.
+  float silhouette_falloff_px = 6.f;
+  float depth_edge_falloff_px = 2.f;
+  float depth_edge_cm = 1.0f;
+  // Blend weight = weight * (weight / best view's weight)^sharpness (view_blend.h): larger
+  // lets the best view lead. 0, the plain weighted mean, scored best (docs/TEXTURE.md):
+  // each input view prefers its own pixels, and the mean is the best compromise.
+  int sharpness = 0;
+  // A texel is occluded if the view's depth buffer is nearer than its depth minus
+  // (tolerance + tolerance_rel * depth).
+  float depth_tolerance_cm = 0.3f, depth_tolerance_rel = 0.005f;
+  float saturation = 0.25f;  // best view's weight that counts as fully covered
+};
+
+struct TextureParams {
+  int size = 2048;                  // face tile (tile 0) side, texels
+  // The photo part of the face tile is computed at the coarsest size / 2^k (k <= 3) that
+  // still gives every pixel of the sharpest view at least this many texels (measured
+  // between the outer eye corners), and scaled up bilinearly; the average texture
+  // keeps the full size. Sampling a photo finer than that adds no detail, only time:
+  // 640x480 views of a face at 55 cm have ~6 texels per pixel at 2048. 0: always
+  // full size.
+  float min_texels_per_pixel = 2.f;
+  TextureMethod method = TextureMethod::kProjective;  // measured better: docs/TEXTURE.md
+  int head_size = 256;              // tile 1 (head, neck, sockets): a plain skin tone
+  int eye_size = 256;               // eyeball texture
+  float feather = 0.015f;           // photo -> average blend band, fraction of size
+  int feather_downscale = 8;        // grid of the feather's distance transform
+  PaperParams paper;
+  ProjectiveParams projective;
+  SkinRecipe average;               // the average texture's recipe
+  EyeColours eyes;
+};
+
+struct TextureResult {
+  cv::Mat face_bgr;   // tile 0 ("skin" material), size x size
+  cv::Mat head_bgr;   // tile 1 ("head" material), head_size x head_size
+  cv::Mat eyes_bgr;   // "eyes" material (eyeballs' own UVs), eye_size x eye_size
+  // sRGB material colours (BGR) for the untextured primitives.
+  cv::Vec3b skin, teeth{200, 222, 235}, gums{120, 110, 200};
+  cv::Vec3b skin_median;  // the person's median skin colour (frontal view)
+  TextureMethod method = TextureMethod::kProjective;
+  // Build time, and the parts of it: the views' z-buffers (projective only), the texel
+  // loop, and the skin tone, feathering and compositing.
+  double seconds = 0, seconds_views = 0, seconds_texels = 0, seconds_compose = 0;
+};
+
+}  // namespace headcast

@@ -1,0 +1,61 @@
+// The person's skin colour and the shift of the average texture onto it.
+#include "core/texture/skin_tone.h"
+
+#include <gtest/gtest.h>
+
+#include "core/common/error.h"
+#include "core/texture/face_uv.h"
+#include "core/texture/skin_texture.h"
+#include "synthetic_views.h"
+
+namespace headcast {
+namespace {
+
+TEST(SkinTone, ShiftMovesTheAverageTexturesMedianOntoTheTarget) {
+  const FaceUvLayout layout = face_uv_layout(test::ict_model(), 512);
+  const cv::Mat average = make_skin_texture(layout);
+  const cv::Mat skin = face_skin_mask(average.size(), layout.landmarks) & layout.chart;
+  const cv::Vec3b from = median_bgr(average, skin);
+  // Darker, lighter, and a strongly tinted target.
+  for (const cv::Vec3b& target : {cv::Vec3b(60, 85, 130), cv::Vec3b(190, 205, 235), cv::Vec3b(90, 150, 160)}) {
+    cv::Mat shifted;
+    cv::LUT(average, tone_shift_lut(from, target), shifted);
+    const cv::Vec3b got = median_bgr(shifted, skin);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], target[c], 2) << "channel " << c;
+  }
+}
+
+TEST(SkinTone, LutIsMonotoneAndKeepsBlackAndTheIdentity) {
+  const cv::Mat lut = tone_shift_lut({120, 150, 200}, {80, 100, 140});
+  for (int v = 1; v < 256; ++v)
+    for (int c = 0; c < 3; ++c) EXPECT_GE(lut.at<cv::Vec3b>(0, v)[c], lut.at<cv::Vec3b>(0, v - 1)[c]);
+  EXPECT_EQ(lut.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
+  const cv::Mat same = tone_shift_lut({120, 150, 200}, {120, 150, 200});
+  for (int v = 0; v < 256; ++v) EXPECT_EQ(same.at<cv::Vec3b>(0, v), cv::Vec3b(v, v, v));
+}
+
+TEST(SkinTone, MaskKeepsCheeksAndDropsEyesMouthAndBrows) {
+  const FaceUvLayout layout = face_uv_layout(test::ict_model(), 1024);
+  const Landmarks2d& lm = layout.landmarks;
+  const cv::Mat mask = face_skin_mask(cv::Size(1024, 1024), lm);
+  const auto at = [&](const cv::Point2f& p) { return mask.at<uint8_t>(cvRound(p.y - 0.5f), cvRound(p.x - 0.5f)); };
+  EXPECT_EQ(at(0.5f * (lm[2] + lm[31])), 255);   // right cheek
+  EXPECT_EQ(at(0.5f * (lm[14] + lm[35])), 255);  // left cheek
+  EXPECT_EQ(at(0.5f * (lm[37] + lm[41])), 0);    // inside the right eye
+  EXPECT_EQ(at(0.5f * (lm[51] + lm[57])), 0);    // the mouth
+  EXPECT_EQ(at(lm[19]), 0);                      // a brow
+  EXPECT_EQ(at(cv::Point2f(5, 5)), 0);           // far outside the face
+}
+
+TEST(SkinTone, MedianOfAUniformPatchIsItsColourAndTooFewPixelsThrow) {
+  cv::Mat img(40, 40, CV_8UC3, cv::Scalar(10, 20, 30));
+  img(cv::Rect(0, 0, 10, 40)).setTo(cv::Scalar(200, 200, 200));  // a quarter elsewhere
+  EXPECT_EQ(median_bgr(img, cv::Mat(40, 40, CV_8U, cv::Scalar(255))), cv::Vec3b(10, 20, 30));
+  cv::Mat tiny = cv::Mat::zeros(40, 40, CV_8U);
+  tiny(cv::Rect(0, 0, 3, 3)).setTo(255);
+  EXPECT_THROW(median_bgr(img, tiny), Error);
+  EXPECT_THROW(median_bgr(cv::Mat(40, 40, CV_8U), tiny), Error);
+}
+
+}  // namespace
+}  // namespace headcast

@@ -1,0 +1,105 @@
+// Visibility in the projective mode: a texel takes colour only from views that see it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "core/database/head_database.h"
+#include "core/texture/depth_buffer.h"
+#include "core/texture/projective_texture.h"
+#include "synthetic_views.h"
+
+namespace headcast {
+namespace {
+
+// Two quads facing +z: a 10 x 10 cm one at z = 0 (the one we texture) and a 4 x 4 cm one
+// at z = 3 in front of its centre. Triangles are counter-clockwise seen from +z.
+struct TwoQuads {
+  std::vector<float> v{-5, -5, 0, 5, -5, 0, 5, 5, 0, -5, 5, 0,   // back
+                       -2, -2, 3, 2, -2, 3, 2, 2, 3, -2, 2, 3};  // front
+  std::vector<int32_t> back{0, 1, 2, 0, 2, 3};
+  std::vector<int32_t> both{0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+  std::vector<float> normals = std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  static constexpr int kTexels = 64;
+  // The back quad's texel layout: x, y in [-5, 5] cm over the 64 x 64 texels, y up.
+  static cv::Point2f texel(float x, float y) { return {(x + 5) / 10 * kTexels, (5 - y) / 10 * kTexels}; }
+  std::vector<cv::Point2f> corners() const {
+    std::vector<cv::Point2f> out;
+    for (int i : back) out.push_back(texel(v[3 * i], v[3 * i + 1]));
+    return out;
+  }
+  MeshView surface() const { return {v.data(), 8, back.data(), 2, nullptr, nullptr}; }
+  MeshView occluders(bool with_front) const {
+    return {v.data(), 8, with_front ? both.data() : back.data(), with_front ? 4 : 2, nullptr, nullptr};
+  }
+};
+
+cv::Mat coverage_of(const TwoQuads& q, bool front_occludes) {
+  TextureView view;
+  view.camera = Camera::looking_at_head(200, 200, 40, 40, Eigen::Vector3d::Zero());
+  view.image = cv::Mat(200, 200, CV_8UC3, cv::Scalar(0, 0, 255));
+  std::vector<ViewVisibility> scratch;
+  cv::Mat colour, coverage;
+  project_views(q.surface(), q.corners(), 1.f, q.normals, q.occluders(front_occludes), {view}, ProjectiveParams{},
+                TwoQuads::kTexels, scratch, colour, coverage);
+  return coverage;
+}
+
+TEST(Visibility, TexelsHiddenBehindANearerSurfaceAreNotSeen) {
+  const TwoQuads q;
+  const cv::Mat covered = coverage_of(q, true);
+  const cv::Mat open = coverage_of(q, false);
+  // From 40 cm the front quad hides the back quad where |x|, |y| < 2 * 40 / 37 = 2.16 cm.
+  int hidden = 0, seen = 0;
+  for (int y = 0; y < TwoQuads::kTexels; ++y)
+    for (int x = 0; x < TwoQuads::kTexels; ++x) {
+      const float cx = (x + 0.5f) / TwoQuads::kTexels * 10 - 5, cy = 5 - (y + 0.5f) / TwoQuads::kTexels * 10;
+      const float r = std::max(std::abs(cx), std::abs(cy));
+      if (r < 1.9f) {
+        EXPECT_EQ(covered.at<uint8_t>(y, x), 0) << "hidden texel " << x << "," << y << " was seen";
+        EXPECT_GT(open.at<uint8_t>(y, x), 0) << "without the occluder texel " << x << "," << y << " is not seen";
+        ++hidden;
+      } else if (r > 3.f && r < 4.f) {  // clear of the occluder's edge and the quad's own silhouette
+        EXPECT_GT(covered.at<uint8_t>(y, x), 0) << "visible texel " << x << "," << y << " was not seen";
+        ++seen;
+      }
+    }
+  EXPECT_GT(hidden, 100);
+  EXPECT_GT(seen, 100);
+}
+
+TEST(Visibility, DepthBufferAgreesWithTheRenderer) {
+  const FaceModel& m = test::ict_model();
+  const std::vector<float> x = sample_database_heads(m, 1, 4242)[0].vertices;
+  // The surface the texturer's z-buffers hold (skin, sockets, eyeballs): the thin eye
+  // layers left out there would only z-fight.
+  const std::vector<uint8_t> visible = visible_surface_mask(m);
+  std::vector<int32_t> tris;
+  for (int t = 0; t < m.num_triangles(); ++t)
+    if (visible[t]) tris.insert(tris.end(), &m.triangles()[3 * t], &m.triangles()[3 * t] + 3);
+  const MeshView mesh{x.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3), nullptr, nullptr};
+  const Camera cam = Camera::looking_at_head(320, 240, 40, 55, face_centre(m, x), {25, 5, 0});
+  RenderOptions opt;
+  opt.lights.clear();
+  const cv::Mat reference = render_mesh(mesh, cam, opt).depth;
+  cv::Mat depth;
+  render_depth(mesh, cam, depth);
+  int both = 0, agree = 0, only_one = 0;
+  for (int y = 0; y < depth.rows; ++y)
+    for (int xx = 0; xx < depth.cols; ++xx) {
+      const float a = depth.at<float>(y, xx), b = reference.at<float>(y, xx);
+      if (std::isfinite(a) != std::isfinite(b)) ++only_one;
+      if (!std::isfinite(a) || !std::isfinite(b)) continue;
+      ++both;
+      agree += std::abs(a - b) < 1e-3f;
+    }
+  std::printf("depth: %d pixels drawn by both, %d agree within 10 um, %d drawn by one only\n", both, agree, only_one);
+  ASSERT_GT(both, 10000);
+  // Exactly-on-an-edge pixel centres may fall to the other triangle: a handful.
+  EXPECT_GT(agree, 0.995 * both);
+  EXPECT_LT(only_one, 0.002 * both);
+}
+
+}  // namespace
+}  // namespace headcast
