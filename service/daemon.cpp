@@ -41,7 +41,7 @@ struct Daemon::Parts {
   std::mutex shutdown_mutex;
   bool shut_down = false;
 
-  Parts(const DaemonConfig& c, FaceModel m, HeadDatabase d)
+  Parts(const DaemonConfig& c, FaceModel m, HeadDatabase d, AvatarTextureFn texture)
       : model(std::move(m)),
         db(std::move(d)),
         shape(model, db),
@@ -49,17 +49,17 @@ struct Daemon::Parts {
         hub(stats),
         pipeline(model, shape, topology, make_dlib_landmark_detector(c.landmark_model),
                  capture::open_frame_source(c.source.empty() ? default_source() : c.source), hub, stats,
-                 PipelineConfig{c.gone_timeout_s, c.out_dir, {}, {}}),
+                 PipelineConfig{c.gone_timeout_s, c.out_dir, {}, {}, std::move(texture)}),
         service(model, topology, hub, pipeline, stats, c.token_file.empty() ? "" : read_token_file(c.token_file),
                 ServiceLimits{c.max_push_frame_bytes, c.max_push_fps, 1 << 20}) {}
 };
 
-Daemon::Daemon(const DaemonConfig& config) {
+Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   config.check();
   FaceModel model = FaceModel::load_default();
   HeadDatabase db =
       load_or_build_database(model, config.db.empty() ? default_database_path() : config.db, /*verbose=*/true);
-  parts_ = std::make_unique<Parts>(config, std::move(model), std::move(db));
+  parts_ = std::make_unique<Parts>(config, std::move(model), std::move(db), std::move(texture));
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

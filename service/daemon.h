@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "core/avatar/incremental_avatar.h"
 #include "service/daemon_config.h"
 
 namespace grpc {
@@ -16,7 +17,8 @@ namespace headcast::service {
 class Daemon {
  public:
   // Throws headcast::Error on a bad setting, a missing file or a port it cannot bind.
-  explicit Daemon(const DaemonConfig& config);
+  // texture: makes each version's textures (see PipelineConfig::texture); empty: none.
+  explicit Daemon(const DaemonConfig& config, AvatarTextureFn texture = {});
   ~Daemon();
 
   int port() const { return port_; }  // the bound port (useful with listen "host:0")

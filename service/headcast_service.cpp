@@ -61,28 +61,34 @@ class SubscriberStream {
       if (pv.ready_unix_us() >= subscribed_us_) stats_.update_latency_ms.add((unix_us() - pv.ready_unix_us()) / 1e3);
       mesh_version_ = av.mesh_version;
     }
-    if (av.texture && !skip_texture_ && av.texture_version != texture_version_) {
-      const std::vector<uint8_t>& bytes = av.texture->bytes;
-      for (size_t off = 0; off < bytes.size() || off == 0; off += chunk_bytes_) {
-        const size_t n = std::min(chunk_bytes_, bytes.size() - off);
-        v1::AvatarUpdate u;
-        u.set_session_id(view.id);
-        v1::TextureChunk* c = u.mutable_texture();
-        c->set_version(av.texture_version);
-        c->set_mime(av.texture->mime);
-        c->set_total_size(bytes.size());
-        c->set_offset(off);
-        c->set_data(bytes.data() + off, n);
-        c->set_last(off + n >= bytes.size());
-        if (!write(u)) return false;
-        if (bytes.empty()) break;
-      }
+    if (av.textures && !skip_texture_ && av.texture_version != texture_version_) {
+      for (const MaterialTexture& t : *av.textures)
+        if (!write_texture(view.id, av.texture_version, t)) return false;
       texture_version_ = av.texture_version;
     }
     return true;
   }
 
  private:
+  bool write_texture(const std::string& session, uint64_t version, const MaterialTexture& t) {
+    const std::vector<uint8_t>& bytes = t.texture.bytes;
+    for (size_t off = 0; off < bytes.size(); off += chunk_bytes_) {
+      const size_t n = std::min(chunk_bytes_, bytes.size() - off);
+      v1::AvatarUpdate u;
+      u.set_session_id(session);
+      v1::TextureChunk* c = u.mutable_texture();
+      c->set_version(version);
+      c->set_material(t.material);
+      c->set_mime(t.texture.mime);
+      c->set_total_size(bytes.size());
+      c->set_offset(off);
+      c->set_data(bytes.data() + off, n);
+      c->set_last(off + n >= bytes.size());
+      if (!write(u)) return false;
+    }
+    return true;
+  }
+
   bool write_status(const SessionView& view) {
     v1::AvatarUpdate u;
     u.set_session_id(view.id);

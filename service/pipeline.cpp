@@ -248,7 +248,7 @@ void Pipeline::worker_loop() {
     }
     if (session != job->session_id || !avatar) {
       session = job->session_id;
-      avatar = std::make_unique<IncrementalAvatar>(shape_);
+      avatar = std::make_unique<IncrementalAvatar>(shape_, config_.texture);
     }
     try {
       if (std::optional<AvatarVersion> v = avatar->update(job->slots)) {

@@ -39,6 +39,9 @@ struct PipelineConfig {
   std::string out_dir;  // empty: finished avatars are kept in memory only
   SelectorParams selection;
   TrackerParams tracking;
+  // Textures for each version; empty: untextured avatars (the texture pipeline,
+  // core/texture, plugs in here).
+  AvatarTextureFn texture;
 };
 
 class Pipeline {

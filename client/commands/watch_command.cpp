@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <optional>
 
 #include "client/command_registry.h"
@@ -48,7 +49,7 @@ struct SessionMirror {
   std::optional<AvatarTopology> topology;
   std::vector<float> positions;
   uint64_t mesh_version = 0, texture_version = 0;
-  std::optional<ExportTexture> texture;
+  std::map<std::string, MaterialTexture> textures;  // by material, the newest of each
   std::string texture_parts;  // chunks of the texture being received
 };
 
@@ -112,10 +113,12 @@ class Watcher {
         m_.texture_parts += c.data();
         if (!c.last()) return false;
         if (m_.texture_parts.size() != c.total_size()) throw Error("watch: a texture arrived incomplete");
-        m_.texture = ExportTexture{c.mime(), {m_.texture_parts.begin(), m_.texture_parts.end()}};
+        m_.textures[c.material()] =
+            MaterialTexture{c.material(), ExportTexture{c.mime(), {m_.texture_parts.begin(), m_.texture_parts.end()}}};
         m_.texture_version = c.version();
         if (m_.mesh_version > 0) write_glb_file();
-        event("texture", "\"version\":" + std::to_string(c.version()) + ",\"bytes\":" + std::to_string(c.total_size()));
+        event("texture", "\"version\":" + std::to_string(c.version()) + ",\"material\":\"" + c.material() +
+                             "\",\"bytes\":" + std::to_string(c.total_size()));
         return false;
       }
       case v1::AvatarUpdate::kStatus: return on_status(u.status());
@@ -137,7 +140,9 @@ class Watcher {
   }
 
   void write_glb_file() {
-    const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, m_.texture ? &*m_.texture : nullptr);
+    AvatarTextures textures;
+    for (const auto& [material, t] : m_.textures) textures.push_back(t);
+    const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, textures);
     const std::vector<uint8_t> glb = encode_glb(mesh);
     write_file_atomic(path(), glb.data(), glb.size());
   }

@@ -8,8 +8,8 @@ namespace headcast {
 ExportMesh avatar_export_mesh(const FaceModel& model, const AvatarVersion& version) {
   if (!version.vertices_cm) throw Error("avatar: the version has no mesh yet");
   ExportMesh mesh = build_export_mesh(model, *version.vertices_cm);
-  // The texture pipeline textures the face tile, which the "skin" primitive samples.
-  if (version.texture) attach_texture(mesh, "skin", *version.texture);
+  if (version.textures)
+    for (const MaterialTexture& t : *version.textures) attach_texture(mesh, t.material, t.texture);
   return mesh;
 }
 

@@ -9,8 +9,8 @@ namespace headcast {
 
 class FaceModel;
 
-// The export mesh of the version (with its 53 morph targets), the texture, if any, on the
-// skin. Throws Error if the version has no mesh.
+// The export mesh of the version (with its 53 morph targets) and its textures, if any.
+// Throws Error if the version has no mesh or a texture names no exported material.
 ExportMesh avatar_export_mesh(const FaceModel& model, const AvatarVersion& version);
 
 std::vector<uint8_t> encode_avatar_glb(const FaceModel& model, const AvatarVersion& version);

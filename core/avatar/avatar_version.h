@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/io/mesh_export.h"
@@ -19,11 +20,18 @@ enum class AvatarSlot { kFrontal = 0, kLeft = 1, kRight = 2 };
 constexpr int kNumAvatarSlots = 3;
 const char* avatar_slot_name(AvatarSlot s);
 
+// A texture and the export material (ExportPrimitive::material, e.g. "skin") it maps.
+struct MaterialTexture {
+  std::string material;
+  ExportTexture texture;
+};
+using AvatarTextures = std::vector<MaterialTexture>;
+
 struct AvatarVersion {
   uint64_t mesh_version = 0;     // 1 = the first mesh; +1 per new shape
   uint64_t texture_version = 0;  // 0 = untextured; +1 per new texture
   std::shared_ptr<const std::vector<float>> vertices_cm;  // V*3, model frame
-  std::shared_ptr<const ExportTexture> texture;            // null while untextured
+  std::shared_ptr<const AvatarTextures> textures;          // null while untextured
   // The slot revisions (AvatarSlots::revision) this version was made from.
   std::array<uint64_t, kNumAvatarSlots> slot_revisions{};
   double seconds_shape = 0, seconds_texture = 0;  // what making it cost

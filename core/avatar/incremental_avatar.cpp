@@ -57,8 +57,8 @@ std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots)
     const auto t0 = std::chrono::steady_clock::now();
     // The texture belongs to a shape (it is projected through it): a new shape needs a
     // new texture even when no side view changed.
-    if (std::optional<ExportTexture> tex = texture_(*next.vertices_cm, slots)) {
-      next.texture = std::make_shared<const ExportTexture>(std::move(*tex));
+    if (std::optional<AvatarTextures> tex = texture_(*next.vertices_cm, slots)) {
+      next.textures = std::make_shared<const AvatarTextures>(std::move(*tex));
       ++next.texture_version;
     }
     next.seconds_texture = seconds_since(t0);

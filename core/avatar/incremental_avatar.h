@@ -39,10 +39,10 @@ struct AvatarSlots {
   int filled() const;
 };
 
-// Makes the texture of a shape from the slots' frames; nullopt when it cannot (yet).
-// Throws Error on bad input.
+// Makes the textures of a shape (one per textured material) from the slots' frames;
+// nullopt when it cannot (yet). Throws Error on bad input.
 using AvatarTextureFn =
-    std::function<std::optional<ExportTexture>(const std::vector<float>& vertices_cm, const AvatarSlots& slots)>;
+    std::function<std::optional<AvatarTextures>(const std::vector<float>& vertices_cm, const AvatarSlots& slots)>;
 
 class IncrementalAvatar {
  public:

@@ -79,7 +79,7 @@ EncodedPositions positions_from_proto(const v1::MeshUpdate& m) {
 }
 
 ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
-                                 const ExportTexture* texture) {
+                                 const AvatarTextures& textures) {
   const size_t np = positions_m.size() / 3;
   // Area-weighted smooth normals per position, so seams (split export vertices) stay smooth.
   std::vector<Eigen::Vector3f> n(np, Eigen::Vector3f::Zero());
@@ -108,12 +108,7 @@ ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<floa
   }
   for (uint32_t l : t.landmark_positions)
     m.landmarks68.push_back({positions_m[3 * l], positions_m[3 * l + 1], positions_m[3 * l + 2]});
-  if (texture)
-    for (const AvatarPrimitive& p : t.primitives)
-      if (p.textured) {
-        attach_texture(m, p.material, *texture);
-        break;
-      }
+  for (const MaterialTexture& tex : textures) attach_texture(m, tex.material, tex.texture);
   return m;
 }
 

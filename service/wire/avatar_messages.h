@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/avatar/avatar_topology.h"
+#include "core/avatar/avatar_version.h"
 #include "core/io/mesh_export.h"
 #include "headcast/v1/headcast.pb.h"
 #include "service/wire/position_codec.h"
@@ -18,9 +19,9 @@ void fill_mesh(const EncodedPositions& e, uint64_t version, int64_t ready_unix_u
 EncodedPositions positions_from_proto(const v1::MeshUpdate& m);
 
 // A GLB-ready mesh from what came over the wire: positions (metres, per topology
-// position), smooth normals computed here, and the texture if any. No morph targets: the
-// live stream carries their names only (GetAvatar has the full rig).
+// position), smooth normals computed here, and the textures received. No morph targets:
+// the live stream carries their names only (GetAvatar has the full rig).
 ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
-                                 const ExportTexture* texture);
+                                 const AvatarTextures& textures);
 
 }  // namespace headcast::wire

@@ -42,7 +42,7 @@ TEST(AvatarTopology, SurvivesTheWireAndRebuildsAnEncodableMesh) {
   const AvatarTopology back = wire::topology_from_proto(msg);
   EXPECT_EQ(back.position_index, t.position_index);
   EXPECT_EQ(back.base_positions_m, t.base_positions_m);
-  const ExportMesh m = wire::export_mesh_from_wire(back, back.base_positions_m, nullptr);
+  const ExportMesh m = wire::export_mesh_from_wire(back, back.base_positions_m, {});
   EXPECT_NO_THROW(check_export_mesh(m));
   EXPECT_GT(encode_glb(m).size(), 1000u);
   msg.mutable_position_index()->Set(0, 1u << 30);
@@ -102,7 +102,7 @@ TEST_F(IncrementalAvatarTest, SideViewsRetextureWhenATextureFunctionIsGiven) {
     cv::Mat img(64, 64, CV_8UC3, cv::Scalar(90, 120, 200));
     std::vector<uint8_t> jpg;
     cv::imencode(".jpg", img, jpg);
-    return std::optional<ExportTexture>(ExportTexture{"image/jpeg", jpg});
+    return std::optional<AvatarTextures>(AvatarTextures{{"skin", ExportTexture{"image/jpeg", jpg}}});
   });
   AvatarSlots slots;
   slots.best[0] = *view_;
