@@ -1,44 +1,37 @@
-// `headcast reconstruct`: a frontal photo -> a rig-ready 3D head (GLB, optional OBJ) with
-// the paper's shape method (regions matched against the head database, blended,
-// stitched and morphed onto the detected landmarks).
+// `headcast reconstruct`: a frontal photo (and optional side views, or a video) -> a
+// textured, rig-ready 3D head (GLB, optional OBJ): the paper's shape method (regions
+// matched against the head database, blended, stitched and morphed onto the landmarks)
+// and texture from the views.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <opencv2/imgcodecs.hpp>
 
 #include "client/command_registry.h"
+#include "client/commands/reconstruct_views.h"
 #include "core/common/binary_io.h"
 #include "core/common/error.h"
-#include "core/database/head_render.h"
-#include <opencv2/imgcodecs.hpp>
 #include "core/database/database_cache.h"
+#include "core/database/head_render.h"
 #include "core/io/glb_writer.h"
-#include "core/io/image_input.h"
 #include "core/io/mesh_export.h"
 #include "core/io/obj_writer.h"
-#include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_reconstructor.h"
+#include "core/texture/texture_builder.h"
+#include "core/texture/texture_encoding.h"
 
 namespace headcast::cli {
 namespace {
 
 struct ReconstructOptions {
-  std::string frontal, output, obj, db, landmark_model, preview;
+  ViewOptions views;
+  std::string output, obj, db, preview;
   double focal_px = 0;
-  int min_face_px = 80;
-  bool no_morph_targets = false;
+  bool no_morph_targets = false, png_texture = false, no_texture = false;
+  int texture_size = 2048;
+  std::string texture_method = "projective";
 };
-
-FaceLandmarks pick_face(const std::vector<FaceLandmarks>& faces, const std::string& path, int min_face_px) {
-  if (faces.empty()) throw Error("no face found in '" + path + "'");
-  if (faces.size() > 1)
-    std::fprintf(stderr, "headcast: warning: %zu faces in '%s'; using the largest\n", faces.size(), path.c_str());
-  const FaceLandmarks& f = faces.front();
-  if (f.box.width < min_face_px)
-    throw Error("the face in '" + path + "' is too small (" + std::to_string(static_cast<int>(f.box.width)) +
-                " px wide; at least " + std::to_string(min_face_px) + " px are needed)");
-  return f;
-}
 
 // Three grey renders of the result (yaw -30, 0, +30) side by side, to check it at a glance.
 void write_preview(const std::string& path, const FaceModel& model, const std::vector<float>& vertices) {
@@ -59,52 +52,111 @@ void write_preview(const std::string& path, const FaceModel& model, const std::v
   write_file_atomic(path, png.data(), png.size());
 }
 
+PinholeIntrinsics intrinsics_for(const cv::Mat& image, double focal_px) {
+  PinholeIntrinsics k = PoseIntrinsics::for_image(image.size());
+  if (focal_px > 0) k.fx = k.fy = focal_px;
+  return k;
+}
+
+// The camera that sees the reconstructed mesh as this view shows the face.
+TextureView texture_view(const InputView& v, const ShapeResult& shape, const FaceModel& model, double focal_px) {
+  const LandmarkTargets t = landmark_targets(shape.vertices, model.landmark_vertices(), v.face.points,
+                                             intrinsics_for(v.image, focal_px), v.image.cols, v.image.rows);
+  return TextureView{v.image, v.face.points, t.camera, t.rotation.yaw_deg};
+}
+
+void attach_textures(ExportMesh& mesh, const TextureResult& tex, bool png) {
+  const std::string mime = png ? "image/png" : "image/jpeg";
+  attach_texture(mesh, "skin", {mime, encode_texture(tex.face_bgr, png)});
+  attach_texture(mesh, "head", {mime, encode_texture(tex.head_bgr, png)});
+  attach_texture(mesh, "eyes", {mime, encode_texture(tex.eyes_bgr, png)});
+}
+
+void print_summary(const InputViews& views, const ShapeResult& shape, const HeadDatabase& db) {
+  std::printf("views: frontal %s (yaw %.1f)", views.frontal.name.c_str(), views.frontal.pose.yaw_deg);
+  if (views.left) std::printf(", left %s (yaw %.1f)", views.left->name.c_str(), views.left->pose.yaw_deg);
+  if (views.right) std::printf(", right %s (yaw %.1f)", views.right->name.c_str(), views.right->pose.yaw_deg);
+  std::printf("\nhead pose: yaw %.1f, pitch %.1f, roll %.1f deg\n", shape.targets.rotation.yaw_deg,
+              shape.targets.rotation.pitch_deg, shape.targets.rotation.roll_deg);
+  for (int r = 0; r < kNumRegions; ++r) {
+    const Region region = static_cast<Region>(r);
+    std::printf("%-5s (%s):", region_name(region), metric_name(db.region(region).metric));
+    const RegionWeights& w = shape.matches[r];
+    for (size_t i = 0; i < w.heads.size(); ++i) std::printf(" %s %.2f", db.name(w.heads[i]).c_str(), w.weights[i]);
+    std::printf("\n");
+  }
+}
+
 void run_reconstruct(const ReconstructOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const cv::Mat image = read_image_or_throw(o.frontal);
-  auto detector = make_dlib_landmark_detector(o.landmark_model);
-  const FaceLandmarks face = pick_face(detector->detect(image), o.frontal, o.min_face_px);
+  const InputViews views = load_views(o.views);
 
   const FaceModel model = FaceModel::load_default();
   const HeadDatabase db = load_or_build_database(model, o.db.empty() ? default_database_path() : o.db, true);
   const ShapeReconstructor reconstructor(model, db);
-  PinholeIntrinsics k = PoseIntrinsics::for_image(image.size());
-  if (o.focal_px > 0) k.fx = k.fy = o.focal_px;
-  const ShapeResult shape = reconstructor.reconstruct(image, face.points, k);
+  const ShapeResult shape = reconstructor.reconstruct(views.frontal.image, views.frontal.face.points,
+                                                      intrinsics_for(views.frontal.image, o.focal_px));
 
   ExportOptions eo;
   eo.include_morph_targets = !o.no_morph_targets;
-  const ExportMesh mesh = build_export_mesh(model, shape.vertices, eo);
+  ExportMesh mesh = build_export_mesh(model, shape.vertices, eo);
+  double texture_ms = 0;
+  if (!o.no_texture) {
+    TextureParams tp;
+    tp.size = o.texture_size;
+    tp.method = o.texture_method == "paper" ? TextureMethod::kPaper : TextureMethod::kProjective;
+    std::vector<TextureView> tviews{texture_view(views.frontal, shape, model, o.focal_px)};
+    for (const auto* side : {&views.left, &views.right})
+      if (*side) tviews.push_back(texture_view(**side, shape, model, o.focal_px));
+    const TextureResult tex = build_texture(model, shape.vertices, tviews, tp);
+    texture_ms = 1e3 * tex.seconds;
+    attach_textures(mesh, tex, o.png_texture);
+  }
+  // Every file is written to a temporary name and renamed: never a half-finished file.
   write_glb(o.output, mesh);
   if (!o.obj.empty()) write_obj(o.obj, mesh);
   if (!o.preview.empty()) write_preview(o.preview, model, shape.vertices);
 
-  std::printf("head pose: yaw %.1f, pitch %.1f, roll %.1f deg\n", shape.targets.rotation.yaw_deg,
-              shape.targets.rotation.pitch_deg, shape.targets.rotation.roll_deg);
-  for (int r = 0; r < kNumRegions; ++r) {
-    std::printf("%-5s (%s):", region_name(static_cast<Region>(r)), metric_name(db.region(static_cast<Region>(r)).metric));
-    const RegionWeights& w = shape.matches[r];
-    for (size_t i = 0; i < w.heads.size(); ++i)
-      std::printf(" %s %.2f", db.name(w.heads[i]).c_str(), w.weights[i]);
-    std::printf("\n");
-  }
-  std::printf("shape: %.1f ms (regions %.1f, blend %.1f, morph %.1f); total %.2f s\n",
+  print_summary(views, shape, db);
+  std::printf("shape: %.1f ms (regions %.1f, blend %.1f, morph %.1f); texture %.1f ms (%s); total %.2f s\n",
               1e3 * (shape.seconds_regions + shape.seconds_blend + shape.seconds_morph), 1e3 * shape.seconds_regions,
-              1e3 * shape.seconds_blend, 1e3 * shape.seconds_morph,
+              1e3 * shape.seconds_blend, 1e3 * shape.seconds_morph, texture_ms,
+              o.no_texture ? "none" : o.texture_method.c_str(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   std::printf("wrote %s%s%s\n", o.output.c_str(), o.obj.empty() ? "" : " and ", o.obj.c_str());
 }
 
 CommandRegistrar registrar([](CLI::App& app) {
   auto o = std::make_shared<ReconstructOptions>();
-  auto* cmd = app.add_subcommand("reconstruct", "Reconstruct a 3D head from a frontal photo (paper method)");
-  cmd->add_option("--frontal", o->frontal, "Frontal photo of the face")->required();
+  auto* cmd = app.add_subcommand("reconstruct",
+                                 "Reconstruct a textured, rig-ready 3D head from a frontal photo (and optional "
+                                 "side views) or a video");
+  cmd->add_option("--frontal", o->views.frontal, "Frontal photo of the face");
+  cmd->add_option("--left", o->views.left,
+                  "Side view that shows the subject's LEFT cheek (their head turned to their right, yaw ~ -30)");
+  cmd->add_option("--right", o->views.right,
+                  "Side view that shows the subject's RIGHT cheek (their head turned to their left, yaw ~ +30). "
+                  "Swapped side views are recognised by their estimated yaw and used the right way round, with "
+                  "a warning");
+  cmd->add_option("--video", o->views.video,
+                  "Video of the head turning: the tracker picks the best frontal and +-30 degree frames");
   cmd->add_option("-o,--output", o->output, "GLB file to write")->required();
-  cmd->add_option("--obj", o->obj, "Also write OBJ + MTL here");
-  cmd->add_option("--db", o->db, "Head database cache (default: $HEADCAST_DB or data/cache/heads-217.hcdb, built if missing)");
-  cmd->add_option("--landmark-model", o->landmark_model, "dlib 68-point shape predictor file");
+  cmd->add_option("--obj", o->obj, "Also write OBJ + MTL + texture here");
+  cmd->add_option("--db", o->db,
+                  "Head database cache (default: $HEADCAST_DB or data/cache/heads-217.hcdb, built if missing)");
+  cmd->add_option("--landmark-model", o->views.landmark_model, "dlib 68-point shape predictor file");
   cmd->add_option("--focal", o->focal_px, "Camera focal length in pixels (default: the image width)");
-  cmd->add_option("--min-face", o->min_face_px, "Smallest usable face width in pixels")->capture_default_str();
+  cmd->add_option("--min-face", o->views.min_face_px, "Smallest usable face width in pixels")->capture_default_str();
+  cmd->add_option("--texture-size", o->texture_size, "Face texture size in texels")
+      ->check(CLI::Range(256, 8192))
+      ->capture_default_str();
+  cmd->add_option("--texture-method", o->texture_method,
+                  "paper: piecewise-affine warps of the views (paper 2.6); projective: the mesh projected into "
+                  "every view with visibility (default, measured better: docs/TEXTURE.md)")
+      ->check(CLI::IsMember({"paper", "projective"}))
+      ->capture_default_str();
+  cmd->add_flag("--png-texture", o->png_texture, "Embed PNG textures instead of JPEG");
+  cmd->add_flag("--no-texture", o->no_texture, "Shape only");
   cmd->add_option("--preview", o->preview, "Also write a PNG with three renders of the result (yaw -30, 0, +30)");
   cmd->add_flag("--no-morph-targets", o->no_morph_targets, "Leave out the 53 ARKit expression morph targets");
   cmd->callback([o] { run_reconstruct(*o); });

@@ -1,0 +1,36 @@
+#pragma once
+// The input views of `headcast reconstruct`: photos (--frontal, --left, --right) or the
+// frames a video's tracker and frame selector pick (--video), each with its landmarks
+// and estimated pose. The estimated yaw is trusted over the user's labels.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/landmarks/head_pose.h"
+#include "core/landmarks/landmark_detector.h"
+
+namespace headcast::cli {
+
+struct InputView {
+  std::string name;  // file name, or "video frame N"
+  cv::Mat image;
+  FaceLandmarks face;
+  HeadPose pose;  // with PoseIntrinsics::for_image, against the neutral model
+};
+
+struct InputViews {
+  InputView frontal;
+  std::optional<InputView> left, right;  // left: yaw ~ -30 (subject's left cheek seen)
+};
+
+struct ViewOptions {
+  std::string frontal, left, right, video, landmark_model;
+  int min_face_px = 80;
+  double side_yaw_deg = 30, side_tolerance_deg = 15;  // side views outside this are dropped
+};
+
+// Reads, detects and checks the views. Throws Error when there is no usable frontal view;
+// unusable or swapped side views are reported on stderr and dropped or swapped.
+InputViews load_views(const ViewOptions& options);
+
+}  // namespace headcast::cli
