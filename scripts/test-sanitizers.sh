@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The sanitizer configuration of CI: AddressSanitizer + UBSan (leaks included) over the
+# core suites (face model, regions, renderer, shape pipeline, database cache, export),
+# which need neither dlib nor gRPC and build in a few minutes on 2 cores. The capture
+# suite has timing bounds that a sanitizer's slowdown would break; its ASan run is by
+# hand: cmake --build build-asan --target capture_tests headcast_v4l2_emulator.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR=${BUILD_DIR:-build-asan}
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADCAST_SANITIZE=ON \
+  -DHEADCAST_BUILD_BENCH=OFF
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target core_tests shape_tests
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# Suites not built here register a placeholder test named <suite>_NOT_BUILT: skip those.
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)" --timeout 600 -E '_NOT_BUILT'
