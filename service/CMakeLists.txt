@@ -11,7 +11,7 @@ target_link_libraries(headcast_wire PUBLIC headcast_proto headcast_core gRPC::gr
 
 # headcast_service: the daemon without main(), so the end-to-end tests can run it in-process.
 add_library(headcast_service STATIC
-  avatar_hub.cpp daemon.cpp daemon_config.cpp headcast_service.cpp log.cpp pipeline.cpp
+  avatar_hub.cpp avatar_texturer.cpp daemon.cpp daemon_config.cpp headcast_service.cpp log.cpp pipeline.cpp
   session_messages.cpp)
 target_link_libraries(headcast_service PUBLIC headcast_wire headcast_capture headcast_dlib
                                               gRPC::grpc++ gRPC::grpc++_reflection)

@@ -13,6 +13,7 @@
 #include "core/database/database_cache.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_reconstructor.h"
+#include "service/avatar_texturer.h"
 #include "service/headcast_service.h"
 #include "service/log.h"
 
@@ -59,7 +60,17 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   FaceModel model = FaceModel::load_default();
   HeadDatabase db =
       load_or_build_database(model, config.db.empty() ? default_database_path() : config.db, /*verbose=*/true);
+  // The texturer keeps a reference to the model: it lives in Parts, beside it.
+  const bool builtin_texture = !texture && config.texture_size > 0;
+  auto texturer = std::make_shared<std::unique_ptr<AvatarTexturer>>();
+  if (builtin_texture)
+    texture = [texturer](const std::vector<float>& v, const AvatarSlots& s) { return (**texturer)(v, s); };
   parts_ = std::make_unique<Parts>(config, std::move(model), std::move(db), std::move(texture));
+  if (builtin_texture) {
+    TextureParams tp;
+    tp.size = config.texture_size;
+    *texturer = std::make_unique<AvatarTexturer>(parts_->model, tp);
+  }
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();

@@ -17,7 +17,8 @@ namespace headcast::service {
 class Daemon {
  public:
   // Throws headcast::Error on a bad setting, a missing file or a port it cannot bind.
-  // texture: makes each version's textures (see PipelineConfig::texture); empty: none.
+  // texture: makes each version's textures (see PipelineConfig::texture); empty: the
+  // texture pipeline at config.texture_size (none if 0).
   explicit Daemon(const DaemonConfig& config, AvatarTextureFn texture = {});
   ~Daemon();
 

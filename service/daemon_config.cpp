@@ -44,6 +44,7 @@ void DaemonConfig::merge_json_file(const std::string& path) {
     else if (key == "gone_timeout_s") take(j, "gone_timeout_s", gone_timeout_s, path);
     else if (key == "max_push_frame_bytes") take(j, "max_push_frame_bytes", max_push_frame_bytes, path);
     else if (key == "max_push_fps") take(j, "max_push_fps", max_push_fps, path);
+    else if (key == "texture_size") take(j, "texture_size", texture_size, path);
     else throw Error("config '" + path + "': unknown key '" + key + "'");
   }
 }
@@ -53,6 +54,7 @@ void DaemonConfig::check() const {
   if (!(gone_timeout_s > 0)) throw Error("gone_timeout_s must be positive");
   if (!(max_push_fps > 0)) throw Error("max_push_fps must be positive");
   if (max_push_frame_bytes == 0) throw Error("max_push_frame_bytes must be positive");
+  if (texture_size < 0 || (texture_size > 0 && texture_size < 64)) throw Error("texture_size must be 0 or at least 64");
 }
 
 std::string default_source() { return "file:" + data_path("samples/head_turn.avi") + "?realtime=1&loop=1"; }

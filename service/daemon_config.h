@@ -18,6 +18,7 @@ struct DaemonConfig {
   double gone_timeout_s = 2.0;          // a face absent this long ends the session
   size_t max_push_frame_bytes = 2 << 20;
   double max_push_fps = 60;
+  int texture_size = 2048;              // face texture side; 0: untextured avatars
 
   // Merges the keys of a JSON object file over this. Throws headcast::Error naming the
   // file and the key on a missing file, bad JSON, an unknown key or a wrongly typed value.

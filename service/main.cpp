@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--gone-timeout", c.gone_timeout_s, "Seconds without a face that end a session");
   app.add_option("--max-push-frame-bytes", c.max_push_frame_bytes, "Largest JPEG PushFrames accepts");
   app.add_option("--max-push-fps", c.max_push_fps, "Highest PushFrames frame rate");
+  app.add_option("--texture-size", c.texture_size, "Face texture size in texels (0: no textures)");
   app.add_flag("-v,--verbose", verbose, "Debug logging");
   try {
     // The config file first, so that flags given as well override its values.

@@ -251,21 +251,30 @@ void Pipeline::worker_loop() {
       avatar = std::make_unique<IncrementalAvatar>(shape_, config_.texture);
     }
     try {
-      if (std::optional<AvatarVersion> v = avatar->update(job->slots)) {
+      // A new shape first, then its texture (IncrementalAvatar makes them as two
+      // versions), unless a newer job is already waiting: it supersedes this texture.
+      uint64_t published_mesh = avatar->latest() ? avatar->latest()->mesh_version : 0;
+      for (std::optional<AvatarVersion> v = avatar->update(job->slots); v;
+           v = (job->finish || jobs_.empty()) ? avatar->update(job->slots) : std::nullopt) {
         ++stats_.reconstructions;
-        const uint64_t mesh_version = v->mesh_version;
-        const double shape_ms = 1e3 * v->seconds_shape;
+        const bool new_mesh = v->mesh_version != published_mesh;
+        published_mesh = v->mesh_version;
+        const uint64_t mesh_version = v->mesh_version, texture_version = v->texture_version;
+        const double ms = 1e3 * (v->seconds_shape + v->seconds_texture);
         const std::vector<float> positions = topology_.positions_m(*v->vertices_cm);
         auto pub = std::make_shared<const PublishedVersion>(std::move(*v), positions, topology_.base_positions_m,
                                                             unix_us());
-        if (mesh_version == 1) {
+        if (new_mesh && mesh_version == 1) {
           stats_.first_mesh_latency_ms =
               std::chrono::duration<double, std::milli>(Clock::now() - job->first_frontal).count();
           HC_LOG_INFO("session %s: first mesh %.0f ms after the first frontal frame (shape %.1f ms)",
-                      session.c_str(), stats_.first_mesh_latency_ms.load(), shape_ms);
-        } else {
+                      session.c_str(), stats_.first_mesh_latency_ms.load(), ms);
+        } else if (new_mesh) {
           HC_LOG_INFO("session %s: mesh version %llu (shape %.1f ms)", session.c_str(),
-                      static_cast<unsigned long long>(mesh_version), shape_ms);
+                      static_cast<unsigned long long>(mesh_version), ms);
+        } else {
+          HC_LOG_INFO("session %s: texture version %llu (%.0f ms)", session.c_str(),
+                      static_cast<unsigned long long>(texture_version), ms);
         }
         update_view(session, [&](SessionView& view) { view.version = pub; });
       }

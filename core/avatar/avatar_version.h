@@ -32,8 +32,10 @@ struct AvatarVersion {
   uint64_t texture_version = 0;  // 0 = untextured; +1 per new texture
   std::shared_ptr<const std::vector<float>> vertices_cm;  // V*3, model frame
   std::shared_ptr<const AvatarTextures> textures;          // null while untextured
-  // The slot revisions (AvatarSlots::revision) this version was made from.
-  std::array<uint64_t, kNumAvatarSlots> slot_revisions{};
+  // The slot revisions (AvatarSlots::revision) the shape was made from, and the ones and
+  // the mesh version the textures were made from (they lag one version behind a new shape).
+  std::array<uint64_t, kNumAvatarSlots> slot_revisions{}, texture_slot_revisions{};
+  uint64_t texture_mesh_version = 0;
   double seconds_shape = 0, seconds_texture = 0;  // what making it cost
 };
 

@@ -36,36 +36,37 @@ std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots)
   if (!frontal) return std::nullopt;
   constexpr int kF = static_cast<int>(AvatarSlot::kFrontal);
 
-  const bool new_shape = !latest_ || latest_->slot_revisions[kF] != slots.revision[kF];
-  bool new_views = false;
-  for (int s = 0; s < kNumAvatarSlots; ++s)
-    if (s != kF && (!latest_ || latest_->slot_revisions[s] != slots.revision[s])) new_views = true;
-  // Side views only change the texture: without a texture function they change nothing.
-  if (!new_shape && !(new_views && texture_)) return std::nullopt;
-
-  AvatarVersion next = latest_ ? *latest_ : AvatarVersion{};
-  next.seconds_shape = next.seconds_texture = 0;
-  if (new_shape) {
+  if (!latest_ || latest_->slot_revisions[kF] != slots.revision[kF]) {
+    AvatarVersion next = latest_ ? *latest_ : AvatarVersion{};
     const auto t0 = std::chrono::steady_clock::now();
     ShapeResult r = shape_.reconstruct(frontal->image, frontal->landmarks.points,
                                        PoseIntrinsics::for_image(frontal->image.size()));
     next.vertices_cm = std::make_shared<const std::vector<float>>(std::move(r.vertices));
     next.seconds_shape = seconds_since(t0);
+    next.seconds_texture = 0;
     ++next.mesh_version;
+    next.slot_revisions = slots.revision;
+    latest_ = next;
+    return next;
   }
-  if (texture_) {
-    const auto t0 = std::chrono::steady_clock::now();
-    // The texture belongs to a shape (it is projected through it): a new shape needs a
-    // new texture even when no side view changed.
-    if (std::optional<AvatarTextures> tex = texture_(*next.vertices_cm, slots)) {
-      next.textures = std::make_shared<const AvatarTextures>(std::move(*tex));
-      ++next.texture_version;
-    }
-    next.seconds_texture = seconds_since(t0);
+  // The texture belongs to a shape (it is projected through it): a new shape needs a new
+  // texture even when no view changed.
+  if (!texture_ || (latest_->texture_mesh_version == latest_->mesh_version &&
+                    latest_->texture_slot_revisions == slots.revision))
+    return std::nullopt;
+  AvatarVersion next = *latest_;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::optional<AvatarTextures> tex = texture_(*next.vertices_cm, slots);
+  next.texture_mesh_version = next.mesh_version;
+  next.texture_slot_revisions = slots.revision;
+  next.seconds_shape = 0;
+  next.seconds_texture = seconds_since(t0);
+  if (tex) {
+    next.textures = std::make_shared<const AvatarTextures>(std::move(*tex));
+    ++next.texture_version;
   }
-  next.slot_revisions = slots.revision;
   latest_ = next;
-  return next;
+  return tex ? std::optional<AvatarVersion>(next) : std::nullopt;
 }
 
 }  // namespace headcast

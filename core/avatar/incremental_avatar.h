@@ -2,8 +2,13 @@
 // Incremental reconstruction of one person: a first mesh from the first good frontal
 // frame, then a new AvatarVersion each time a slot improves. A better frontal frame
 // re-runs the shape pipeline (ShapeReconstructor, ~12 ms); a new side view (or a new
-// shape) re-runs the texture, when a texture function is given. Every version is a
-// complete avatar: the newest shape with the newest texture made for it.
+// shape) re-runs the texture, when a texture function is given.
+//
+// Shape and texture are separate versions: update() makes the new shape and returns it
+// at once (with the previous textures, if any), and the NEXT update() with the same
+// slots makes its texture. So the first mesh never waits for a texture (hundreds of ms),
+// and a caller that got a newer job meanwhile skips the stale texture. Every version is
+// a complete avatar.
 //
 // Not thread-safe: one per session, driven by one reconstruction worker.
 #include <functional>
@@ -50,8 +55,9 @@ class IncrementalAvatar {
   explicit IncrementalAvatar(const ShapeReconstructor& shape, AvatarTextureFn texture = {});
 
   // A new version when the slots changed anything that matters, else nullopt (also while
-  // there is no frontal frame: side views alone make no shape). Throws Error if the
-  // shape pipeline rejects the frontal frame; the previous version then stays the latest.
+  // there is no frontal frame: side views alone make no shape). Call it again until it
+  // returns nullopt to get the texture of a new shape. Throws Error if the shape or the
+  // texture pipeline rejects the frames; the previous version then stays the latest.
   std::optional<AvatarVersion> update(const AvatarSlots& slots);
 
   // The latest version, or null before the first mesh.

@@ -73,6 +73,7 @@ service::DaemonConfig test_config() {
   c.listen = "127.0.0.1:0";
   c.db = small_db_path();
   c.gone_timeout_s = kTestGoneTimeoutS;
+  c.texture_size = 512;  // the real texture pipeline, small enough for 2 shared cores
   return c;
 }
 

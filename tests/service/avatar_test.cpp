@@ -109,7 +109,12 @@ TEST_F(IncrementalAvatarTest, SideViewsRetextureWhenATextureFunctionIsGiven) {
   slots.revision[0] = 1;
   auto v1 = avatar.update(slots);
   ASSERT_TRUE(v1);
-  EXPECT_EQ(v1->texture_version, 1u);
+  EXPECT_EQ(v1->texture_version, 0u) << "the shape comes first, untextured";
+  auto v1t = avatar.update(slots);
+  ASSERT_TRUE(v1t);
+  EXPECT_EQ(v1t->mesh_version, 1u);
+  EXPECT_EQ(v1t->texture_version, 1u);
+  EXPECT_FALSE(avatar.update(slots));
   slots.best[1] = *view_;
   slots.revision[1] = 1;
   auto v2 = avatar.update(slots);
