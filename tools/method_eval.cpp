@@ -8,23 +8,12 @@
 #include <random>
 
 #include "core/database/head_database.h"
+#include "core/evaluation/shape_error.h"
 #include "core/fitting/landmark_fit.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_reconstructor.h"
 
 using namespace headcast;
-
-namespace {
-double face_error_mm(const MeshRegions& regions, const std::vector<float>& a, const std::vector<float>& b) {
-  double sum = 0;
-  for (int v : regions.of(Region::kRest)) {
-    double d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += std::pow(double(a[3 * v + k]) - b[3 * v + k], 2);
-    sum += std::sqrt(d2);
-  }
-  return 10.0 * sum / regions.of(Region::kRest).size();
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   int n = 24;

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "core/database/head_database.h"
+#include "core/evaluation/shape_error.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_reconstructor.h"
 
@@ -27,15 +28,6 @@ struct Query {
   HeadRender render;
 };
 
-double face_error_mm(const MeshRegions& regions, const std::vector<float>& a, const std::vector<float>& b) {
-  double sum = 0;
-  for (int v : regions.of(Region::kRest)) {
-    double d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += std::pow(double(a[3 * v + k]) - b[3 * v + k], 2);
-    sum += std::sqrt(d2);
-  }
-  return 10.0 * sum / regions.of(Region::kRest).size();
-}
 
 double evaluate(const FaceModel& model, const HeadDatabase& db, const std::vector<Query>& queries,
                 const ShapeParams& params) {

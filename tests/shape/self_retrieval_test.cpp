@@ -7,22 +7,13 @@
 #include <random>
 
 #include "core/database/head_database.h"
+#include "core/evaluation/shape_error.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_reconstructor.h"
 
 namespace headcast {
 namespace {
 
-// Mean per-vertex distance over the face ("rest of face" region), millimetres.
-double face_error_mm(const MeshRegions& regions, const std::vector<float>& a, const float* b) {
-  double sum = 0;
-  for (int v : regions.of(Region::kRest)) {
-    double d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += std::pow(double(a[3 * v + k]) - b[3 * v + k], 2);
-    sum += std::sqrt(d2);
-  }
-  return 10.0 * sum / regions.of(Region::kRest).size();
-}
 
 TEST(SelfRetrieval, DatabaseHeadsAreFoundAndRebuiltFarBetterThanTheMeanHead) {
   const FaceModel model = FaceModel::load(std::string(HEADCAST_TEST_DATA_DIR) + "/ict");
