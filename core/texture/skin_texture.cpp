@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <opencv2/imgproc.hpp>
 
 #include "core/model/face_model.h"
@@ -177,19 +178,45 @@ cv::Mat make_eye_texture(const FaceModel& model, int size, const EyeColours& c) 
   const cv::Vec3f sclera = c.sclera, iris = c.iris, pupil = c.pupil;
   for (int g : {kEyeballLeft, kEyeballRight}) {
     const GeometryRange& range = model.geometries()[g];
-    // The eye's centre and forward axis: the mean of its vertices and its front-most one.
-    Eigen::Vector3f centre = Eigen::Vector3f::Zero(), front(0, 0, -1e9f);
+    // The eye's centre and forward axis: the middle of its bounding box and its
+    // front-most vertex.
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e9f), hi = -lo, front(0, 0, -1e9f);
+    int front_vertex = range.v_first;
     for (int v = range.v_first; v <= range.v_last; ++v) {
       const Eigen::Vector3f p(&x[3 * v]);
-      centre += p;
-      if (p.z() > front.z()) front = p;
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+      if (p.z() > front.z()) {
+        front = p;
+        front_vertex = v;
+      }
     }
-    centre /= static_cast<float>(range.v_last - range.v_first + 1);
+    const Eigen::Vector3f centre = 0.5f * (lo + hi);
     const Eigen::Vector3f axis = (front - centre).normalized();
     const Eigen::Vector3f side = axis.cross(Eigen::Vector3f::UnitY()).normalized();
     const Eigen::Vector3f up = side.cross(axis);
+    // An ICT eyeball is two surfaces sharing one UV layout: the outer sphere (sclera and
+    // the cornea, which ICT's own shader makes clear) and, behind the cornea, the iris
+    // disc; their UVs overlap. Drawn opaque, the outer sphere is what shows, so it is
+    // painted last. The two are separate pieces of mesh: the outer one is the piece
+    // that holds the front-most vertex (the cornea's apex).
+    std::vector<int> parent(range.v_last - range.v_first + 1);
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto root = [&](int v) {
+      while (parent[v] != v) v = parent[v] = parent[parent[v]];
+      return v;
+    };
+    std::vector<int> triangles;
     for (int t = 0; t < model.num_triangles(); ++t) {
       if (model.geometry_of_polygon(model.triangle_polygon()[t]) != g) continue;
+      triangles.push_back(t);
+      for (int k = 1; k < 3; ++k)
+        parent[root(tri[3 * t + k] - range.v_first)] = root(tri[3 * t] - range.v_first);
+    }
+    const int outer = root(front_vertex - range.v_first);
+    std::stable_partition(triangles.begin(), triangles.end(),
+                          [&](int t) { return root(tri[3 * t] - range.v_first) != outer; });
+    for (int t : triangles) {
       cv::Point2f q[3];
       Eigen::Vector3f P[3];
       for (int k = 0; k < 3; ++k) {

@@ -52,8 +52,9 @@ struct EyeColours {
 };
 
 // The eyeballs' texture (their own UV layout, shared by both eyes; size squared,
-// CV_8UC3): sclera, iris with a darker limbal ring and radial streaks, pupil. The iris
-// is where the eyeball points forwards (+z), measured on the neutral mesh.
+// CV_8UC3): sclera, iris with a darker limbal ring and radial streaks, pupil, by the
+// distance from the eye's forward axis (+z) on the neutral mesh, so that the opaque
+// outer sphere shows the iris where the cornea is.
 cv::Mat make_eye_texture(const FaceModel& model, int size, const EyeColours& colours = {});
 
 }  // namespace headcast

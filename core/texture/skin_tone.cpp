@@ -15,9 +15,6 @@ std::vector<cv::Point> polygon(const Landmarks2d& lm, int first, int last) {
   return out;
 }
 
-double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
-double linear_to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
-
 }  // namespace
 
 cv::Mat face_skin_mask(cv::Size size, const Landmarks2d& lm) {
@@ -67,15 +64,21 @@ cv::Vec3b median_bgr(const cv::Mat& bgr, const cv::Mat& mask, int min_pixels) {
   return out;
 }
 
-cv::Mat tone_shift_lut(const cv::Vec3b& from, const cv::Vec3b& to) {
-  cv::Mat lut(1, 256, CV_8UC3);
-  for (int c = 0; c < 3; ++c) {
-    // A black channel has no gain that would reach the target; treat it as one level.
-    const double g = srgb_to_linear(to[c] / 255.0) / srgb_to_linear(std::max<int>(from[c], 1) / 255.0);
-    for (int v = 0; v < 256; ++v)
-      lut.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<uint8_t>(255.0 * linear_to_srgb(std::min(1.0, g * srgb_to_linear(v / 255.0))));
+ToneShift tone_shift(const cv::Vec3b& from, const cv::Vec3b& to) {
+  ToneShift t;
+  for (int c = 0; c < 3; ++c)
+    t.gain[c] = static_cast<uint16_t>(std::min(65535.0, std::ceil(256.0 * to[c] / std::max<int>(from[c], 1))));
+  return t;
+}
+
+void ToneShift::apply(const cv::Mat& bgr, cv::Mat& out) const {
+  CV_Assert(bgr.type() == CV_8UC3);
+  out.create(bgr.size(), CV_8UC3);
+  for (int y = 0; y < bgr.rows; ++y) {
+    const cv::Vec3b* s = bgr.ptr<cv::Vec3b>(y);
+    cv::Vec3b* d = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x) d[x] = apply(s[x]);
   }
-  return lut;
 }
 
 }  // namespace headcast

@@ -34,16 +34,20 @@ TextureBuilder::TextureBuilder(const FaceModel& model, const TextureParams& para
   average_ = make_skin_texture(layout_, params_.average);
   cv::Mat skin_uv = face_skin_mask(average_.size(), layout_.landmarks) & layout_.chart;
   average_median_ = median_bgr(average_, skin_uv);
-  not_chart_ = ~layout_.chart;
+  not_chart_.push_back(~layout_.chart);
   cv::Mat scratch;
   border_ramp_ = coarse_feather(~layout_.outside, cv::Mat(), params_.average.border_fade * params_.size,
                                 params_.feather_downscale, scratch);
   eyes_ = make_eye_texture(model, params_.eye_size, params_.eyes);
   paper_ = headcast::paper_triangulation(layout_, params_.paper);
   for (int k = 1; k <= 3; ++k) {
-    cv::Mat small;
-    cv::resize(average_, small, cv::Size(params_.size >> k, params_.size >> k), 0, 0, cv::INTER_AREA);
-    average_small_.push_back(small);
+    const cv::Size small(params_.size >> k, params_.size >> k);
+    cv::Mat avg;
+    cv::resize(average_, avg, small, 0, 0, cv::INTER_AREA);
+    average_small_.push_back(avg);
+    // The chart as the work size rasterises it, so that its holes are exactly the texels
+    // no triangle draws there.
+    not_chart_.push_back(small.width >= 16 ? ~face_uv_layout(model, small.width).chart : cv::Mat());
   }
   projective_ = std::make_unique<ProjectiveTexturer>(model, layout_);
 }
@@ -78,7 +82,7 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   out.method = params_.method;
   const TextureView& f = views[frontal];
   out.skin_median = median_bgr(f.image, face_skin_mask(f.image.size(), f.landmarks));
-  const cv::Mat lut = tone_shift_lut(average_median_, out.skin_median);
+  const ToneShift tone = tone_shift(average_median_, out.skin_median);
 
   std::unique_lock<std::mutex> lock(workspace_mutex_, std::try_to_lock);
   Workspace own;
@@ -96,34 +100,43 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   }
   const auto t1 = std::chrono::steady_clock::now();
   out.seconds_texels = std::chrono::duration<double>(t1 - t0).count() - out.seconds_views;
+  // Fade (at the work size, where it is cheaper): the feathered coverage of the photos
+  // (the chart's own holes do not count as gaps) times the head-border ramp. The coarse
+  // grid is the same at every work size, so the two ramps line up.
+  const int k = static_cast<int>(std::lround(std::log2(static_cast<double>(params_.size) / work)));
+  const int downscale = std::max(1, params_.feather_downscale >> k);
+  cv::Mat ramp = coarse_feather(coverage, not_chart_[k], params_.feather * work, downscale, ws.scratch);
+  cv::resize(ramp, ramp, border_ramp_.size(), 0, 0, cv::INTER_NEAREST);  // same size unless rounding differs
+  cv::multiply(ramp, border_ramp_, ramp);
+  blend_alpha(coverage, ramp, ws.alpha);
+  cv::Mat* alpha = &ws.alpha;
   if (work != params_.size) {
     // Unseen texels take the shifted average first, so that scaling up does not smear
     // undefined colours into the seen ones next to them.
-    const cv::Mat& avg = average_small_[static_cast<size_t>(std::log2(params_.size / work)) - 1];
-    const cv::Vec3b* table = lut.ptr<cv::Vec3b>();
+    const cv::Mat& avg = average_small_[k - 1];
     for (int y = 0; y < work; ++y) {
       cv::Vec3b* c = colour.ptr<cv::Vec3b>(y);
       const cv::Vec3b* a = avg.ptr<cv::Vec3b>(y);
       const uint8_t* w = coverage.ptr<uint8_t>(y);
       for (int xx = 0; xx < work; ++xx)
-        if (w[xx] == 0) c[xx] = cv::Vec3b(table[a[xx][0]][0], table[a[xx][1]][1], table[a[xx][2]][2]);
+        if (w[xx] == 0) c[xx] = tone.apply(a[xx]);
     }
-    // Bicubic for the colour: bilinear twice (photo -> work texels -> full texels)
-    // blurred enough to cost 0.02 SSIM in the evaluation (docs/TEXTURE.md).
-    cv::resize(colour, out.face_bgr, out.face_bgr.size(), 0, 0, cv::INTER_CUBIC);
-    create_large(ws.coverage_full, params_.size, params_.size, CV_8U);
-    cv::resize(coverage, ws.coverage_full, ws.coverage_full.size(), 0, 0, cv::INTER_LINEAR);
+    // Bilinear scaling up attenuates the finest detail the work size holds (2 texels
+    // per photo pixel: 0.25 cycles per work texel, where its response is sinc^2 = 0.81);
+    // a 3x3 pre-sharpening with s = 1/8 (response 1 + 2s there) makes up for it. Measured
+    // as good as bicubic (docs/TEXTURE.md) at a third of its 15 ms.
+    constexpr float s = 0.125f;
+    static const cv::Mat kernel = (cv::Mat_<float>(3, 3) << 0, -s, 0, -s, 1 + 4 * s, -s, 0, -s, 0);
+    cv::filter2D(colour, ws.sharpened, -1, kernel, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    cv::resize(ws.sharpened, out.face_bgr, out.face_bgr.size(), 0, 0, cv::INTER_LINEAR);
+    create_large(ws.alpha_full, params_.size, params_.size, CV_8U);
+    cv::resize(ws.alpha, ws.alpha_full, ws.alpha_full.size(), 0, 0, cv::INTER_LINEAR);
+    alpha = &ws.alpha_full;
   }
-  const cv::Mat& cover = work == params_.size ? coverage : ws.coverage_full;
-  // Fade: the feathered coverage of the photos (the chart's own holes do not count as
-  // gaps) times the head-border ramp.
-  cv::Mat ramp =
-      coarse_feather(cover, not_chart_, params_.feather * params_.size, params_.feather_downscale, ws.scratch);
-  cv::multiply(ramp, border_ramp_, ramp);
-  compose_texture(out.face_bgr, cover, ramp, average_, lut, ws.scratch);
+  compose_texture(out.face_bgr, *alpha, average_, tone);
 
   // The head tile is the shifted base tone: the face tile fades to exactly that colour.
-  for (int c = 0; c < 3; ++c) out.skin[c] = lut.at<cv::Vec3b>(0, params_.average.base[c])[c];
+  out.skin = tone.apply(params_.average.base);
   out.head_bgr = cv::Mat(params_.head_size, params_.head_size, CV_8UC3, cv::Scalar(out.skin[0], out.skin[1], out.skin[2]));
   out.eyes_bgr = eyes_.clone();
   const auto t2 = std::chrono::steady_clock::now();

@@ -49,7 +49,7 @@ class TextureBuilder {
   cv::Mat average_;          // the average texture (before the shift)
   std::vector<cv::Mat> average_small_;  // average_ at size / 2^k, k = 1..3
   cv::Vec3b average_median_;  // its per-channel median over the UV skin area
-  cv::Mat not_chart_;        // 255 where no face triangle is drawn
+  std::vector<cv::Mat> not_chart_;  // 255 where no face triangle is drawn, at size / 2^k
   cv::Mat border_ramp_;      // coarse ramp: 0 at the head border, 1 inside (CV_32F)
   cv::Mat eyes_;
   PaperTriangulation paper_;
@@ -57,7 +57,7 @@ class TextureBuilder {
   // Work buffers kept between builds (large_buffers.h); a build that finds them in use
   // by another thread allocates its own.
   struct Workspace {
-    cv::Mat colour, coverage, coverage_full, scratch;
+    cv::Mat colour, sharpened, coverage, alpha, alpha_full, scratch;
   };
   mutable std::mutex workspace_mutex_;
   mutable Workspace workspace_;

@@ -6,6 +6,8 @@
 // of stopping at a hard, visible edge.
 #include <opencv2/core.hpp>
 
+#include "core/texture/skin_tone.h"
+
 namespace headcast {
 
 // 0..1 (CV_32F, the size divided by downscale, rounded up): 0 in every coarse cell
@@ -18,10 +20,11 @@ namespace headcast {
 cv::Mat coarse_feather(const cv::Mat& coverage, const cv::Mat& ignore, float feather_px, int downscale,
                        cv::Mat& scratch);
 
-// In place: texture = f + a * (texture - f), with f = lut(average) (cv::LUT table,
-// 1x256 CV_8UC3) and a = coverage / 255 * ramp (the coarse ramp scaled up bilinearly).
-// texture's value is not read where coverage is 0. scratch: as for coarse_feather.
-void compose_texture(cv::Mat& texture, const cv::Mat& coverage, const cv::Mat& coarse_ramp,
-                     const cv::Mat& average, const cv::Mat& lut, cv::Mat& scratch);
+// alpha (CV_8U, coverage's size) = coverage * ramp, the coarse ramp scaled up bilinearly.
+void blend_alpha(const cv::Mat& coverage, const cv::Mat& coarse_ramp, cv::Mat& alpha);
+
+// In place: texture = f + alpha / 255 * (texture - f), with f = tone(average).
+// texture's value does not matter where alpha is 0.
+void compose_texture(cv::Mat& texture, const cv::Mat& alpha, const cv::Mat& average, const ToneShift& tone);
 
 }  // namespace headcast

@@ -19,6 +19,7 @@ struct RawSource {
   const uint8_t* image = nullptr;
   size_t step = 0;
   int width = 0, height = 0;
+  float fwidth = 0, fheight = 0;  // as floats, for the bounds test
   float max_sx = 0, max_sy = 0;
   const float* depth = nullptr;  // null: no visibility test
   size_t depth_step = 0;         // in floats
@@ -33,6 +34,8 @@ RawSource raw(const BlendSource& s) {
   r.step = s.image.step[0];
   r.width = s.image.cols;
   r.height = s.image.rows;
+  r.fwidth = static_cast<float>(r.width);
+  r.fheight = static_cast<float>(r.height);
   r.max_sx = r.width - 1.001f;
   r.max_sy = r.height - 1.001f;
   if (!s.depth.empty()) {
@@ -70,47 +73,107 @@ inline __m128i load_two_pixels(const uint8_t* p) {
 // Bilinear BGR sample between the pixel at r0, its right neighbour and the two below,
 // as floats (B, G, R, 0) times 256. SSE2 (x86-64's baseline) in 16-bit fixed point with
 // 1/16 pixel steps: converting twelve bytes to float one by one was the loop's largest
-// cost.
+// cost. Horizontal weights go in by shuffles (lanes a a a b b b 0 0), not eight inserts.
 inline __m128 bilinear_bgr(const uint8_t* r0, size_t step, float fx, float fy) {
   const int ix = static_cast<int>(fx * 16.f + 0.5f), iy = static_cast<int>(fy * 16.f + 0.5f);
-  const int w00 = (16 - ix) * (16 - iy), w01 = ix * (16 - iy), w10 = (16 - ix) * iy, w11 = ix * iy;
   const __m128i zero = _mm_setzero_si128();
-  const __m128i top = _mm_unpacklo_epi8(load_two_pixels(r0), zero);
-  const __m128i bottom = _mm_unpacklo_epi8(load_two_pixels(r0 + step), zero);
-  const __m128i wt = _mm_setr_epi16(w00, w00, w00, w01, w01, w01, 0, 0);
-  const __m128i wb = _mm_setr_epi16(w10, w10, w10, w11, w11, w11, 0, 0);
-  // 255 * 256 fits an unsigned 16-bit lane: the sums cannot wrap.
-  __m128i s = _mm_add_epi16(_mm_mullo_epi16(top, wt), _mm_mullo_epi16(bottom, wb));
-  s = _mm_add_epi16(s, _mm_srli_si128(s, 6));  // left pixel + right pixel
+  const __m128i ab = _mm_cvtsi32_si128(((ix & 0xFFFF) << 16) | (16 - ix));  // lanes: 16 - ix, ix, 0, 0
+  const __m128i wx = _mm_unpacklo_epi64(_mm_shufflelo_epi16(ab, _MM_SHUFFLE(1, 0, 0, 0)),
+                                        _mm_shufflelo_epi16(ab, _MM_SHUFFLE(2, 2, 1, 1)));
+  __m128i top = _mm_mullo_epi16(_mm_unpacklo_epi8(load_two_pixels(r0), zero), wx);
+  __m128i bottom = _mm_mullo_epi16(_mm_unpacklo_epi8(load_two_pixels(r0 + step), zero), wx);
+  top = _mm_add_epi16(top, _mm_srli_si128(top, 6));  // left + right: <= 255 * 16
+  bottom = _mm_add_epi16(bottom, _mm_srli_si128(bottom, 6));
+  // Then vertically; 255 * 256 fits an unsigned 16-bit lane.
+  const __m128i s = _mm_add_epi16(_mm_mullo_epi16(top, _mm_set1_epi16(static_cast<short>(16 - iy))),
+                                  _mm_mullo_epi16(bottom, _mm_set1_epi16(static_cast<short>(iy))));
   return _mm_cvtepi32_ps(_mm_unpacklo_epi16(s, zero));
 }
 
-inline float shape_weight(float r, float floor, float inv_range, int power) {
-  float s = (r - floor) * inv_range;
+template <int kPower>
+inline float shape_weight(float r, float floor, float inv_range) {
+  float s = std::min((r - floor) * inv_range, 1.f);
   if (s <= 0.f) return 0.f;
-  s = std::min(s, 1.f);
-  switch (power) {
-    case 2: return s * s;
-    case 3: return s * s * s;
-    case 4: return (s * s) * (s * s);
-    default: return s;
+  float out = s;
+  for (int p = 1; p < kPower; ++p) out *= s;
+  return out;
+}
+
+struct KernelConstants {
+  float floor, inv_range, tol, tol_rel;
+  int power;
+};
+
+// One source along one span: the weight of every texel (0: not seen) and, where it is
+// positive, the sampled colour. A loop of its own per source keeps the running
+// homogeneous point in registers; interleaving the sources per texel kept it in memory
+// and was 1.4x slower.
+template <bool kPerspective, int kPower>
+void sample_span(SpanSource s, int len, const KernelConstants& k, float* w_out, __m128* c_out) {
+  const RawSource& src = *s.src;
+  for (int i = 0; i < len; ++i, s.h0 += s.d0, s.h1 += s.d1, s.h2 += s.d2, s.w += s.dw) {
+    w_out[i] = 0.f;
+    float w = shape_weight<kPower>(s.w, k.floor, k.inv_range);
+    if (w <= 0.f) continue;
+    float px = s.h0, py = s.h1;
+    const float z = s.h2;
+    if (kPerspective) {
+      if (z <= 1e-6f) continue;
+      const float iz = 1.f / z;
+      px *= iz;
+      py *= iz;
+    }
+    if (!(px >= 0.f && py >= 0.f && px <= src.fwidth && py <= src.fheight)) continue;
+    const int ix = std::min(static_cast<int>(px), src.width - 1);
+    const int iy = std::min(static_cast<int>(py), src.height - 1);
+    if (kPerspective && src.depth != nullptr && z > src.depth[iy * src.depth_step + ix] * k.tol_rel + k.tol)
+      continue;  // something nearer covers this pixel: occluded
+    if (src.weight != nullptr) {
+      w *= src.weight[iy * src.weight_step + ix];
+      if (w <= 0.f) continue;
+    }
+    // Bilinear sample; pixel centres are at +0.5.
+    const float sx = std::clamp(px - 0.5f, 0.f, src.max_sx);
+    const float sy = std::clamp(py - 0.5f, 0.f, src.max_sy);
+    const int bx = static_cast<int>(sx), by = static_cast<int>(sy);
+    c_out[i] = bilinear_bgr(src.image + by * src.step + 3 * bx, src.step, sx - bx, sy - by);
+    w_out[i] = w;
+  }
+}
+
+template <bool kPerspective>
+void sample_span_any(const SpanSource& s, int len, const KernelConstants& k, float* w_out, __m128* c_out) {
+  switch (k.power) {  // the power as a template argument: no switch per texel
+    case 2: return sample_span<kPerspective, 2>(s, len, k, w_out, c_out);
+    case 3: return sample_span<kPerspective, 3>(s, len, k, w_out, c_out);
+    case 4: return sample_span<kPerspective, 4>(s, len, k, w_out, c_out);
+    default: return sample_span<kPerspective, 1>(s, len, k, w_out, c_out);
   }
 }
 
 template <bool kPerspective>
 void blend_impl(const BlendInput& in, cv::Mat& colour, cv::Mat& coverage) {
   const int W = colour.cols, H = colour.rows;
-  const float floor = in.weight_floor;
-  const float inv_range = 1.f / std::max(1e-6f, 1.f - in.weight_floor);
+  KernelConstants kc;
+  kc.floor = in.weight_floor;
+  kc.inv_range = 1.f / std::max(1e-6f, 1.f - in.weight_floor);
+  kc.tol = in.depth_tolerance;
+  kc.tol_rel = 1.f + in.depth_tolerance_rel;
+  kc.power = std::clamp(in.weight_power, 1, 4);
   const float cover_scale = 255.f / std::max(1e-6f, in.saturation);
-  const float tol = in.depth_tolerance, tol_rel = 1.f + in.depth_tolerance_rel;
-  const int power = in.weight_power;
   const int sharpness = std::clamp(in.sharpness, 0, 16);
   std::vector<RawSource> sources;
   for (const BlendSource& s : in.images) sources.push_back(raw(s));
   uint8_t* colour_data = colour.ptr<uint8_t>();
   uint8_t* cover_data = coverage.ptr<uint8_t>();
   const size_t colour_step = colour.step[0], cover_step = coverage.step[0];
+  // Per-span results of each source: weights and colours (B, G, R x 256, unused).
+  std::vector<float> w_buf(static_cast<size_t>(kMaxSources) * W);
+  struct alignas(16) Bgr {
+    float v[4];
+  };
+  std::vector<Bgr> c_store(static_cast<size_t>(kMaxSources) * W);
+  __m128* c_buf = reinterpret_cast<__m128*>(c_store.data());
   SpanSource ss[kMaxSources];
   for (const BlendTriangle& tri : in.triangles) {
     const int n = std::min(tri.num_sources, kMaxSources);
@@ -118,84 +181,51 @@ void blend_impl(const BlendInput& in, cv::Mat& colour, cv::Mat& coverage) {
     const TriangleSource* ts = in.sources.data() + tri.first_source;
     for_each_triangle_span(tri.corners, W, H, [&](int y, int x0, int x1) {
       const float xc = x0 + 0.5f, yc = y + 0.5f;
+      const int len = x1 - x0;
       // The raw weight is affine along the span: a source below the floor at both ends
       // is below it everywhere and drops out of the span.
       int active = 0;
       for (int k = 0; k < n; ++k) {
         const float* wt = ts[k].weight;
         const float w_begin = wt[0] * xc + wt[1] * yc + wt[2];
-        const float w_end = w_begin + wt[0] * (x1 - 1 - x0);
-        if (w_begin <= floor && w_end <= floor) continue;
+        const float w_end = w_begin + wt[0] * (len - 1);
+        if (w_begin <= kc.floor && w_end <= kc.floor) continue;
         const float* m = ts[k].m;
-        ss[active++] = {m[0] * xc + m[1] * yc + m[2], m[3] * xc + m[4] * yc + m[5],
-                        m[6] * xc + m[7] * yc + m[8], m[0], m[3], m[6], w_begin, wt[0],
-                        &sources[ts[k].source]};
+        ss[active] = {m[0] * xc + m[1] * yc + m[2], m[3] * xc + m[4] * yc + m[5],
+                      m[6] * xc + m[7] * yc + m[8], m[0], m[3], m[6], w_begin, wt[0],
+                      &sources[ts[k].source]};
+        sample_span_any<kPerspective>(ss[active], len, kc, &w_buf[active * W], &c_buf[active * W]);
+        ++active;
       }
       if (active == 0) return;
-      uint8_t* out_c = colour_data + y * colour_step;
-      uint8_t* out_w = cover_data + y * cover_step;
-      for (int x = x0; x < x1; ++x) {
-        float w_seen[kMaxSources];
-        __m128 c_seen[kMaxSources];  // B, G, R (x 256), unused
-        int seen = 0;
+      uint8_t* out_c = colour_data + y * colour_step + 3 * x0;
+      uint8_t* out_w = cover_data + y * cover_step + x0;
+      for (int i = 0; i < len; ++i) {
         float w_max = 0.f;
-        for (int k = 0; k < active; ++k) {
-          SpanSource& s = ss[k];
-          const float raw_w = s.w;
-          float px = s.h0, py = s.h1;
-          const float z = s.h2;
-          s.h0 += s.d0;
-          s.h1 += s.d1;
-          s.h2 += s.d2;
-          s.w += s.dw;
-          float w = shape_weight(raw_w, floor, inv_range, power);
-          if (w <= 0.f) continue;
-          const RawSource& src = *s.src;
-          if (kPerspective) {
-            if (z <= 1e-6f) continue;
-            const float iz = 1.f / z;
-            px *= iz;
-            py *= iz;
-          }
-          if (!(px >= 0.f && py >= 0.f && px <= src.width && py <= src.height)) continue;
-          const int ix = std::min(static_cast<int>(px), src.width - 1);
-          const int iy = std::min(static_cast<int>(py), src.height - 1);
-          if (kPerspective && src.depth != nullptr && z > src.depth[iy * src.depth_step + ix] * tol_rel + tol)
-            continue;  // something nearer covers this pixel: occluded
-          if (src.weight != nullptr) {
-            w *= src.weight[iy * src.weight_step + ix];
-            if (w <= 0.f) continue;
-          }
-          // Bilinear sample; pixel centres are at +0.5.
-          const float sx = std::clamp(px - 0.5f, 0.f, src.max_sx);
-          const float sy = std::clamp(py - 0.5f, 0.f, src.max_sy);
-          const int bx = static_cast<int>(sx), by = static_cast<int>(sy);
-          const uint8_t* r0 = src.image + by * src.step + 3 * bx;
-          c_seen[seen] = bilinear_bgr(r0, src.step, sx - bx, sy - by);
-          w_seen[seen++] = w;
-          w_max = std::max(w_max, w);
-        }
+        for (int k = 0; k < active; ++k) w_max = std::max(w_max, w_buf[k * W + i]);
         // Texels nobody sees are left alone, so that a neighbouring triangle's hair of
         // overlap along a shared edge cannot erase what it wrote there.
-        if (seen > 0) {
-          // Sharpening: each weight scaled by (w / w_max)^sharpness, so that with
-          // sharpness > 0 views mix only where they are about equally good.
-          const float inv_max = 1.f / w_max;
-          float sum_w = 0.f;
-          __m128 acc = _mm_setzero_ps();
-          for (int k = 0; k < seen; ++k) {
-            float b = w_seen[k];
-            const float rel = w_seen[k] * inv_max;
-            for (int p = 0; p < sharpness; ++p) b *= rel;
-            acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(b), c_seen[k]));
-            sum_w += b;
-          }
-          out_w[x] = static_cast<uint8_t>(std::clamp(w_max * cover_scale + 0.5f, 1.f, 255.f));
-          alignas(16) float bgr[4];
-          _mm_store_ps(bgr, _mm_mul_ps(acc, _mm_set1_ps(1.f / (256.f * sum_w))));
-          uint8_t* c = out_c + 3 * x;
-          for (int ch = 0; ch < 3; ++ch) c[ch] = static_cast<uint8_t>(std::min(255.f, bgr[ch] + 0.5f));
+        if (w_max <= 0.f) continue;
+        // Sharpening: each weight scaled by (w / w_max)^sharpness, so that with
+        // sharpness > 0 views mix only where they are about equally good.
+        const float inv_max = 1.f / w_max;
+        float sum_w = 0.f;
+        __m128 acc = _mm_setzero_ps();
+        for (int k = 0; k < active; ++k) {
+          const float wk = w_buf[k * W + i];
+          if (wk <= 0.f) continue;
+          float b = wk;
+          const float rel = wk * inv_max;
+          for (int p = 0; p < sharpness; ++p) b *= rel;
+          acc = _mm_add_ps(acc, _mm_mul_ps(_mm_set1_ps(b), c_buf[k * W + i]));
+          sum_w += b;
         }
+        out_w[i] = static_cast<uint8_t>(std::clamp(w_max * cover_scale + 0.5f, 1.f, 255.f));
+        // Round, saturate to bytes and store the three of them.
+        const __m128i v = _mm_cvtps_epi32(_mm_mul_ps(acc, _mm_set1_ps(1.f / (256.f * sum_w))));
+        const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(v, v), v);
+        const uint32_t bgr = static_cast<uint32_t>(_mm_cvtsi128_si32(bytes));
+        std::memcpy(out_c + 3 * i, &bgr, 3);
       }
     });
   }

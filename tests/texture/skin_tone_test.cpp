@@ -19,19 +19,24 @@ TEST(SkinTone, ShiftMovesTheAverageTexturesMedianOntoTheTarget) {
   // Darker, lighter, and a strongly tinted target.
   for (const cv::Vec3b& target : {cv::Vec3b(60, 85, 130), cv::Vec3b(190, 205, 235), cv::Vec3b(90, 150, 160)}) {
     cv::Mat shifted;
-    cv::LUT(average, tone_shift_lut(from, target), shifted);
+    tone_shift(from, target).apply(average, shifted);
     const cv::Vec3b got = median_bgr(shifted, skin);
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], target[c], 2) << "channel " << c;
   }
 }
 
-TEST(SkinTone, LutIsMonotoneAndKeepsBlackAndTheIdentity) {
-  const cv::Mat lut = tone_shift_lut({120, 150, 200}, {80, 100, 140});
-  for (int v = 1; v < 256; ++v)
-    for (int c = 0; c < 3; ++c) EXPECT_GE(lut.at<cv::Vec3b>(0, v)[c], lut.at<cv::Vec3b>(0, v - 1)[c]);
-  EXPECT_EQ(lut.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
-  const cv::Mat same = tone_shift_lut({120, 150, 200}, {120, 150, 200});
-  for (int v = 0; v < 256; ++v) EXPECT_EQ(same.at<cv::Vec3b>(0, v), cv::Vec3b(v, v, v));
+TEST(SkinTone, ShiftIsMonotoneExactAtTheMedianAndKeepsBlackAndTheIdentity) {
+  const ToneShift t = tone_shift({120, 150, 200}, {80, 100, 140});
+  for (int c = 0; c < 3; ++c) {
+    for (int v = 1; v < 256; ++v) EXPECT_GE(t.apply(v, c), t.apply(v - 1, c));
+    EXPECT_EQ(t.apply(0, c), 0);
+  }
+  EXPECT_EQ(t.apply(cv::Vec3b(120, 150, 200)), cv::Vec3b(80, 100, 140));
+  const ToneShift brighter = tone_shift({60, 70, 90}, {200, 220, 250});  // gains > 1 saturate
+  EXPECT_EQ(brighter.apply(cv::Vec3b(60, 70, 90)), cv::Vec3b(200, 220, 250));
+  EXPECT_EQ(brighter.apply(cv::Vec3b(255, 255, 255)), cv::Vec3b(255, 255, 255));
+  const ToneShift same = tone_shift({120, 150, 200}, {120, 150, 200});
+  for (int v = 0; v < 256; ++v) EXPECT_EQ(same.apply(cv::Vec3b(v, v, v)), cv::Vec3b(v, v, v));
 }
 
 TEST(SkinTone, MaskKeepsCheeksAndDropsEyesMouthAndBrows) {

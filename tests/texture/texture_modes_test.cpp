@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
+#include "core/texture/face_uv.h"
+#include "core/texture/skin_texture.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/texture_encoding.h"
 #include "synthetic_views.h"
@@ -104,6 +106,29 @@ TEST(TextureModes, RejectsBadInput) {
   TextureParams bad = small_params(TextureMethod::kPaper);
   bad.size = 8;
   EXPECT_THROW(TextureBuilder(m, bad), Error);
+}
+
+TEST(TextureModes, EyeTextureHasAPupilInFrontAndScleraAtTheSides) {
+  const FaceModel& m = test::ict_model();
+  const cv::Mat eyes = make_eye_texture(m, 256);
+  const GeometryRange& eye = m.geometries()[kEyeballLeft];
+  // The front-most vertex (the cornea's apex) and the outer vertex furthest to the side.
+  int front = eye.v_first, side = eye.v_first;
+  for (int v = eye.v_first; v <= eye.v_last; ++v) {
+    if (m.neutral()[3 * v + 2] > m.neutral()[3 * front + 2]) front = v;
+    if (m.neutral()[3 * v] > m.neutral()[3 * side]) side = v;
+  }
+  const auto texel_of = [&](int v) {
+    for (int i = eye.uv_first; i <= eye.uv_last; ++i)
+      if (m.uv_vertex()[i] == v) {
+        const cv::Point2f t = uv_to_texel(m.uv()[2 * i], m.uv()[2 * i + 1], 256);
+        return eyes.at<cv::Vec3b>(std::min(255, static_cast<int>(t.y)), std::min(255, static_cast<int>(t.x)));
+      }
+    return cv::Vec3b();
+  };
+  const EyeColours c;
+  EXPECT_LT(cv::norm(cv::Vec3i(texel_of(front)) - cv::Vec3i(c.pupil)), 20);
+  EXPECT_LT(cv::norm(cv::Vec3i(texel_of(side)) - cv::Vec3i(c.sclera)), 40);
 }
 
 TEST(TextureEncoding, PngIsLosslessJpegDecodesAndBadInputThrows) {
