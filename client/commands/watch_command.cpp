@@ -51,6 +51,10 @@ struct SessionMirror {
   uint64_t mesh_version = 0, texture_version = 0;
   std::map<std::string, MaterialTexture> textures;  // by material, the newest of each
   std::string texture_parts;  // chunks of the texture being received
+  bool seen_live = false;     // a status while it was live came
+  bool finished = false;      // its final status came
+  bool skip = false;          // following the kiosk: it was over before we joined
+  bool rig = false;           // the full rig was written: no more wire GLBs
 };
 
 class Watcher {
@@ -78,6 +82,8 @@ class Watcher {
     if (done) ctx_->TryCancel();
     const grpc::Status s = reader->Finish();
     if (!done && !s.ok()) throw Error(grpc_error("watch", s));
+    // One session: the daemon sent its final state, then ended the stream.
+    if (!o_.session.empty() && m_.finished && m_.mesh_version > 0 && !o_.no_rig) fetch_rig();
   }
 
  private:
@@ -87,6 +93,7 @@ class Watcher {
       m_ = SessionMirror{};
       m_.id = u.session_id();
     }
+    if (m_.skip) return false;
     switch (u.kind_case()) {
       case v1::AvatarUpdate::kTopology:
         m_.topology = wire::topology_from_proto(u.topology());
@@ -132,14 +139,23 @@ class Watcher {
     for (const v1::SlotStatus& slot : s.slots())
       if (slot.filled()) ++filled, slots += std::string(slots.empty() ? "" : ",") + "\"" + v1::Slot_Name(slot.slot()) + "\"";
     const bool finished = s.state() == v1::FINISHED || s.state() == v1::DISCARDED;
+    if (s.state() == v1::LIVE) m_.seen_live = true;
+    if (finished && !m_.seen_live && o_.session.empty()) {
+      // Following the kiosk and this person had already left: wait for the next one.
+      m_.skip = true;
+      return false;
+    }
+    m_.finished = finished;
     event("status", "\"state\":\"" + v1::SessionState_Name(s.state()) + "\",\"slots\":[" + slots +
                         "],\"mesh_version\":" + std::to_string(s.mesh_version()) + ",\"message\":\"" + s.message() +
                         "\"");
+    if (!o_.session.empty()) return false;  // the daemon ends the stream after the final state
     if (s.state() == v1::FINISHED && s.mesh_version() > 0 && !o_.no_rig) fetch_rig();
-    return finished && (o_.exit_when_finished || !o_.session.empty());
+    return finished && o_.exit_when_finished;
   }
 
   void write_glb_file() {
+    if (m_.rig) return;
     AvatarTextures textures;
     for (const auto& [material, t] : m_.textures) textures.push_back(t);
     const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, textures);
@@ -159,6 +175,7 @@ class Watcher {
     const grpc::Status s = reader->Finish();
     if (!s.ok()) throw Error(grpc_error("watch: GetAvatar", s));
     write_file_atomic(path(), glb.data(), glb.size());
+    m_.rig = true;
     event("avatar", "\"bytes\":" + std::to_string(glb.size()) + ",\"path\":\"" + path() + "\"");
   }
 

@@ -194,6 +194,24 @@ TEST_F(LiveDaemon, WatchCommandWritesTheNewestAvatarAndItValidates) {
   EXPECT_EQ(gltf_validator_errors(glb, log), 0) << log;
   // The daemon kept the same finished avatar in --out-dir.
   EXPECT_TRUE(fs::exists(*out_dir_ + "/" + id + ".glb"));
+
+  // One finished session by id: its final state, then the stream ends by itself.
+  const std::string out2 = scratch_dir() + "/watch_session";
+  ASSERT_EQ(run_command("timeout 30 '" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' watch " +
+                            address(port()) + " --session " + id + " --out '" + out2 + "' --json",
+                        stdout_text),
+            0)
+      << stdout_text;
+  EXPECT_NE(stdout_text.find("\"event\":\"topology\""), std::string::npos) << stdout_text;
+  EXPECT_NE(stdout_text.find("\"event\":\"mesh\""), std::string::npos) << stdout_text;
+  EXPECT_NE(stdout_text.find("\"event\":\"avatar\""), std::string::npos) << stdout_text;
+  EXPECT_EQ(gltf_validator_errors(out2 + "/" + id + ".glb", log), 0) << log;
+  // An unknown session is NOT_FOUND: a one-line error and a non-zero exit.
+  EXPECT_NE(run_command("'" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' watch " + address(port()) +
+                            " --session nobody --out '" + out2 + "' 2>&1",
+                        stdout_text),
+            0);
+  EXPECT_NE(stdout_text.find("NOT_FOUND"), std::string::npos) << stdout_text;
 }
 
 TEST_F(LiveDaemon, GetAvatarServesTheLatestGlbInChunks) {
