@@ -118,6 +118,33 @@ TEST(PushFrames, FramesFasterThanTheRateLimitAreRefused) {
   EXPECT_GE(refused, 5);
 }
 
+// `headcast push` plays the clip into PushFrames at its frame rate, as a phone would, and
+// the daemon reconstructs the person from the pushed frames.
+TEST(PushCommand, PlaysAVideoIntoTheDaemon) {
+  service::DaemonConfig c = test_config();
+  c.source = "images:" + scratch_dir() + "/no_camera?loop=1";  // a camera that never has a frame
+  std::filesystem::create_directories(scratch_dir() + "/no_camera");
+  cv::imwrite(scratch_dir() + "/no_camera/wall.png", cv::Mat(480, 640, CV_8UC3, cv::Scalar(120, 110, 90)));
+  service::Daemon d(c);
+  RecordingSubscriber sub(d.port());
+  std::string out;
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(run_command("'" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' push '" + head_turn_clip() +
+                            "' --to " + address(d.port()) + " 2>&1",
+                        out),
+            0)
+      << out;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_NE(out.find("pushed 18 frames: 18 accepted, 0 refused"), std::string::npos) << out;
+  EXPECT_GT(seconds, 1.2) << "18 frames at 10 fps take ~1.8 s: played at the video's rate";
+  int meshes = 0;
+  for (int i = 0; i < 100 && meshes == 0; ++i) {
+    for (const auto& e : sub.events()) meshes += e.kind == v1::AvatarUpdate::kMesh;
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_GT(meshes, 0) << "the pushed person was reconstructed";
+}
+
 TEST(SessionControl, FinaliseWritesTheAvatarAndResetDiscards) {
   service::DaemonConfig c = test_config();
   c.gone_timeout_s = 30;  // only the RPCs end sessions here
