@@ -27,7 +27,7 @@ class FaceModel;
 class TextureBuilder {
  public:
   // Precomputes everything that depends only on the model and the parameters (about
-  // 0.3 s at 2048). Keeps a reference to the model. Throws Error on bad parameters.
+  // 0.4 s at 2048). Keeps a reference to the model. Throws Error on bad parameters.
   TextureBuilder(const FaceModel& model, const TextureParams& params = {});
 
   // views: at least one (the frontal frame); paper: frontal, ~+30 and ~-30 degrees yaw.

@@ -63,8 +63,8 @@ struct ProjectiveParams {
   // lets the best view lead. 0, the plain weighted mean, scored best (docs/TEXTURE.md):
   // each input view prefers its own pixels, and the mean is the best compromise.
   int sharpness = 0;
-  // A texel is occluded if the view's depth buffer is nearer than its depth minus
-  // (tolerance + tolerance_rel * depth).
+  // A texel at depth z is occluded where the view's depth buffer holds d with
+  // z > d * (1 + depth_tolerance_rel) + depth_tolerance_cm.
   float depth_tolerance_cm = 0.3f, depth_tolerance_rel = 0.005f;
   float saturation = 0.25f;  // best view's weight that counts as fully covered
 };
@@ -73,8 +73,8 @@ struct TextureParams {
   int size = 2048;                  // face tile (tile 0) side, texels
   // The photo part of the face tile is computed at the coarsest size / 2^k (k <= 3) that
   // still gives every pixel of the sharpest view at least this many texels (measured
-  // between the outer eye corners), and scaled up bilinearly; the average texture
-  // keeps the full size. Sampling a photo finer than that adds no detail, only time:
+  // between the outer eye corners), and scaled up (pre-sharpened bilinear); the average
+  // texture keeps the full size. Sampling a photo finer than that adds no detail, only time:
   // 640x480 views of a face at 55 cm have ~6 texels per pixel at 2048. 0: always
   // full size.
   float min_texels_per_pixel = 2.f;
