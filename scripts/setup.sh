@@ -15,6 +15,7 @@ PACKAGES=(
   libcli11-dev             # subcommand CLI parsing with --help per command
   libturbojpeg0-dev        # fast MJPEG decode / JPEG encode
   libtinygltf-dev          # GLB reader for the export round-trip tests only
+  openssl                  # the daemon test's self-signed TLS certificate
 )
 
 missing=()

@@ -43,6 +43,36 @@ TEST(Auth, AWrongOrMissingTokenIsRefusedWithUnauthenticated) {
   EXPECT_FALSE(authorised.wait_for_complete_session(30s).empty());
 }
 
+TEST(Tls, ServesOverTlsWithTheGivenCertificate) {
+  const std::string dir = scratch_dir() + "/tls";
+  std::filesystem::create_directories(dir);
+  std::string out;
+  ASSERT_EQ(run_command("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost "
+                        "-addext subjectAltName=DNS:localhost,IP:127.0.0.1 -keyout '" +
+                            dir + "/key.pem' -out '" + dir + "/cert.pem' 2>&1",
+                        out),
+            0)
+      << "openssl (Debian's openssl package) makes the test certificate: " << out;
+  service::DaemonConfig c = test_config();
+  c.tls_cert = dir + "/cert.pem";
+  c.tls_key = dir + "/key.pem";
+  service::Daemon d(c);
+  std::ifstream in(c.tls_cert);
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs.assign(std::istreambuf_iterator<char>(in), {});
+  grpc::ChannelArguments args;
+  args.SetSslTargetNameOverride("localhost");
+  auto secure = v1::Headcast::NewStub(grpc::CreateCustomChannel(address(d.port()), grpc::SslCredentials(ssl), args));
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + 10s);
+  v1::Stats s;
+  EXPECT_TRUE(secure->GetStats(&ctx, {}, &s).ok());
+  // A plaintext client cannot talk to it.
+  grpc::ClientContext plain_ctx;
+  plain_ctx.set_deadline(std::chrono::system_clock::now() + 2s);
+  EXPECT_FALSE(stub(d.port())->GetStats(&plain_ctx, {}, &s).ok());
+}
+
 std::string jpeg_of(const cv::Mat& m) {
   std::vector<uint8_t> b;
   cv::imencode(".jpg", m, b, {cv::IMWRITE_JPEG_QUALITY, 90});
