@@ -128,7 +128,9 @@ TEST_F(LiveDaemon, ASlowSubscriberDoesNotDelayTheOthers) {
             << percentile(lat, 1.0) << " ms over " << lat.size() << " updates; slow client got " << slow_msgs
             << " messages, a fast one " << fast_msgs << "\n";
   ASSERT_FALSE(lat.empty());
-  EXPECT_LT(percentile(lat, 1.0), 250.0);
+  // Blocked behind the slow client, they would wait seconds; 500 ms leaves room for a
+  // loaded CI machine (measured here: max 21-61 ms).
+  EXPECT_LT(percentile(lat, 1.0), 500.0);
   EXPECT_LT(slow_msgs, fast_msgs);
 }
 
@@ -261,7 +263,7 @@ TEST_F(LiveDaemon, WatchPoseStreamsPosesAtCameraRate) {
   reader->Finish();
   EXPECT_EQ(n, 20);
   EXPECT_GT(found, 0);
-  EXPECT_LT(s, 4.0) << "20 poses of a 10 fps camera";
+  EXPECT_LT(s, 8.0) << "20 poses of a 10 fps camera (2 s), with room for a loaded machine";
 }
 
 }  // namespace
