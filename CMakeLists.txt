@@ -42,6 +42,7 @@ add_subdirectory(capture)
 add_subdirectory(proto)
 add_subdirectory(service)
 add_subdirectory(client)
+add_subdirectory(tools/eval)
 
 if(HEADCAST_BUILD_TESTS)
   enable_testing()

@@ -53,6 +53,10 @@ if(TARGET headcast_capture)
   endif()
 endif()
 headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture)
+# The evaluation's pieces (NoW-style metric, Surrey fixture) and its CI subset.
+if(TARGET headcast_dlib)
+  headcast_test_suite(eval_tests eval headcast_eval headcast_dlib)
+endif()
 # CLI tests run the built `headcast` binary as a user would.
 headcast_test_suite(cli_tests cli headcast_core)
 if(TARGET cli_tests)
