@@ -17,6 +17,8 @@
 #include "core/io/mesh_export.h"
 #include "core/io/obj_writer.h"
 #include "core/model/face_model.h"
+#include "core/fitting/landmark_fit.h"
+#include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/texture_encoding.h"
@@ -31,6 +33,7 @@ struct ReconstructOptions {
   bool no_morph_targets = false, png_texture = false, no_texture = false;
   int texture_size = 2048;
   std::string texture_method = "projective";
+  std::string method = shape_method_name(kDefaultShapeMethod);
 };
 
 // Three grey renders of the result (yaw -30, 0, +30) side by side, to check it at a glance.
@@ -59,8 +62,9 @@ PinholeIntrinsics intrinsics_for(const cv::Mat& image, double focal_px) {
 }
 
 // The camera that sees the reconstructed mesh as this view shows the face.
-TextureView texture_view(const InputView& v, const ShapeResult& shape, const FaceModel& model, double focal_px) {
-  const LandmarkTargets t = landmark_targets(shape.vertices, model.landmark_vertices(), v.face.points,
+TextureView texture_view(const InputView& v, const std::vector<float>& vertices, const FaceModel& model,
+                         double focal_px) {
+  const LandmarkTargets t = landmark_targets(vertices, model.landmark_vertices(), v.face.points,
                                              intrinsics_for(v.image, focal_px), v.image.cols, v.image.rows);
   return TextureView{v.image, v.face.points, t.camera, t.rotation.yaw_deg};
 }
@@ -72,16 +76,23 @@ void attach_textures(ExportMesh& mesh, const TextureResult& tex, bool png) {
   attach_texture(mesh, "eyes", {mime, encode_texture(tex.eyes_bgr, png)});
 }
 
-void print_summary(const InputViews& views, const ShapeResult& shape, const HeadDatabase& db) {
+void print_summary(const InputViews& views, const MethodShape& shape, ShapeMethod method, const HeadDatabase& db) {
   std::printf("views: frontal %s (yaw %.1f)", views.frontal.name.c_str(), views.frontal.pose.yaw_deg);
   if (views.left) std::printf(", left %s (yaw %.1f)", views.left->name.c_str(), views.left->pose.yaw_deg);
   if (views.right) std::printf(", right %s (yaw %.1f)", views.right->name.c_str(), views.right->pose.yaw_deg);
-  std::printf("\nhead pose: yaw %.1f, pitch %.1f, roll %.1f deg\n", shape.targets.rotation.yaw_deg,
-              shape.targets.rotation.pitch_deg, shape.targets.rotation.roll_deg);
+  std::printf("\nshape method: %s", shape_method_name(method));
+  if (shape.fit) std::printf(" (landmark fit over %zu views, rms %.2f px)", shape.fit->poses.size(), shape.fit->rms_px);
+  std::printf("\n");
+  // The frontal view's pose against the reconstructed head (the regions' camera), else the
+  // tracker's estimate against the neutral head.
+  const HeadRotation pose = shape.regions ? shape.regions->targets.rotation : views.frontal.pose.rotation();
+  std::printf("head pose: yaw %.1f, pitch %.1f, roll %.1f deg\n", pose.yaw_deg, pose.pitch_deg, pose.roll_deg);
+  if (!shape.regions) return;
+  const ShapeResult& regions = *shape.regions;
   for (int r = 0; r < kNumRegions; ++r) {
     const Region region = static_cast<Region>(r);
     std::printf("%-5s (%s):", region_name(region), metric_name(db.region(region).metric));
-    const RegionWeights& w = shape.matches[r];
+    const RegionWeights& w = regions.matches[r];
     for (size_t i = 0; i < w.heads.size(); ++i) std::printf(" %s %.2f", db.name(w.heads[i]).c_str(), w.weights[i]);
     std::printf("\n");
   }
@@ -94,8 +105,12 @@ void run_reconstruct(const ReconstructOptions& o) {
   const FaceModel model = FaceModel::load_default();
   const HeadDatabase db = load_or_build_database(model, o.db.empty() ? default_database_path() : o.db, true);
   const ShapeReconstructor reconstructor(model, db);
-  const ShapeResult shape = reconstructor.reconstruct(views.frontal.image, views.frontal.face.points,
-                                                      intrinsics_for(views.frontal.image, o.focal_px));
+  const LandmarkFitter fitter(model);
+  const ShapeMethod method = parse_shape_method(o.method);
+  std::vector<ShapeView> shape_views;
+  for (const InputView* v : {&views.frontal, views.left ? &*views.left : nullptr, views.right ? &*views.right : nullptr})
+    if (v) shape_views.push_back({v->image, v->face.points, intrinsics_for(v->image, o.focal_px)});
+  const MethodShape shape = ShapeMethods(reconstructor, fitter).reconstruct(method, shape_views);
 
   ExportOptions eo;
   eo.include_morph_targets = !o.no_morph_targets;
@@ -105,9 +120,9 @@ void run_reconstruct(const ReconstructOptions& o) {
     TextureParams tp;
     tp.size = o.texture_size;
     tp.method = o.texture_method == "paper" ? TextureMethod::kPaper : TextureMethod::kProjective;
-    std::vector<TextureView> tviews{texture_view(views.frontal, shape, model, o.focal_px)};
+    std::vector<TextureView> tviews{texture_view(views.frontal, shape.vertices, model, o.focal_px)};
     for (const auto* side : {&views.left, &views.right})
-      if (*side) tviews.push_back(texture_view(**side, shape, model, o.focal_px));
+      if (*side) tviews.push_back(texture_view(**side, shape.vertices, model, o.focal_px));
     const TextureResult tex = build_texture(model, shape.vertices, tviews, tp);
     texture_ms = 1e3 * tex.seconds;
     attach_textures(mesh, tex, o.png_texture);
@@ -117,10 +132,9 @@ void run_reconstruct(const ReconstructOptions& o) {
   if (!o.obj.empty()) write_obj(o.obj, mesh);
   if (!o.preview.empty()) write_preview(o.preview, model, shape.vertices);
 
-  print_summary(views, shape, db);
-  std::printf("shape: %.1f ms (regions %.1f, blend %.1f, morph %.1f); texture %.1f ms (%s); total %.2f s\n",
-              1e3 * (shape.seconds_regions + shape.seconds_blend + shape.seconds_morph), 1e3 * shape.seconds_regions,
-              1e3 * shape.seconds_blend, 1e3 * shape.seconds_morph, texture_ms,
+  print_summary(views, shape, method, db);
+  std::printf("shape: %.1f ms (%s); texture %.1f ms (%s); total %.2f s\n", 1e3 * shape.seconds,
+              shape_method_name(method), texture_ms,
               o.no_texture ? "none" : o.texture_method.c_str(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   std::printf("wrote %s%s%s\n", o.output.c_str(), o.obj.empty() ? "" : " and ", o.obj.c_str());
@@ -154,6 +168,12 @@ CommandRegistrar registrar([](CLI::App& app) {
                   "paper: piecewise-affine warps of the views (paper 2.6); projective: the mesh projected into "
                   "every view with visibility (default, measured better: docs/TEXTURE.md)")
       ->check(CLI::IsMember({"paper", "projective"}))
+      ->capture_default_str();
+  cmd->add_option("--method", o->method,
+                  "Shape method: mean (the average head), regions (the paper's), fit (landmark fit of the "
+                  "identity modes over all views) or regions-fit (the paper's head refined by the fit over all "
+                  "views; default, measured best: docs/EVALUATION.md)")
+      ->check(CLI::IsMember(shape_method_names()))
       ->capture_default_str();
   cmd->add_flag("--png-texture", o->png_texture, "Embed PNG textures instead of JPEG");
   cmd->add_flag("--no-texture", o->no_texture, "Shape only");

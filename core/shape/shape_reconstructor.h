@@ -40,6 +40,7 @@ class ShapeReconstructor {
 
   const MeshRegions& regions() const { return regions_; }
   const ShapeParams& params() const { return params_; }
+  const HeadDatabase& database() const { return db_; }
 
  private:
   const FaceModel& model_;

@@ -1,0 +1,63 @@
+#pragma once
+// The shape reconstruction methods `headcast reconstruct --method` offers and
+// docs/EVALUATION.md compares, behind one call:
+//   mean         the database's average head (the floor any method must beat);
+//   regions      the paper's method (ShapeReconstructor: regions matched against the
+//                database, blended, stitched and morphed onto the frontal landmarks);
+//   fit          a landmark-only fit of the ICT identity modes over all views
+//                (LandmarkFitter, the approach of eos);
+//   regions-fit  ours: the paper's head as the prior mean of the landmark fit over all
+//                views, so the ±30 degree landmarks correct the depth the frontal image
+//                cannot show while the regions keep the identity the landmarks miss.
+// All return vertices in the model's frame (cm); views[0] is the frontal view.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/fitting/landmark_fit.h"
+#include "core/shape/shape_reconstructor.h"
+
+namespace headcast {
+
+enum class ShapeMethod { kMean, kRegions, kFit, kRegionsFit };
+
+// Chosen by the evaluation (docs/EVALUATION.md): lowest shape error on both the in-model
+// and the out-of-model test heads.
+constexpr ShapeMethod kDefaultShapeMethod = ShapeMethod::kRegionsFit;
+
+const char* shape_method_name(ShapeMethod method);
+// "mean", "regions", "fit", "regions-fit"; throws Error naming the valid ones otherwise.
+ShapeMethod parse_shape_method(const std::string& name);
+std::vector<std::string> shape_method_names();
+
+struct ShapeView {
+  cv::Mat image;  // BGR or grey; only the frontal image is read (by regions)
+  Landmarks2d landmarks;
+  PinholeIntrinsics intrinsics;
+};
+
+struct MethodShape {
+  std::vector<float> vertices;          // V*3, cm, model frame
+  std::optional<ShapeResult> regions;   // the paper's intermediate results (regions, regions-fit)
+  std::optional<LandmarkFitResult> fit; // the fit's poses and residual (fit, regions-fit)
+  double seconds = 0;
+};
+
+class ShapeMethods {
+ public:
+  // Keeps references to the reconstructor and the fitter.
+  ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter, LandmarkFitParams fit = {});
+
+  // views: frontal first, then any side views. Throws Error on bad input (no views, no
+  // frontal image for regions).
+  MethodShape reconstruct(ShapeMethod method, const std::vector<ShapeView>& views) const;
+
+ private:
+  const ShapeReconstructor& regions_;
+  const LandmarkFitter& fitter_;
+  LandmarkFitParams fit_params_;
+};
+
+}  // namespace headcast

@@ -1,0 +1,77 @@
+// The shape methods behind `headcast reconstruct --method`: names, and that each method
+// does what it claims on held-out heads seen from the front and at +-30 degrees with
+// exact landmarks (the full comparison, with detected landmarks and out-of-model heads,
+// is tools/headcast_eval: docs/EVALUATION.md).
+#include <gtest/gtest.h>
+
+#include "core/common/error.h"
+#include "core/database/head_database.h"
+#include "core/database/head_render.h"
+#include "core/database/head_sampler.h"
+#include "core/evaluation/shape_error.h"
+#include "core/model/face_model.h"
+#include "core/shape/shape_methods.h"
+
+namespace headcast {
+namespace {
+
+TEST(ShapeMethods, NamesRoundTripAndUnknownNamesAreRejected) {
+  for (const std::string& name : shape_method_names()) EXPECT_EQ(shape_method_name(parse_shape_method(name)), name);
+  EXPECT_EQ(shape_method_names().size(), 4u);
+  EXPECT_STREQ(shape_method_name(kDefaultShapeMethod), "regions-fit");
+  try {
+    parse_shape_method("best");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'best'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("regions-fit"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
+  const FaceModel model = FaceModel::load(std::string(HEADCAST_TEST_DATA_DIR) + "/ict");
+  const HeadDatabase db = HeadDatabase::build(model, sample_database_heads(model, 60, 20190217));
+  const ShapeReconstructor reconstructor(model, db);
+  const LandmarkFitter fitter(model);
+  const ShapeMethods methods(reconstructor, fitter);
+  const std::vector<uint8_t> mask = visible_surface_mask(model);
+  EXPECT_THROW(methods.reconstruct(ShapeMethod::kFit, {}), Error);
+
+  double err[4] = {0, 0, 0, 0}, err_regions_frontal_fit = 0;
+  const auto heads = sample_database_heads(model, 4, 31337);  // not database heads
+  for (const auto& head : heads) {
+    std::vector<ShapeView> views;
+    for (double yaw : {0.0, -30.0, 30.0}) {
+      HeadRenderSetup s;
+      s.width = 640;
+      s.height = 480;
+      s.horizontal_fov_deg = 50;
+      s.distance_cm = 55;
+      s.rotation.yaw_deg = yaw;
+      const HeadRender r = render_head(model, head.vertices, s, mask);
+      views.push_back({r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}});
+    }
+    for (ShapeMethod m : {ShapeMethod::kMean, ShapeMethod::kRegions, ShapeMethod::kFit, ShapeMethod::kRegionsFit}) {
+      const MethodShape out = methods.reconstruct(m, views);
+      ASSERT_EQ(out.vertices.size(), head.vertices.size());
+      EXPECT_EQ(out.regions.has_value(), m == ShapeMethod::kRegions || m == ShapeMethod::kRegionsFit);
+      EXPECT_EQ(out.fit.has_value(), m == ShapeMethod::kFit || m == ShapeMethod::kRegionsFit);
+      if (out.fit) EXPECT_EQ(out.fit->poses.size(), 3u);
+      err[static_cast<int>(m)] += face_error_mm(reconstructor.regions(), out.vertices, head.vertices) / heads.size();
+    }
+    err_regions_frontal_fit +=
+        face_error_mm(reconstructor.regions(), methods.reconstruct(ShapeMethod::kRegionsFit, {views[0]}).vertices,
+                      head.vertices) /
+        heads.size();
+  }
+  std::printf("face error over %zu held-out heads, exact landmarks: mean %.2f, regions %.2f, fit %.2f, regions-fit "
+              "%.2f mm (regions-fit on the frontal view only %.2f mm)\n",
+              heads.size(), err[0], err[1], err[2], err[3], err_regions_frontal_fit);
+  EXPECT_LT(err[1], err[0]);  // the paper's method beats the mean head
+  EXPECT_LT(err[2], err[0]);  // so does the fit
+  EXPECT_LT(err[3], err[1]);  // the fit adds to the regions
+  EXPECT_LT(err[3], err_regions_frontal_fit);  // and the side views add to the fit
+}
+
+}  // namespace
+}  // namespace headcast
