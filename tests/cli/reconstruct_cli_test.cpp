@@ -71,6 +71,29 @@ TEST_F(ReconstructCli, TheSamplePhotoBecomesAGlbWithTheLandmarkExtras) {
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
 }
 
+TEST_F(ReconstructCli, EveryShapeMethodWritesItsOwnHeadAndUnknownOnesAreRejected) {
+  std::vector<nlohmann::json> landmarks;
+  for (const char* method : {"mean", "regions", "fit", "regions-fit"}) {
+    const CliResult r = reconstruct(kSample, std::string("--no-texture --method ") + method);
+    ASSERT_EQ(r.exit_code, 0) << method << ": " << r.err;
+    const std::string said = std::string("shape method: ") + method;
+    const size_t at = r.out.find(said);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    EXPECT_TRUE(r.out[at + said.size()] == '\n' || r.out[at + said.size()] == ' ') << r.out;  // not a prefix
+    landmarks.push_back(glb_json(path("out.glb"))["nodes"][0]["extras"]["headcast"]["landmarks68"]);
+  }
+  for (size_t i = 0; i < landmarks.size(); ++i)
+    for (size_t j = i + 1; j < landmarks.size(); ++j) EXPECT_NE(landmarks[i], landmarks[j]) << i << " vs " << j;
+  // The default is regions-fit.
+  const CliResult d = reconstruct(kSample, "--no-texture");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_NE(d.out.find("shape method: regions-fit"), std::string::npos) << d.out;
+  const CliResult bad = reconstruct(kSample, "--method best");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--method"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("regions-fit"), std::string::npos) << bad.err;
+}
+
 TEST_F(ReconstructCli, MissingAndNonImageFilesAreOneLineErrors) {
   CliResult r = reconstruct(path("nope.jpg"));
   EXPECT_NE(r.exit_code, 0);
