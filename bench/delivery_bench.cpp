@@ -18,6 +18,8 @@
 #include "capture/frame_source.h"
 #include "core/database/head_database.h"
 #include "core/model/face_model.h"
+#include "core/fitting/landmark_fit.h"
+#include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
 #include "service/headcast_service.h"
 
@@ -38,7 +40,9 @@ double percentile(std::vector<double> v, double q) {
 struct Rig {
   FaceModel model = FaceModel::load(std::string(HEADCAST_BENCH_DATA_DIR) + "/ict");
   HeadDatabase db = HeadDatabase::build(model, sample_database_heads(model, 4, 1));
-  ShapeReconstructor shape{model, db};
+  ShapeReconstructor regions{model, db};
+  LandmarkFitter fitter{model};
+  ShapeMethods shape{regions, fitter};
   AvatarTopology topology = AvatarTopology::build(model);
   DaemonStats stats;
   AvatarHub hub{stats};

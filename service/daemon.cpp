@@ -12,6 +12,8 @@
 #include "core/common/error.h"
 #include "core/database/database_cache.h"
 #include "core/model/face_model.h"
+#include "core/fitting/landmark_fit.h"
+#include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
 #include "service/avatar_texturer.h"
 #include "service/headcast_service.h"
@@ -33,7 +35,9 @@ std::string read_text(const std::string& path) {
 struct Daemon::Parts {
   FaceModel model;
   HeadDatabase db;
-  ShapeReconstructor shape;
+  ShapeReconstructor regions;
+  LandmarkFitter fitter;
+  ShapeMethods shape;
   AvatarTopology topology;
   DaemonStats stats;
   AvatarHub hub;
@@ -45,7 +49,9 @@ struct Daemon::Parts {
   Parts(const DaemonConfig& c, FaceModel m, HeadDatabase d, AvatarTextureFn texture)
       : model(std::move(m)),
         db(std::move(d)),
-        shape(model, db),
+        regions(model, db),
+        fitter(model),
+        shape(regions, fitter),
         topology(AvatarTopology::build(model)),
         hub(stats),
         pipeline(model, shape, topology, make_dlib_landmark_detector(c.landmark_model),

@@ -45,7 +45,7 @@ std::string guidance(const AvatarSlots& slots) {
 
 }  // namespace
 
-Pipeline::Pipeline(const FaceModel& model, const ShapeReconstructor& shape, const AvatarTopology& topology,
+Pipeline::Pipeline(const FaceModel& model, const ShapeMethods& shape, const AvatarTopology& topology,
                    std::unique_ptr<LandmarkDetector> detector, std::unique_ptr<capture::FrameSource> source,
                    AvatarHub& hub, DaemonStats& stats, PipelineConfig config)
     : model_(model),

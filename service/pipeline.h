@@ -29,7 +29,7 @@
 
 namespace headcast {
 class FaceModel;
-class ShapeReconstructor;
+class ShapeMethods;
 }  // namespace headcast
 
 namespace headcast::service {
@@ -47,7 +47,7 @@ struct PipelineConfig {
 class Pipeline {
  public:
   // Keeps references to everything but the detector and the source, which it owns.
-  Pipeline(const FaceModel& model, const ShapeReconstructor& shape, const AvatarTopology& topology,
+  Pipeline(const FaceModel& model, const ShapeMethods& shape, const AvatarTopology& topology,
            std::unique_ptr<LandmarkDetector> detector, std::unique_ptr<capture::FrameSource> source,
            AvatarHub& hub, DaemonStats& stats, PipelineConfig config);
   ~Pipeline();
@@ -80,7 +80,7 @@ class Pipeline {
   SessionPtr update_view(const std::string& id, F&& change);
 
   const FaceModel& model_;
-  const ShapeReconstructor& shape_;
+  const ShapeMethods& shape_;
   const AvatarTopology& topology_;
   FaceTracker tracker_;  // tracking thread only
   std::unique_ptr<capture::FrameSource> source_;

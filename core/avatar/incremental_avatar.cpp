@@ -28,19 +28,27 @@ int AvatarSlots::filled() const {
   return n;
 }
 
-IncrementalAvatar::IncrementalAvatar(const ShapeReconstructor& shape, AvatarTextureFn texture)
-    : shape_(shape), texture_(std::move(texture)) {}
+IncrementalAvatar::IncrementalAvatar(const ShapeMethods& shape, AvatarTextureFn texture, ShapeMethod method)
+    : shape_(shape), texture_(std::move(texture)), method_(method) {}
 
 std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots) {
   const AvatarView* frontal = slots.frontal();
   if (!frontal) return std::nullopt;
   constexpr int kF = static_cast<int>(AvatarSlot::kFrontal);
 
-  if (!latest_ || latest_->slot_revisions[kF] != slots.revision[kF]) {
+  const bool uses_side_views = method_ == ShapeMethod::kFit || method_ == ShapeMethod::kRegionsFit;
+  const bool reshape = !latest_ || latest_->slot_revisions[kF] != slots.revision[kF] ||
+                       (uses_side_views && latest_->slot_revisions != slots.revision);
+  if (reshape) {
     AvatarVersion next = latest_ ? *latest_ : AvatarVersion{};
     const auto t0 = std::chrono::steady_clock::now();
-    ShapeResult r = shape_.reconstruct(frontal->image, frontal->landmarks.points,
-                                       PoseIntrinsics::for_image(frontal->image.size()));
+    std::vector<ShapeView> views;
+    for (int s = 0; s < kNumAvatarSlots; ++s) {
+      // Frontal first (the slot order), as ShapeMethods expects.
+      const auto& v = slots.best[s];
+      if (v) views.push_back({v->image, v->landmarks.points, PoseIntrinsics::for_image(v->image.size())});
+    }
+    MethodShape r = shape_.reconstruct(method_, views);
     next.vertices_cm = std::make_shared<const std::vector<float>>(std::move(r.vertices));
     next.seconds_shape = seconds_since(t0);
     next.seconds_texture = 0;

@@ -1,8 +1,9 @@
 #pragma once
 // Incremental reconstruction of one person: a first mesh from the first good frontal
 // frame, then a new AvatarVersion each time a slot improves. A better frontal frame
-// re-runs the shape pipeline (ShapeReconstructor, ~12 ms); a new side view (or a new
-// shape) re-runs the texture, when a texture function is given.
+// re-runs the shape (ShapeMethods, 12-60 ms); so does a better side view when the method
+// uses side views (fit, regions-fit: their landmarks constrain depth). A new side view
+// or a new shape re-runs the texture, when a texture function is given.
 //
 // Shape and texture are separate versions: update() makes the new shape and returns it
 // at once (with the previous textures, if any), and the NEXT update() with the same
@@ -15,7 +16,7 @@
 #include <optional>
 
 #include "core/avatar/avatar_version.h"
-#include "core/shape/shape_reconstructor.h"
+#include "core/shape/shape_methods.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
 
@@ -51,8 +52,9 @@ using AvatarTextureFn =
 
 class IncrementalAvatar {
  public:
-  // Keeps a reference to the reconstructor. texture may be empty: versions stay untextured.
-  explicit IncrementalAvatar(const ShapeReconstructor& shape, AvatarTextureFn texture = {});
+  // Keeps a reference to the methods. texture may be empty: versions stay untextured.
+  explicit IncrementalAvatar(const ShapeMethods& shape, AvatarTextureFn texture = {},
+                             ShapeMethod method = kDefaultShapeMethod);
 
   // A new version when the slots changed anything that matters, else nullopt (also while
   // there is no frontal frame: side views alone make no shape). Call it again until it
@@ -64,8 +66,9 @@ class IncrementalAvatar {
   const AvatarVersion* latest() const { return latest_ ? &*latest_ : nullptr; }
 
  private:
-  const ShapeReconstructor& shape_;
+  const ShapeMethods& shape_;
   AvatarTextureFn texture_;
+  ShapeMethod method_;
   std::optional<AvatarVersion> latest_;
 };
 

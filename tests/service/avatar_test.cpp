@@ -53,25 +53,34 @@ class IncrementalAvatarTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     db_ = new HeadDatabase(HeadDatabase::build(model(), sample_database_heads(model(), 12, 5)));
-    shape_ = new ShapeReconstructor(model(), *db_);
+    regions_ = new ShapeReconstructor(model(), *db_);
+    fitter_ = new LandmarkFitter(model());
+    shape_ = new ShapeMethods(*regions_, *fitter_);
     const cv::Mat img = cv::imread(std::string(HEADCAST_TEST_DATA_DIR) + "/samples/frontal.jpg");
     view_ = new AvatarView{img, make_dlib_landmark_detector()->detect(img).at(0), {}, 1.0, 0, 0};
   }
   static void TearDownTestSuite() {
     delete shape_;
+    delete fitter_;
+    delete regions_;
     delete db_;
     delete view_;
   }
   static HeadDatabase* db_;
-  static ShapeReconstructor* shape_;
+  static ShapeReconstructor* regions_;
+  static LandmarkFitter* fitter_;
+  static ShapeMethods* shape_;
   static AvatarView* view_;
 };
 HeadDatabase* IncrementalAvatarTest::db_ = nullptr;
-ShapeReconstructor* IncrementalAvatarTest::shape_ = nullptr;
+ShapeReconstructor* IncrementalAvatarTest::regions_ = nullptr;
+LandmarkFitter* IncrementalAvatarTest::fitter_ = nullptr;
+ShapeMethods* IncrementalAvatarTest::shape_ = nullptr;
 AvatarView* IncrementalAvatarTest::view_ = nullptr;
 
+// With the paper's method (frontal only) side views never change the shape.
 TEST_F(IncrementalAvatarTest, VersionsFollowSlotRevisions) {
-  IncrementalAvatar avatar(*shape_);
+  IncrementalAvatar avatar(*shape_, {}, ShapeMethod::kRegions);
   AvatarSlots slots;
   EXPECT_FALSE(avatar.update(slots)) << "no frontal, no shape";
   slots.best[1] = *view_;  // a side view alone
@@ -97,13 +106,16 @@ TEST_F(IncrementalAvatarTest, VersionsFollowSlotRevisions) {
 
 TEST_F(IncrementalAvatarTest, SideViewsRetextureWhenATextureFunctionIsGiven) {
   int calls = 0;
-  IncrementalAvatar avatar(*shape_, [&](const std::vector<float>&, const AvatarSlots&) {
-    ++calls;
-    cv::Mat img(64, 64, CV_8UC3, cv::Scalar(90, 120, 200));
-    std::vector<uint8_t> jpg;
-    cv::imencode(".jpg", img, jpg);
-    return std::optional<AvatarTextures>(AvatarTextures{{"skin", ExportTexture{"image/jpeg", jpg}}});
-  });
+  IncrementalAvatar avatar(
+      *shape_,
+      [&](const std::vector<float>&, const AvatarSlots&) {
+        ++calls;
+        cv::Mat img(64, 64, CV_8UC3, cv::Scalar(90, 120, 200));
+        std::vector<uint8_t> jpg;
+        cv::imencode(".jpg", img, jpg);
+        return std::optional<AvatarTextures>(AvatarTextures{{"skin", ExportTexture{"image/jpeg", jpg}}});
+      },
+      ShapeMethod::kRegions);
   AvatarSlots slots;
   slots.best[0] = *view_;
   slots.revision[0] = 1;
@@ -123,6 +135,35 @@ TEST_F(IncrementalAvatarTest, SideViewsRetextureWhenATextureFunctionIsGiven) {
   EXPECT_EQ(v2->texture_version, 2u);
   EXPECT_EQ(calls, 2);
   EXPECT_GT(encode_avatar_glb(model(), *v2).size(), 100000u);
+}
+
+// The default method (regions-fit) uses the side views' landmarks: a new side view makes a
+// new shape first, then its texture.
+TEST_F(IncrementalAvatarTest, WithTheDefaultMethodSideViewsRefineTheShape) {
+  int calls = 0;
+  IncrementalAvatar avatar(*shape_, [&](const std::vector<float>&, const AvatarSlots&) {
+    ++calls;
+    return std::optional<AvatarTextures>(AvatarTextures{});
+  });
+  AvatarSlots slots;
+  slots.best[0] = *view_;
+  slots.revision[0] = 1;
+  const auto v1 = avatar.update(slots);
+  ASSERT_TRUE(v1);
+  ASSERT_TRUE(avatar.update(slots));  // its texture
+  EXPECT_FALSE(avatar.update(slots));
+  slots.best[2] = *view_;
+  slots.revision[2] = 1;
+  const auto v2 = avatar.update(slots);
+  ASSERT_TRUE(v2);
+  EXPECT_EQ(v2->mesh_version, 2u) << "a side view refines the shape";
+  EXPECT_NE(*v2->vertices_cm, *v1->vertices_cm);
+  const auto v2t = avatar.update(slots);
+  ASSERT_TRUE(v2t);
+  EXPECT_EQ(v2t->mesh_version, 2u);
+  EXPECT_EQ(v2t->texture_mesh_version, 2u);
+  EXPECT_FALSE(avatar.update(slots));
+  EXPECT_EQ(calls, 2);
 }
 
 }  // namespace
