@@ -100,12 +100,13 @@ void print_summary(const InputViews& views, const MethodShape& shape, ShapeMetho
 
 void run_reconstruct(const ReconstructOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const InputViews views = load_views(o.views);
+  InputViews views = load_views(o.views);
 
   const FaceModel model = FaceModel::load_default();
   const HeadDatabase db = load_or_build_database(model, o.db.empty() ? default_database_path() : o.db, true);
   const ShapeReconstructor reconstructor(model, db);
   const LandmarkFitter fitter(model);
+  drop_other_people(views, fitter, model, o.focal_px);
   const ShapeMethod method = parse_shape_method(o.method);
   std::vector<ShapeView> shape_views;
   for (const InputView* v : {&views.frontal, views.left ? &*views.left : nullptr, views.right ? &*views.right : nullptr})

@@ -7,6 +7,8 @@
 #include "core/common/error.h"
 #include "core/io/image_input.h"
 #include "core/model/face_model.h"
+#include "core/shape/landmark_targets.h"
+#include "core/texture/view_consistency.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
 
@@ -111,6 +113,38 @@ InputViews load_views(const ViewOptions& o) {
     slot = std::move(v);
   }
   return views;
+}
+
+void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const FaceModel& model, double focal_px) {
+  if (!views.left && !views.right) return;
+  const auto intrinsics = [&](const InputView& v) {
+    PinholeIntrinsics k = PoseIntrinsics::for_image(v.image.size());
+    if (focal_px > 0) k.fx = k.fy = focal_px;
+    return k;
+  };
+  const std::vector<float> mesh =
+      fitter.shape(fitter.fit({FitView{views.frontal.face.points, intrinsics(views.frontal)}}, {}).coeffs);
+  const auto texture_view = [&](const InputView& v) {
+    const PinholeIntrinsics k = intrinsics(v);
+    const LandmarkTargets t =
+        landmark_targets(mesh, model.landmark_vertices(), v.face.points, k, v.image.cols, v.image.rows);
+    return TextureView{v.image, v.face.points, t.camera, t.rotation.yaw_deg};
+  };
+  const TextureView frontal = texture_view(views.frontal);
+  const ViewConsistencyParams params;
+  for (std::optional<InputView>* side : {&views.left, &views.right}) {
+    if (!*side) continue;
+    const ViewConsistency c = compare_views(model, mesh, frontal, texture_view(**side), params);
+    if (c.same_person) continue;
+    char detail[200];
+    std::snprintf(detail, sizeof detail,
+                  "mismatch score %.2f > %.2f: skin colour distance %.1f, colour pattern correlation %.2f, "
+                  "shading-free grey correlation %.2f over %d points",
+                  c.score, params.max_score, c.chroma_distance, c.chroma_ncc, c.albedo_ncc, c.points);
+    warn("'" + (*side)->name + "' seems to show a different person than the frontal view '" +
+         views.frontal.name + "' (" + detail + "); going on without it");
+    side->reset();
+  }
 }
 
 }  // namespace headcast::cli

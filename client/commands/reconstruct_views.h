@@ -6,8 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "core/fitting/landmark_fit.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
+#include "core/model/face_model.h"
 
 namespace headcast::cli {
 
@@ -32,5 +34,14 @@ struct ViewOptions {
 // Reads, detects and checks the views. Throws Error when there is no usable frontal view;
 // unusable or swapped side views are reported on stderr and dropped or swapped.
 InputViews load_views(const ViewOptions& options);
+
+// Drops the side views that show another person than the frontal view, with a warning
+// that names the file and the score: their colours and shading-free grey pattern do not
+// match the frontal view's at the points of the head that both see
+// (core/texture/view_consistency.h). The head: the identity fitted to the frontal
+// view's landmarks alone, so that no side view shapes the head it is judged by. Call
+// before the shape is made, which uses the side views. focal_px as --focal (0: the guess).
+void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const FaceModel& model,
+                       double focal_px);
 
 }  // namespace headcast::cli
