@@ -172,8 +172,9 @@ CommandRegistrar registrar([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--method", o->method,
                   "Shape method: mean (the average head), regions (the paper's), fit (landmark fit of the "
-                  "identity modes over all views) or regions-fit (the paper's head refined by the fit over all "
-                  "views; default, measured best: docs/EVALUATION.md)")
+                  "identity modes over all views), regions-fit (the paper's head refined by that fit) or "
+                  "robust-fit (the fit with dlib's measured per-part landmark noise; default, measured best: "
+                  "docs/EVALUATION.md)")
       ->check(CLI::IsMember(shape_method_names()))
       ->capture_default_str();
   cmd->add_flag("--png-texture", o->png_texture, "Embed PNG textures instead of JPEG");

@@ -36,7 +36,7 @@ std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots)
   if (!frontal) return std::nullopt;
   constexpr int kF = static_cast<int>(AvatarSlot::kFrontal);
 
-  const bool uses_side_views = method_ == ShapeMethod::kFit || method_ == ShapeMethod::kRegionsFit;
+  const bool uses_side_views = method_ != ShapeMethod::kMean && method_ != ShapeMethod::kRegions;
   const bool reshape = !latest_ || latest_->slot_revisions[kF] != slots.revision[kF] ||
                        (uses_side_views && latest_->slot_revisions != slots.revision);
   if (reshape) {

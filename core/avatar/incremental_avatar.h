@@ -2,7 +2,7 @@
 // Incremental reconstruction of one person: a first mesh from the first good frontal
 // frame, then a new AvatarVersion each time a slot improves. A better frontal frame
 // re-runs the shape (ShapeMethods, 12-60 ms); so does a better side view when the method
-// uses side views (fit, regions-fit: their landmarks constrain depth). A new side view
+// uses side views (all but mean and regions: their landmarks constrain depth). A new side view
 // or a new shape re-runs the texture, when a texture function is given.
 //
 // Shape and texture are separate versions: update() makes the new shape and returns it

@@ -11,6 +11,18 @@ namespace {
 constexpr int kNarrowFaceLast = 6705;  // ICT narrow face area: vertices 0..6705
 }
 
+std::array<double, 68> dlib_point_scale() {
+  std::array<double, 68> s;
+  for (int i = 0; i < 68; ++i) {
+    if (i < 17) s[i] = 1.3;        // jaw
+    else if (i < 27) s[i] = 2.0;   // brows
+    else if (i < 36) s[i] = 1.25;  // nose
+    else if (i < 48) s[i] = 1.0;   // eyes
+    else s[i] = 1.4;               // mouth
+  }
+  return s;
+}
+
 LandmarkFitter::LandmarkFitter(const FaceModel& model, int modes)
     : model_(model), modes_(std::min(modes, model.num_identity_modes())) {
   const auto& lm = model.landmark_vertices();
@@ -59,7 +71,6 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FitView>& views, const L
   LandmarkFitResult res;
   res.coeffs = c0;
   res.poses.resize(views.size());
-  const double w_data = 1.0 / (p.sigma_px * p.sigma_px);
   const double w_prior = 1.0 / (p.prior_sd * p.prior_sd);
   for (int it = 0; it < p.iterations; ++it) {
     const Eigen::VectorXd L = landmark_neutral_ + landmark_basis_ * res.coeffs;
@@ -79,11 +90,16 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FitView>& views, const L
       // In a turned view the jaw contour follows the silhouette, not fixed vertices: the
       // jaw points (1-17) count only in views within 15 degrees of frontal.
       const bool use_jaw = std::abs(res.poses[v].yaw_deg) < 15;
+      const double sigma =
+          p.sigma_iod > 0 ? p.sigma_iod * cv::norm(view.landmarks[36] - view.landmarks[45]) : p.sigma_px;
       for (int i = use_jaw ? 0 : 17; i < 68; ++i) {
         const Eigen::Vector3d P = R * obj[i] + t;
         const double iz = 1.0 / P.z();
         const Eigen::Vector2d proj(k.fx * P.x() * iz + k.cx, k.fy * P.y() * iz + k.cy);
         const Eigen::Vector2d r(view.landmarks[i].x - proj.x(), view.landmarks[i].y - proj.y());
+        const double sd = sigma * p.point_scale[i];
+        double w_data = 1.0 / (sd * sd);
+        if (p.huber_k > 0 && r.norm() > p.huber_k * sd) w_data *= p.huber_k * sd / r.norm();
         Eigen::Matrix<double, 2, 3> dproj;
         dproj << k.fx * iz, 0, -k.fx * P.x() * iz * iz, 0, k.fy * iz, -k.fy * P.y() * iz * iz;
         const Eigen::MatrixXd J = dproj * R * landmark_basis_.middleRows(3 * i, 3);  // 2 x K

@@ -9,6 +9,7 @@
 // c, alternating with a PnP re-estimate of each view's pose. Several views (frontal and
 // about ±30 degrees yaw) constrain depth that one frontal view cannot.
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "core/landmarks/head_pose.h"
@@ -26,9 +27,30 @@ struct FitView {
 struct LandmarkFitParams {
   int modes = 100;          // identity modes fitted (of the model's 100)
   double sigma_px = 2.0;    // expected landmark noise, pixels
+  // > 0: the noise in proportion to the face instead: sigma_iod times the view's outer
+  // inter-ocular distance (landmarks 37-46), so that it holds at any face size.
+  double sigma_iod = 0;
   double prior_sd = 1.0;    // prior standard deviation of each coefficient around c0
   int iterations = 6;       // pose / shape alternations
+  // Per-landmark noise: landmark i's standard deviation is sigma_px * point_scale[i]
+  // (all 1: every point is as reliable as any other).
+  std::array<double, 68> point_scale = uniform_point_scale();
+  // > 0: robust (Huber) weights, re-estimated every iteration: a point whose residual
+  // exceeds huber_k standard deviations counts as if it were only that far off.
+  double huber_k = 0;
+
+  static std::array<double, 68> uniform_point_scale() {
+    std::array<double, 68> s;
+    s.fill(1.0);
+    return s;
+  }
 };
+
+// The relative reliability of dlib's 68-point predictor per facial part, measured against
+// the exact landmark projections of rendered test heads (tools/method_eval
+// --landmark-stats, tuning subjects, docs/EVALUATION.md): mean error jaw 1.3x, brows
+// 2.0x, nose 1.25x, mouth 1.4x that of the eye corners and lids.
+std::array<double, 68> dlib_point_scale();
 
 struct LandmarkFitResult {
   Eigen::VectorXd coeffs;        // c, standard deviations

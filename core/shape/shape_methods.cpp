@@ -15,7 +15,8 @@ struct NamedMethod {
 constexpr NamedMethod kMethods[] = {{ShapeMethod::kMean, "mean"},
                                     {ShapeMethod::kRegions, "regions"},
                                     {ShapeMethod::kFit, "fit"},
-                                    {ShapeMethod::kRegionsFit, "regions-fit"}};
+                                    {ShapeMethod::kRegionsFit, "regions-fit"},
+                                    {ShapeMethod::kRobustFit, "robust-fit"}};
 
 std::vector<FitView> fit_views(const std::vector<ShapeView>& views) {
   std::vector<FitView> out;
@@ -40,11 +41,31 @@ std::vector<std::string> shape_method_names() {
 ShapeMethod parse_shape_method(const std::string& name) {
   for (const auto& m : kMethods)
     if (name == m.name) return m.method;
-  throw Error("unknown shape method '" + name + "' (use mean, regions, fit or regions-fit)");
+  throw Error("unknown shape method '" + name + "' (use mean, regions, fit, regions-fit or robust-fit)");
 }
 
-ShapeMethods::ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter, LandmarkFitParams fit)
-    : regions_(regions), fitter_(fitter), fit_params_(fit) {}
+// The noise the evaluation measured: dlib's mean landmark error is ~6 % of the outer
+// inter-ocular distance on the test heads (docs/EVALUATION.md), the same for every point.
+LandmarkFitParams ShapeMethodParams::uniform_fit_params() {
+  LandmarkFitParams p;
+  p.sigma_iod = 0.06;
+  return p;
+}
+
+// Per-part noise (dlib_point_scale) with the overall level chosen on tuning subjects
+// (tools/method_eval --in-model-seed 555 --out-of-model-seed 3030: 0.08, 0.10, 0.12, 0.15,
+// 0.2 tried; 0.10 best over both sets): dlib's errors are correlated along each contour,
+// so they constrain the shape less than independent noise of the same size would. Huber
+// weights (huber_k 1 and 1.5) changed nothing measurable, so they are off.
+LandmarkFitParams ShapeMethodParams::robust_fit_params() {
+  LandmarkFitParams p;
+  p.point_scale = dlib_point_scale();
+  p.sigma_iod = 0.10;
+  return p;
+}
+
+ShapeMethods::ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter, ShapeMethodParams params)
+    : regions_(regions), fitter_(fitter), params_(params) {}
 
 MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<ShapeView>& views) const {
   if (views.empty()) throw Error("shape reconstruction: no views");
@@ -60,7 +81,11 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Shap
       out.vertices = out.regions->vertices;
       break;
     case ShapeMethod::kFit:
-      out.fit = fitter_.fit(fit_views(views), fit_params_);
+      out.fit = fitter_.fit(fit_views(views), params_.fit);
+      out.vertices = fitter_.shape(out.fit->coeffs);
+      break;
+    case ShapeMethod::kRobustFit:
+      out.fit = fitter_.fit(fit_views(views), params_.robust);
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
     case ShapeMethod::kRegionsFit: {
@@ -68,7 +93,7 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Shap
       // The regions' head seen through the identity basis is the prior mean; only the
       // fit's change of coefficients is added, so the detail outside the basis stays.
       const Eigen::VectorXd c_regions = fitter_.project_shape(out.regions->vertices);
-      out.fit = fitter_.fit(fit_views(views), fit_params_, c_regions);
+      out.fit = fitter_.fit(fit_views(views), params_.fit, c_regions);
       out.vertices = fitter_.add_identity(out.regions->vertices, out.fit->coeffs - c_regions);
       break;
     }

@@ -6,9 +6,13 @@
 //                database, blended, stitched and morphed onto the frontal landmarks);
 //   fit          a landmark-only fit of the ICT identity modes over all views
 //                (LandmarkFitter, the approach of eos);
-//   regions-fit  ours: the paper's head as the prior mean of the landmark fit over all
-//                views, so the ±30 degree landmarks correct the depth the frontal image
-//                cannot show while the regions keep the identity the landmarks miss.
+//   regions-fit  the paper's head as the prior mean of the landmark fit over all views,
+//                so the ±30 degree landmarks correct the depth the frontal image cannot
+//                show while the regions keep the identity the landmarks miss;
+//   robust-fit   ours, the default: the multi-view fit with a noise model of the landmark
+//                detector measured per facial part (dlib's brows are twice as far off as
+//                its eye corners) and in proportion to the face, so unreliable points
+//                pull less and the identity prior holds where the landmarks cannot tell.
 // All return vertices in the model's frame (cm); views[0] is the frontal view.
 #include <optional>
 #include <string>
@@ -21,14 +25,14 @@
 
 namespace headcast {
 
-enum class ShapeMethod { kMean, kRegions, kFit, kRegionsFit };
+enum class ShapeMethod { kMean, kRegions, kFit, kRegionsFit, kRobustFit };
 
 // Chosen by the evaluation (docs/EVALUATION.md): lowest shape error on both the in-model
 // and the out-of-model test heads.
-constexpr ShapeMethod kDefaultShapeMethod = ShapeMethod::kRegionsFit;
+constexpr ShapeMethod kDefaultShapeMethod = ShapeMethod::kRobustFit;
 
 const char* shape_method_name(ShapeMethod method);
-// "mean", "regions", "fit", "regions-fit"; throws Error naming the valid ones otherwise.
+// "mean", "regions", "fit", "regions-fit", "robust-fit"; throws Error naming the valid ones otherwise.
 ShapeMethod parse_shape_method(const std::string& name);
 std::vector<std::string> shape_method_names();
 
@@ -41,14 +45,25 @@ struct ShapeView {
 struct MethodShape {
   std::vector<float> vertices;          // V*3, cm, model frame
   std::optional<ShapeResult> regions;   // the paper's intermediate results (regions, regions-fit)
-  std::optional<LandmarkFitResult> fit; // the fit's poses and residual (fit, regions-fit)
+  std::optional<LandmarkFitResult> fit; // the fit's poses and residual (the fits)
   double seconds = 0;
+};
+
+struct ShapeMethodParams {
+  // fit and regions-fit: every landmark equally reliable (eos' model).
+  LandmarkFitParams fit = uniform_fit_params();
+  // robust-fit: dlib's measured per-part reliability.
+  LandmarkFitParams robust = robust_fit_params();
+
+  static LandmarkFitParams uniform_fit_params();
+  static LandmarkFitParams robust_fit_params();
 };
 
 class ShapeMethods {
  public:
   // Keeps references to the reconstructor and the fitter.
-  ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter, LandmarkFitParams fit = {});
+  ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter,
+               ShapeMethodParams params = {});
 
   // views: frontal first, then any side views. Throws Error on bad input (no views, no
   // frontal image for regions).
@@ -57,7 +72,7 @@ class ShapeMethods {
  private:
   const ShapeReconstructor& regions_;
   const LandmarkFitter& fitter_;
-  LandmarkFitParams fit_params_;
+  ShapeMethodParams params_;
 };
 
 }  // namespace headcast

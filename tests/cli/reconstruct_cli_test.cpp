@@ -73,7 +73,7 @@ TEST_F(ReconstructCli, TheSamplePhotoBecomesAGlbWithTheLandmarkExtras) {
 
 TEST_F(ReconstructCli, EveryShapeMethodWritesItsOwnHeadAndUnknownOnesAreRejected) {
   std::vector<nlohmann::json> landmarks;
-  for (const char* method : {"mean", "regions", "fit", "regions-fit"}) {
+  for (const char* method : {"mean", "regions", "fit", "regions-fit", "robust-fit"}) {
     const CliResult r = reconstruct(kSample, std::string("--no-texture --method ") + method);
     ASSERT_EQ(r.exit_code, 0) << method << ": " << r.err;
     const std::string said = std::string("shape method: ") + method;
@@ -84,10 +84,10 @@ TEST_F(ReconstructCli, EveryShapeMethodWritesItsOwnHeadAndUnknownOnesAreRejected
   }
   for (size_t i = 0; i < landmarks.size(); ++i)
     for (size_t j = i + 1; j < landmarks.size(); ++j) EXPECT_NE(landmarks[i], landmarks[j]) << i << " vs " << j;
-  // The default is regions-fit.
+  // The default is robust-fit.
   const CliResult d = reconstruct(kSample, "--no-texture");
   ASSERT_EQ(d.exit_code, 0) << d.err;
-  EXPECT_NE(d.out.find("shape method: regions-fit"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("shape method: robust-fit"), std::string::npos) << d.out;
   const CliResult bad = reconstruct(kSample, "--method best");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--method"), std::string::npos) << bad.err;

@@ -137,7 +137,7 @@ TEST_F(IncrementalAvatarTest, SideViewsRetextureWhenATextureFunctionIsGiven) {
   EXPECT_GT(encode_avatar_glb(model(), *v2).size(), 100000u);
 }
 
-// The default method (regions-fit) uses the side views' landmarks: a new side view makes a
+// The default method (robust-fit) uses the side views' landmarks: a new side view makes a
 // new shape first, then its texture.
 TEST_F(IncrementalAvatarTest, WithTheDefaultMethodSideViewsRefineTheShape) {
   int calls = 0;

@@ -17,8 +17,8 @@ namespace {
 
 TEST(ShapeMethods, NamesRoundTripAndUnknownNamesAreRejected) {
   for (const std::string& name : shape_method_names()) EXPECT_EQ(shape_method_name(parse_shape_method(name)), name);
-  EXPECT_EQ(shape_method_names().size(), 4u);
-  EXPECT_STREQ(shape_method_name(kDefaultShapeMethod), "regions-fit");
+  EXPECT_EQ(shape_method_names().size(), 5u);
+  EXPECT_STREQ(shape_method_name(kDefaultShapeMethod), "robust-fit");
   try {
     parse_shape_method("best");
     FAIL() << "no error";
@@ -37,7 +37,7 @@ TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
   const std::vector<uint8_t> mask = visible_surface_mask(model);
   EXPECT_THROW(methods.reconstruct(ShapeMethod::kFit, {}), Error);
 
-  double err[4] = {0, 0, 0, 0}, err_regions_frontal_fit = 0;
+  double err[5] = {0, 0, 0, 0, 0}, err_regions_frontal_fit = 0;
   const auto heads = sample_database_heads(model, 4, 31337);  // not database heads
   for (const auto& head : heads) {
     std::vector<ShapeView> views;
@@ -51,12 +51,15 @@ TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
       const HeadRender r = render_head(model, head.vertices, s, mask);
       views.push_back({r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}});
     }
-    for (ShapeMethod m : {ShapeMethod::kMean, ShapeMethod::kRegions, ShapeMethod::kFit, ShapeMethod::kRegionsFit}) {
+    for (ShapeMethod m : {ShapeMethod::kMean, ShapeMethod::kRegions, ShapeMethod::kFit, ShapeMethod::kRegionsFit,
+                          ShapeMethod::kRobustFit}) {
       const MethodShape out = methods.reconstruct(m, views);
       ASSERT_EQ(out.vertices.size(), head.vertices.size());
       EXPECT_EQ(out.regions.has_value(), m == ShapeMethod::kRegions || m == ShapeMethod::kRegionsFit);
-      EXPECT_EQ(out.fit.has_value(), m == ShapeMethod::kFit || m == ShapeMethod::kRegionsFit);
-      if (out.fit) EXPECT_EQ(out.fit->poses.size(), 3u);
+      EXPECT_EQ(out.fit.has_value(), m != ShapeMethod::kMean && m != ShapeMethod::kRegions);
+      if (out.fit) {
+        EXPECT_EQ(out.fit->poses.size(), 3u);
+      }
       err[static_cast<int>(m)] += face_error_mm(reconstructor.regions(), out.vertices, head.vertices) / heads.size();
     }
     err_regions_frontal_fit +=
@@ -65,12 +68,13 @@ TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
         heads.size();
   }
   std::printf("face error over %zu held-out heads, exact landmarks: mean %.2f, regions %.2f, fit %.2f, regions-fit "
-              "%.2f mm (regions-fit on the frontal view only %.2f mm)\n",
-              heads.size(), err[0], err[1], err[2], err[3], err_regions_frontal_fit);
+              "%.2f, robust-fit %.2f mm (regions-fit on the frontal view only %.2f mm)\n",
+              heads.size(), err[0], err[1], err[2], err[3], err[4], err_regions_frontal_fit);
   EXPECT_LT(err[1], err[0]);  // the paper's method beats the mean head
   EXPECT_LT(err[2], err[0]);  // so does the fit
   EXPECT_LT(err[3], err[1]);  // the fit adds to the regions
   EXPECT_LT(err[3], err_regions_frontal_fit);  // and the side views add to the fit
+  EXPECT_LT(err[4], err[0]);
 }
 
 }  // namespace
