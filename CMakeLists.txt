@@ -65,10 +65,10 @@ target_link_libraries(shape_sweep PRIVATE headcast_core)
 add_executable(make_sample tools/make_sample.cpp)
 target_link_libraries(make_sample PRIVATE headcast_core)
 
-# Compares reconstruction methods (mean, regions, landmark fit, regions + fit) on
-# held-out heads (docs/EVALUATION.md).
+# The evaluation of docs/EVALUATION.md: every shape method on held-out in-model and
+# out-of-model (Surrey) heads, with landmark, pose, shape, texture and selection errors.
 add_executable(method_eval tools/method_eval.cpp)
-target_link_libraries(method_eval PRIVATE headcast_core)
+target_link_libraries(method_eval PRIVATE headcast_eval)
 
 # Renders the synthetic head-turn video and its pose sidecar, data/samples/head_turn.avi
 # (see the tool's header).

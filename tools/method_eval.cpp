@@ -1,69 +1,109 @@
-// Compares shape reconstruction methods on held-out heads (in-model: ICT identities with
-// another seed than the database), with exact landmark projections plus 1 px noise:
-// mean head, the paper's regions, a landmark fit (1 and 3 views), and regions + fit.
-//   method_eval [--queries N]
-#include <cmath>
+// The evaluation of docs/EVALUATION.md in full: every shape method (mean, regions, fit,
+// regions-fit) on held-out in-model heads (ICT identities outside the database) and
+// out-of-model heads (Surrey Face Model samples, a test fixture: non-commercial), with
+// landmark, pose, shape (NoW-style), texture and frame-selection errors. Deterministic:
+// the same command gives the same table (tools/eval/method_evaluation.h says how each
+// figure is measured).
+//
+//   method_eval [--in-model N] [--out-of-model N] [--videos N] [--no-texture]
+//               [--methods mean,regions,fit,regions-fit] [--stills DIR] [--quiet]
+//   diagnostics and tuning: [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]
+//               [--prior-sd S] [--landmark-stats] [--in-model-seed N] [--out-of-model-seed N]
+//               [--no-morph]
+//
+// Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
-#include <random>
+#include <sstream>
 
-#include "core/database/head_database.h"
-#include "core/evaluation/shape_error.h"
-#include "core/fitting/landmark_fit.h"
+#include "core/common/error.h"
+#include "core/database/database_cache.h"
+#include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
-#include "core/shape/shape_reconstructor.h"
+#include "tools/eval/method_evaluation.h"
+#include "tools/eval/surrey_model.h"
 
 using namespace headcast;
 
+namespace {
+
+// dlib's error per landmark (px), frontal and side stills: what the fit's noise model needs.
+void print_landmark_stats(const eval::SetReport& r) {
+  std::printf("landmark error px (%s), point: frontal side\n", r.name.c_str());
+  for (int i = 0; i < 68; ++i)
+    std::printf("%2d: %.2f %.2f%s", i + 1, r.landmark_error_frontal_px[i], r.landmark_error_side_px[i],
+                i % 6 == 5 ? "\n" : " | ");
+  std::printf("\n");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  int n = 24;
-  for (int i = 1; i + 1 < argc; ++i)
-    if (!std::strcmp(argv[i], "--queries")) n = std::atoi(argv[++i]);
-  const FaceModel model = FaceModel::load_default();
-  const HeadDatabase db = HeadDatabase::build(model, sample_database_heads(model, 217, 20190217));
-  const ShapeReconstructor rec(model, db);
-  const LandmarkFitter fitter(model);
-  const auto mask = visible_surface_mask(model);
-  const auto mean = db.mean_head();
-  std::mt19937 rng(11);
-  std::normal_distribution<float> noise(0.f, 1.f);
-  const char* names[] = {"mean", "regions", "fit (frontal)", "fit (3 views)", "regions+fit (frontal)",
-                         "regions+fit (3 views)"};
-  double err[6] = {0, 0, 0, 0, 0, 0};
-  for (auto& head : sample_database_heads(model, n, 777)) {
-    std::vector<FitView> views;
-    HeadRender frontal;
-    for (double yaw : {0.0, -30.0, 30.0}) {
-      HeadRenderSetup s;
-      s.width = 640;
-      s.height = 480;
-      s.horizontal_fov_deg = 50;
-      s.distance_cm = 55;
-      s.rotation.yaw_deg = yaw;
-      HeadRender r = render_head(model, head.vertices, s, mask);
-      for (auto& p : r.landmarks) p += cv::Point2f(noise(rng), noise(rng));
-      views.push_back({r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}});
-      if (yaw == 0.0) frontal = r;
+  try {
+    int in_model = 12, out_of_model = 12;
+    // The reported table uses the default seeds; parameters were tuned on others
+    // (--in-model-seed 555 --out-of-model-seed 3030), so the table is not fitted to itself.
+    uint64_t in_model_seed = 777, out_of_model_seed = 2016;
+    bool landmark_stats = false;
+    eval::EvaluationOptions o;
+    o.selection_subjects = 3;
+    o.verbose = true;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= argc) throw Error(a + " needs a value");
+        return argv[++i];
+      };
+      if (a == "--in-model") in_model = std::stoi(value());
+      else if (a == "--out-of-model") out_of_model = std::stoi(value());
+      else if (a == "--videos") o.selection_subjects = std::stoi(value());
+      else if (a == "--no-texture") o.texture = false;
+      else if (a == "--stills") o.stills_dir = value();
+      else if (a == "--quiet") o.verbose = false;
+      else if (a == "--exact-landmarks") o.exact_landmarks = true;
+      else if (a == "--sigma-px") o.fit.fit.sigma_px = std::stod(value());
+      else if (a == "--prior-sd") o.fit.fit.prior_sd = o.fit.robust.prior_sd = std::stod(value());
+      else if (a == "--robust-sigma-px") o.fit.robust.sigma_px = std::stod(value());
+      else if (a == "--sigma-iod") o.fit.fit.sigma_iod = std::stod(value());
+      else if (a == "--robust-sigma-iod") o.fit.robust.sigma_iod = std::stod(value());
+      else if (a == "--huber") o.fit.robust.huber_k = std::stod(value());
+      else if (a == "--no-morph") o.shape.apply_morph = false;
+      else if (a == "--landmark-stats") landmark_stats = true;
+      else if (a == "--in-model-seed") in_model_seed = std::stoull(value());
+      else if (a == "--out-of-model-seed") out_of_model_seed = std::stoull(value());
+      else if (a == "--methods") {
+        o.methods.clear();
+        std::stringstream list(value());
+        for (std::string m; std::getline(list, m, ',');) o.methods.push_back(parse_shape_method(m));
+      } else {
+        throw Error("unknown option '" + a +
+                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --methods LIST, --stills DIR, "
+                    "--quiet)");
+      }
     }
-    const ShapeResult regions = rec.reconstruct(frontal.image, frontal.landmarks, views[0].intrinsics);
-    LandmarkFitParams fp;
-    const auto fit1 = fitter.fit({views[0]}, fp);
-    const auto fit3 = fitter.fit(views, fp);
-    const Eigen::VectorXd c_reg = fitter.project_shape(regions.vertices);
-    const auto rf1 = fitter.fit({views[0]}, fp, c_reg);
-    const auto rf3 = fitter.fit(views, fp, c_reg);
-    const std::vector<float>* outs[6];
-    const auto s_fit1 = fitter.shape(fit1.coeffs), s_fit3 = fitter.shape(fit3.coeffs);
-    const auto s_rf1 = fitter.add_identity(regions.vertices, rf1.coeffs - c_reg);
-    const auto s_rf3 = fitter.add_identity(regions.vertices, rf3.coeffs - c_reg);
-    outs[0] = &mean;
-    outs[1] = &regions.vertices;
-    outs[2] = &s_fit1;
-    outs[3] = &s_fit3;
-    outs[4] = &s_rf1;
-    outs[5] = &s_rf3;
-    for (int m = 0; m < 6; ++m) err[m] += face_error_mm(rec.regions(), *outs[m], head.vertices);
+    const FaceModel model = FaceModel::load_default();
+    const HeadDatabase db = load_or_build_database(model, default_database_path(), true);
+    const auto detector = make_dlib_landmark_detector();
+    std::printf("# headcast evaluation: %d in-model + %d out-of-model subjects, default method %s\n\n", in_model,
+                out_of_model, shape_method_name(kDefaultShapeMethod));
+    if (in_model > 0) {
+      const auto subjects = eval::in_model_subjects(model, *detector, in_model, in_model_seed);
+      const eval::SetReport r = eval::evaluate_set("in-model", subjects, model, db, *detector, o);
+      std::printf("%s\n", eval::markdown_table(r).c_str());
+      if (landmark_stats) print_landmark_stats(r);
+      std::fflush(stdout);
+    }
+    if (out_of_model > 0) {
+      const eval::SurreyModel sfm = eval::SurreyModel::load_fixture();
+      const auto subjects = eval::out_of_model_subjects(sfm, *detector, out_of_model, out_of_model_seed);
+      const eval::SetReport r = eval::evaluate_set("out-of-model", subjects, model, db, *detector, o);
+      std::printf("%s\n", eval::markdown_table(r).c_str());
+      if (landmark_stats) print_landmark_stats(r);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "method_eval: %s\n", e.what());
+    return 1;
   }
-  for (int m = 0; m < 6; ++m) std::printf("| %s | %.3f |\n", names[m], err[m] / n);
-  return 0;
 }

@@ -1,0 +1,278 @@
+#include "tools/eval/method_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <sstream>
+
+#include "core/database/head_database.h"
+#include "core/database/head_render.h"
+#include "core/fitting/landmark_fit.h"
+#include "core/landmarks/landmark_detector.h"
+#include "core/model/face_model.h"
+#include "core/shape/landmark_targets.h"
+#include "core/texture/texture_builder.h"
+#include "core/texture/texture_evaluation.h"
+#include "core/tracking/face_tracker.h"
+#include "core/tracking/frame_selector.h"
+#include "core/tracking/synthetic_head_turn.h"
+#include "tools/eval/now_error.h"
+#include "tools/eval/now_ict.h"
+
+namespace headcast::eval {
+namespace {
+
+// A still as the methods see it: the detected landmarks, or nothing where dlib found no face.
+struct DetectedView {
+  const EvalStill* still = nullptr;
+  bool found = false;
+  Landmarks2d landmarks;
+};
+
+double angle_error(double a, double b) { return std::abs(std::remainder(a - b, 360.0)); }
+
+// Mean distance over the defined points, % of the true outer inter-ocular distance.
+double landmark_nme_pct(const EvalFrame& truth, const Landmarks2d& detected) {
+  const double iod = cv::norm(truth.landmarks[36] - truth.landmarks[45]);
+  double sum = 0;
+  int n = 0;
+  for (int i = 0; i < 68; ++i) {
+    if (!truth.defined[i]) continue;
+    sum += cv::norm(truth.landmarks[i] - detected[i]);
+    ++n;
+  }
+  return n ? 100.0 * sum / n / iod : 0;
+}
+
+std::vector<Eigen::Vector3d> points_of(const std::vector<float>& xyz) {
+  std::vector<Eigen::Vector3d> p(xyz.size() / 3);
+  for (size_t i = 0; i < p.size(); ++i) p[i] = {xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]};
+  return p;
+}
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  const double hi = v[m];
+  if (v.size() % 2) return hi;
+  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + m));
+}
+
+// The texture of a head made from the views, rendered back into each: mean SSIM.
+double texture_ssim(const FaceModel& model, const std::vector<float>& vertices, const std::vector<DetectedView>& views,
+                    int size) {
+  std::vector<TextureView> tviews;
+  for (const DetectedView& v : views) {
+    if (!v.found) continue;
+    const EvalFrame& f = v.still->frame;
+    const LandmarkTargets t =
+        landmark_targets(vertices, model.landmark_vertices(), v.landmarks, f.intrinsics, f.image.cols, f.image.rows);
+    tviews.push_back({f.image, v.landmarks, t.camera, t.rotation.yaw_deg});
+  }
+  TextureParams tp;
+  tp.size = size;
+  const TextureResult tex = build_texture(model, vertices, tviews, tp);
+  return evaluate_texture(model, vertices, tex.face_bgr, tviews).ssim;
+}
+
+struct SelectionResult {
+  double error_deg[3] = {0, 0, 0};
+  int missing = 0;
+};
+
+// The tracker and the frame selector on a rendered head-turn video of the subject.
+SelectionResult selection_on_video(const EvalSubject& subject, const FaceModel& model) {
+  const HeadTurnScript script;
+  const std::vector<HeadTurnFrame> frames = head_turn_frames(script);
+  FaceTracker tracker(make_dlib_landmark_detector(), LandmarkModelPoints::from_model(model));
+  FrameSelector selector;
+  const EvalLighting lighting = varied_lighting(subject.seed + 99);
+  for (const HeadTurnFrame& f : frames) {
+    const EvalFrame frame = subject.render(f.rotation, lighting);
+    const TrackedFace face = tracker.track(frame.image, f.timestamp_us, static_cast<uint64_t>(f.index));
+    selector.offer(frame.image, face);
+  }
+  SelectionResult r;
+  for (int s = 0; s < kNumSlots; ++s) {
+    const auto& best = selector.best(static_cast<Slot>(s));
+    if (!best) {
+      ++r.missing;
+      continue;
+    }
+    r.error_deg[s] = angle_error(frames.at(best->sequence).rotation.yaw_deg, selector.params().target_yaw_deg[s]);
+  }
+  return r;
+}
+
+}  // namespace
+
+SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& subjects, const FaceModel& model,
+                       const HeadDatabase& db, LandmarkDetector& detector, const EvaluationOptions& o) {
+  const ShapeReconstructor regions(model, db, o.shape);
+  const LandmarkFitter fitter(model);
+  const ShapeMethods methods(regions, fitter, o.fit);
+  const LandmarkModelPoints neutral_points = LandmarkModelPoints::from_model(model);
+  const std::vector<uint8_t> mask = visible_surface_mask(model);
+
+  SetReport report;
+  report.name = name;
+  report.subjects = static_cast<int>(subjects.size());
+  std::vector<std::vector<double>> pooled(o.methods.size());
+  std::vector<double> ssim_sum(o.methods.size(), 0), seconds_sum(o.methods.size(), 0);
+  std::vector<std::array<double, 3>> fit_pose_sum(o.methods.size(), {0, 0, 0});
+  std::vector<int> fit_pose_n(o.methods.size(), 0);
+  report.methods.resize(o.methods.size());
+  double nme_sum = 0;
+  struct PointSums {
+    std::array<double, 68> sum{};
+    std::array<int, 68> n{};
+  } lm_frontal, lm_side;
+  for (size_t k = 0; k < subjects.size(); ++k) {
+    const EvalSubject& subject = subjects[k];
+    const std::vector<EvalStill> stills = standard_views(subject);
+    if (!o.stills_dir.empty()) write_stills(o.stills_dir, subject, stills);
+    std::vector<DetectedView> detected;
+    for (const EvalStill& still : stills) {
+      DetectedView d;
+      d.still = &still;
+      const std::vector<FaceLandmarks> faces = detector.detect(still.frame.image);
+      ++report.views;
+      if (!faces.empty()) {
+        d.found = true;
+        d.landmarks = faces.front().points;
+        const auto& defined = still.frame.defined;
+        if (o.exact_landmarks && std::all_of(defined.begin(), defined.end(), [](bool b) { return b; }))
+          d.landmarks = still.frame.landmarks;
+        ++report.views_found;
+        nme_sum += landmark_nme_pct(still.frame, d.landmarks);
+        auto& per_point = still.slot == Slot::kFrontal ? lm_frontal : lm_side;
+        for (int i = 0; i < 68; ++i)
+          if (still.frame.defined[i]) {
+            per_point.sum[i] += cv::norm(still.frame.landmarks[i] - d.landmarks[i]);
+            ++per_point.n[i];
+          }
+        const HeadPose p = estimate_head_pose(d.landmarks, neutral_points, still.frame.intrinsics);
+        report.pose_mae_deg[0] += angle_error(p.yaw_deg, still.frame.rotation.yaw_deg);
+        report.pose_mae_deg[1] += angle_error(p.pitch_deg, still.frame.rotation.pitch_deg);
+        report.pose_mae_deg[2] += angle_error(p.roll_deg, still.frame.rotation.roll_deg);
+      }
+      detected.push_back(d);
+    }
+    if (!detected.front().found) {
+      if (o.verbose) std::fprintf(stderr, "%s: no face in the frontal still, skipped\n", subject.name.c_str());
+      continue;
+    }
+    ++report.used;
+    std::vector<ShapeView> views;
+    std::vector<const EvalFrame*> view_truth;
+    for (const DetectedView& d : detected)
+      if (d.found) {
+        views.push_back({d.still->frame.image, d.landmarks, d.still->frame.intrinsics});
+        view_truth.push_back(&d.still->frame);
+      }
+    const std::vector<Eigen::Vector3d> scan_landmarks(subject.now_landmarks_mm.begin(),
+                                                      subject.now_landmarks_mm.end());
+    // NoW's own crop of the scan to the face, from its landmarks.
+    const std::vector<Eigen::Vector3d> scan = now_face_crop(points_of(subject.scan_points_mm), scan_landmarks);
+    if (o.verbose) std::fprintf(stderr, "%-12s", subject.name.c_str());
+    for (size_t m = 0; m < o.methods.size(); ++m) {
+      const MethodShape shape = methods.reconstruct(o.methods[m], views);
+      seconds_sum[m] += shape.seconds;
+      const NowShapeError e =
+          now_shape_error(ict_surface_mm(model, shape.vertices, mask),
+                          now_landmark_points(model, ict_vertices_mm(shape.vertices)), scan, scan_landmarks);
+      pooled[m].insert(pooled[m].end(), e.distances_mm.begin(), e.distances_mm.end());
+      report.methods[m].subject_mean_mm.push_back(e.mean_mm);
+      if (shape.fit) {
+        for (size_t v = 0; v < views.size(); ++v) {
+          const HeadPose& p = shape.fit->poses[v];
+          fit_pose_sum[m][0] += angle_error(p.yaw_deg, view_truth[v]->rotation.yaw_deg);
+          fit_pose_sum[m][1] += angle_error(p.pitch_deg, view_truth[v]->rotation.pitch_deg);
+          fit_pose_sum[m][2] += angle_error(p.roll_deg, view_truth[v]->rotation.roll_deg);
+          ++fit_pose_n[m];
+        }
+      }
+      if (o.texture) ssim_sum[m] += texture_ssim(model, shape.vertices, detected, o.texture_size);
+      if (o.verbose) std::fprintf(stderr, " %s %.2f", shape_method_name(o.methods[m]), e.mean_mm);
+    }
+    if (o.verbose) std::fprintf(stderr, " (mean mm)\n");
+    if (static_cast<int>(k) < o.selection_subjects) {
+      const SelectionResult s = selection_on_video(subject, model);
+      ++report.selection_videos;
+      report.selection_missing += s.missing;
+      for (int i = 0; i < 3; ++i) {
+        report.selection_error_deg[i] += s.error_deg[i];
+        report.selection_worst_deg = std::max(report.selection_worst_deg, s.error_deg[i]);
+      }
+    }
+  }
+  if (report.views_found) {
+    report.landmark_nme_pct = nme_sum / report.views_found;
+    for (double& e : report.pose_mae_deg) e /= report.views_found;
+  }
+  for (int i = 0; i < 68; ++i) {
+    report.landmark_error_frontal_px[i] = lm_frontal.n[i] ? lm_frontal.sum[i] / lm_frontal.n[i] : 0;
+    report.landmark_error_side_px[i] = lm_side.n[i] ? lm_side.sum[i] / lm_side.n[i] : 0;
+  }
+  if (report.selection_videos)
+    for (double& e : report.selection_error_deg) e /= report.selection_videos;
+  for (size_t m = 0; m < o.methods.size(); ++m) {
+    MethodReport& r = report.methods[m];
+    r.method = o.methods[m];
+    const std::vector<double>& d = pooled[m];
+    if (d.empty()) continue;
+    r.median_mm = median_of(d);
+    r.mean_mm = std::accumulate(d.begin(), d.end(), 0.0) / d.size();
+    double sq = 0;
+    for (double x : d) sq += (x - r.mean_mm) * (x - r.mean_mm);
+    r.std_mm = std::sqrt(sq / d.size());
+    r.texture_ssim = o.texture ? ssim_sum[m] / report.used : 0;
+    r.seconds = seconds_sum[m] / report.used;
+    if (fit_pose_n[m])
+      for (int i = 0; i < 3; ++i) r.fit_pose_mae_deg[i] = fit_pose_sum[m][i] / fit_pose_n[m];
+  }
+  return report;
+}
+
+std::string markdown_table(const SetReport& r) {
+  std::ostringstream s;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "**%s** — %d subjects (%d used), faces found in %d/%d stills; landmark NME %.2f %% of the outer "
+                "inter-ocular distance; pose MAE (tracker, neutral head) yaw %.2f, pitch %.2f, roll %.2f deg\n\n",
+                r.name.c_str(), r.subjects, r.used, r.views_found, r.views, r.landmark_nme_pct, r.pose_mae_deg[0],
+                r.pose_mae_deg[1], r.pose_mae_deg[2]);
+  s << line;
+  s << "| method | shape median mm | mean mm | std mm | vs mean head (mean) | fit pose MAE y/p/r deg | texture SSIM "
+       "| shape time ms |\n|---|---|---|---|---|---|---|---|\n";
+  const MethodReport* floor = nullptr;
+  for (const MethodReport& m : r.methods)
+    if (m.method == ShapeMethod::kMean) floor = &m;
+  for (const MethodReport& m : r.methods) {
+    char pose[64] = "—";
+    if (m.fit_pose_mae_deg[0] > 0)
+      std::snprintf(pose, sizeof pose, "%.2f / %.2f / %.2f", m.fit_pose_mae_deg[0], m.fit_pose_mae_deg[1],
+                    m.fit_pose_mae_deg[2]);
+    char vs[32] = "—";
+    if (floor && floor->mean_mm > 0) std::snprintf(vs, sizeof vs, "%+.1f %%", 100.0 * (m.mean_mm / floor->mean_mm - 1));
+    char ssim[16] = "—";
+    if (m.texture_ssim > 0) std::snprintf(ssim, sizeof ssim, "%.3f", m.texture_ssim);
+    std::snprintf(line, sizeof line, "| %s%s | %.3f | %.3f | %.3f | %s | %s | %s | %.1f |\n", shape_method_name(m.method),
+                  m.method == kDefaultShapeMethod ? " (default)" : "", m.median_mm, m.mean_mm, m.std_mm, vs, pose, ssim,
+                  1e3 * m.seconds);
+    s << line;
+  }
+  if (r.selection_videos) {
+    std::snprintf(line, sizeof line,
+                  "\nFrame selection on %d head-turn videos: |true yaw - target| of the chosen frame: frontal %.2f, "
+                  "left (-30) %.2f, right (+30) %.2f deg (worst %.2f; %d slots empty)\n",
+                  r.selection_videos, r.selection_error_deg[0], r.selection_error_deg[1], r.selection_error_deg[2],
+                  r.selection_worst_deg, r.selection_missing);
+    s << line;
+  }
+  return s.str();
+}
+
+}  // namespace headcast::eval
