@@ -7,6 +7,8 @@
 
 #include "core/database/head_database.h"
 #include "core/model/face_model.h"
+#include "core/fitting/landmark_fit.h"
+#include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
 
 namespace headcast {
@@ -17,6 +19,7 @@ struct Fixture {
   HeadDatabase db = HeadDatabase::build(model, sample_database_heads(model, 217, 20190217));
   std::string cache = "/tmp/headcast-bench-db-" + std::to_string(::getpid()) + ".hcdb";
   HeadRender query;
+  std::vector<ShapeView> views;  // the query head at yaw 0, -30, +30
   Fixture() {
     db.save(cache);
     // A head that is not in the database, seen by a 640x480 camera.
@@ -25,7 +28,13 @@ struct Fixture {
     setup.height = 480;
     setup.horizontal_fov_deg = 50;
     setup.distance_cm = 55;
-    query = render_head(model, sample_database_heads(model, 1, 4242)[0].vertices, setup, visible_surface_mask(model));
+    const std::vector<float> head = sample_database_heads(model, 1, 4242)[0].vertices;
+    query = render_head(model, head, setup, visible_surface_mask(model));
+    for (double yaw : {0.0, -30.0, 30.0}) {
+      setup.rotation.yaw_deg = yaw;
+      const HeadRender r = render_head(model, head, setup, visible_surface_mask(model));
+      views.push_back({r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}});
+    }
   }
   ~Fixture() { std::remove(cache.c_str()); }
 };
@@ -53,6 +62,22 @@ void BM_ReconstructShape217(benchmark::State& state) {
   state.counters["morph_ms"] = 1e3 * morph / n;
 }
 BENCHMARK(BM_ReconstructShape217)->Unit(benchmark::kMillisecond);
+
+// Every shape method of `headcast reconstruct --method` on the three views (the fits use
+// all three; mean and regions the frontal one).
+void BM_ShapeMethod(benchmark::State& state) {
+  Fixture& f = fixture();
+  const ShapeReconstructor rec(f.model, f.db);
+  const LandmarkFitter fitter(f.model);
+  const ShapeMethods methods(rec, fitter);
+  const ShapeMethod method = static_cast<ShapeMethod>(state.range(0));
+  state.SetLabel(shape_method_name(method));
+  for (auto _ : state) {
+    MethodShape r = methods.reconstruct(method, f.views);
+    benchmark::DoNotOptimize(r.vertices.data());
+  }
+}
+BENCHMARK(BM_ShapeMethod)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 void BM_LoadDatabase217(benchmark::State& state) {
   Fixture& f = fixture();

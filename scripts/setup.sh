@@ -41,6 +41,14 @@ if [ ! -f /usr/share/dlib/shape_predictor_68_face_landmarks.dat ]; then
   echo "setup: libdlib-data did not provide shape_predictor_68_face_landmarks.dat" >&2
   exit 1
 fi
+# The evaluation and the view-consistency tests texture their test heads from dlib's example
+# photos (libdlib19.1's documentation). Images that strip /usr/share/doc (dpkg path-exclude)
+# lose them: say so here rather than in a failing test.
+if [ ! -f /usr/share/doc/libdlib19.1/examples/faces/2008_001009.jpg ]; then
+  echo "setup: /usr/share/doc/libdlib19.1/examples/faces is missing (are docs excluded by dpkg?);" \
+       "reinstall libdlib19.1 with docs or set HEADCAST_EVAL_PHOTOS to a copy" >&2
+  exit 1
+fi
 # >>> export: Khronos glTF-Validator (tools/gltf_validator) >>>
 # The export tests run the validator from tools/gltf_validator, pinned by its committed
 # package-lock.json. `npm ci` deletes and reinstalls node_modules every time, so it runs only
