@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 
 #include "client/command_registry.h"
@@ -76,7 +77,7 @@ void attach_textures(ExportMesh& mesh, const TextureResult& tex, bool png) {
   attach_texture(mesh, "eyes", {mime, encode_texture(tex.eyes_bgr, png)});
 }
 
-void print_summary(const InputViews& views, const MethodShape& shape, ShapeMethod method, const HeadDatabase& db) {
+void print_summary(const InputViews& views, const MethodShape& shape, ShapeMethod method, const HeadDatabase* db) {
   std::printf("views: frontal %s (yaw %.1f)", views.frontal.name.c_str(), views.frontal.pose.yaw_deg);
   if (views.left) std::printf(", left %s (yaw %.1f)", views.left->name.c_str(), views.left->pose.yaw_deg);
   if (views.right) std::printf(", right %s (yaw %.1f)", views.right->name.c_str(), views.right->pose.yaw_deg);
@@ -87,13 +88,13 @@ void print_summary(const InputViews& views, const MethodShape& shape, ShapeMetho
   // tracker's estimate against the neutral head.
   const HeadRotation pose = shape.regions ? shape.regions->targets.rotation : views.frontal.pose.rotation();
   std::printf("head pose: yaw %.1f, pitch %.1f, roll %.1f deg\n", pose.yaw_deg, pose.pitch_deg, pose.roll_deg);
-  if (!shape.regions) return;
+  if (!shape.regions || !db) return;
   const ShapeResult& regions = *shape.regions;
   for (int r = 0; r < kNumRegions; ++r) {
     const Region region = static_cast<Region>(r);
-    std::printf("%-5s (%s):", region_name(region), metric_name(db.region(region).metric));
+    std::printf("%-5s (%s):", region_name(region), metric_name(db->region(region).metric));
     const RegionWeights& w = regions.matches[r];
-    for (size_t i = 0; i < w.heads.size(); ++i) std::printf(" %s %.2f", db.name(w.heads[i]).c_str(), w.weights[i]);
+    for (size_t i = 0; i < w.heads.size(); ++i) std::printf(" %s %.2f", db->name(w.heads[i]).c_str(), w.weights[i]);
     std::printf("\n");
   }
 }
@@ -102,16 +103,22 @@ void run_reconstruct(const ReconstructOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   InputViews views = load_views(o.views);
 
+  const ShapeMethod method = parse_shape_method(o.method);
   const FaceModel model = FaceModel::load_default();
-  const HeadDatabase db = load_or_build_database(model, o.db.empty() ? default_database_path() : o.db, true);
-  const ShapeReconstructor reconstructor(model, db);
+  // Only the methods that match against the database load it (and build it on first use).
+  std::optional<HeadDatabase> db;
+  std::optional<ShapeReconstructor> reconstructor;
+  if (shape_method_needs_database(method)) {
+    db = load_or_build_database(model, o.db.empty() ? default_database_path() : o.db, true);
+    reconstructor.emplace(model, *db);
+  }
   const LandmarkFitter fitter(model);
   drop_other_people(views, fitter, model, o.focal_px);
-  const ShapeMethod method = parse_shape_method(o.method);
   std::vector<ShapeView> shape_views;
   for (const InputView* v : {&views.frontal, views.left ? &*views.left : nullptr, views.right ? &*views.right : nullptr})
     if (v) shape_views.push_back({v->image, v->face.points, intrinsics_for(v->image, o.focal_px)});
-  const MethodShape shape = ShapeMethods(reconstructor, fitter).reconstruct(method, shape_views);
+  const ShapeMethods methods = reconstructor ? ShapeMethods(*reconstructor, fitter) : ShapeMethods(fitter);
+  const MethodShape shape = methods.reconstruct(method, shape_views);
 
   ExportOptions eo;
   eo.include_morph_targets = !o.no_morph_targets;
@@ -133,7 +140,7 @@ void run_reconstruct(const ReconstructOptions& o) {
   if (!o.obj.empty()) write_obj(o.obj, mesh);
   if (!o.preview.empty()) write_preview(o.preview, model, shape.vertices);
 
-  print_summary(views, shape, method, db);
+  print_summary(views, shape, method, db ? &*db : nullptr);
   std::printf("shape: %.1f ms (%s); texture %.1f ms (%s); total %.2f s\n", 1e3 * shape.seconds,
               shape_method_name(method), texture_ms,
               o.no_texture ? "none" : o.texture_method.c_str(),
@@ -158,7 +165,8 @@ CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("-o,--output", o->output, "GLB file to write")->required();
   cmd->add_option("--obj", o->obj, "Also write OBJ + MTL + texture here");
   cmd->add_option("--db", o->db,
-                  "Head database cache (default: $HEADCAST_DB or data/cache/heads-217.hcdb, built if missing)");
+                  "Head database cache for the methods that use it (mean, regions, regions-fit; default: "
+                  "$HEADCAST_DB or data/cache/heads-217.hcdb, built if missing)");
   cmd->add_option("--landmark-model", o->views.landmark_model, "dlib 68-point shape predictor file");
   cmd->add_option("--focal", o->focal_px, "Camera focal length in pixels (default: the image width)");
   cmd->add_option("--min-face", o->views.min_face_px, "Smallest usable face width in pixels")->capture_default_str();

@@ -64,20 +64,29 @@ LandmarkFitParams ShapeMethodParams::robust_fit_params() {
   return p;
 }
 
+bool shape_method_needs_database(ShapeMethod method) {
+  return method == ShapeMethod::kMean || method == ShapeMethod::kRegions || method == ShapeMethod::kRegionsFit;
+}
+
 ShapeMethods::ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter, ShapeMethodParams params)
-    : regions_(regions), fitter_(fitter), params_(params) {}
+    : regions_(&regions), fitter_(fitter), params_(params) {}
+
+ShapeMethods::ShapeMethods(const LandmarkFitter& fitter, ShapeMethodParams params)
+    : regions_(nullptr), fitter_(fitter), params_(params) {}
 
 MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<ShapeView>& views) const {
   if (views.empty()) throw Error("shape reconstruction: no views");
+  if (!regions_ && shape_method_needs_database(method))
+    throw Error(std::string("shape method '") + shape_method_name(method) + "' needs the head database");
   const auto t0 = std::chrono::steady_clock::now();
   MethodShape out;
   const ShapeView& frontal = views.front();
   switch (method) {
     case ShapeMethod::kMean:
-      out.vertices = regions_.database().mean_head();
+      out.vertices = regions_->database().mean_head();
       break;
     case ShapeMethod::kRegions:
-      out.regions = regions_.reconstruct(frontal.image, frontal.landmarks, frontal.intrinsics);
+      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks, frontal.intrinsics);
       out.vertices = out.regions->vertices;
       break;
     case ShapeMethod::kFit:
@@ -89,7 +98,7 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Shap
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
     case ShapeMethod::kRegionsFit: {
-      out.regions = regions_.reconstruct(frontal.image, frontal.landmarks, frontal.intrinsics);
+      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks, frontal.intrinsics);
       // The regions' head seen through the identity basis is the prior mean; only the
       // fit's change of coefficients is added, so the detail outside the basis stays.
       const Eigen::VectorXd c_regions = fitter_.project_shape(out.regions->vertices);

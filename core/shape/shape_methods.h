@@ -35,6 +35,8 @@ const char* shape_method_name(ShapeMethod method);
 // "mean", "regions", "fit", "regions-fit", "robust-fit"; throws Error naming the valid ones otherwise.
 ShapeMethod parse_shape_method(const std::string& name);
 std::vector<std::string> shape_method_names();
+// mean, regions and regions-fit need the head database; the fits alone do not.
+bool shape_method_needs_database(ShapeMethod method);
 
 struct ShapeView {
   cv::Mat image;  // BGR or grey; only the frontal image is read (by regions)
@@ -64,13 +66,16 @@ class ShapeMethods {
   // Keeps references to the reconstructor and the fitter.
   ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter,
                ShapeMethodParams params = {});
+  // Without a database: only the methods that do not need one (reconstruct throws Error
+  // naming the method for the others), so a fit needs no database to be built or loaded.
+  explicit ShapeMethods(const LandmarkFitter& fitter, ShapeMethodParams params = {});
 
   // views: frontal first, then any side views. Throws Error on bad input (no views, no
   // frontal image for regions).
   MethodShape reconstruct(ShapeMethod method, const std::vector<ShapeView>& views) const;
 
  private:
-  const ShapeReconstructor& regions_;
+  const ShapeReconstructor* regions_;  // null: no database
   const LandmarkFitter& fitter_;
   ShapeMethodParams params_;
 };

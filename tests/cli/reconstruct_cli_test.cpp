@@ -136,16 +136,17 @@ TEST_F(ReconstructCli, SeveralFacesUseTheLargestAndSaySo) {
 
 TEST_F(ReconstructCli, CorruptOrForeignDatabaseCachesAreOneLineErrors) {
   std::ofstream(path("bad.hcdb")) << "not a database";
-  CliResult r = reconstruct(kSample, "", path("bad.hcdb"));
+  // regions matches against the database (the default robust-fit does not load it).
+  CliResult r = reconstruct(kSample, "--method regions", path("bad.hcdb"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("not a headcast database"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
   // A real cache cut short.
-  ASSERT_EQ(reconstruct(kSample).exit_code, 0);  // makes sure kDb exists
+  ASSERT_EQ(reconstruct(kSample, "--method regions").exit_code, 0);  // makes sure kDb exists
   std::ifstream in(kDb, std::ios::binary);
   std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
   std::ofstream(path("cut.hcdb"), std::ios::binary).write(bytes.data(), bytes.size() / 2);
-  r = reconstruct(kSample, "", path("cut.hcdb"));
+  r = reconstruct(kSample, "--method regions", path("cut.hcdb"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("corrupt"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
@@ -155,9 +156,13 @@ TEST_F(ReconstructCli, DbBuildWritesACacheThatReconstructLoads) {
   const CliResult b = testing::run_headcast("db build --count 8 -o " + shell_quoted(path("small.hcdb")), path("stderr.txt"));
   ASSERT_EQ(b.exit_code, 0) << b.err;
   EXPECT_NE(b.out.find("8 heads"), std::string::npos) << b.out;
-  const CliResult r = reconstruct(kSample, "", path("small.hcdb"));
+  const CliResult r = reconstruct(kSample, "--method regions", path("small.hcdb"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("ict-00"), std::string::npos) << r.out;
+  // The default method needs no database: a missing one is neither built nor an error.
+  const CliResult d = reconstruct(kSample, "--no-texture", path("never-built.hcdb"));
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_FALSE(fs::exists(path("never-built.hcdb")));
 }
 
 TEST_F(ReconstructCli, EverySubcommandHasHelp) {

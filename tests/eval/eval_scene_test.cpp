@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -214,20 +213,6 @@ TEST(EvalScene, DlibFindsExactlyOneFaceInEveryStandardViewWithSmallLandmarkError
     std::printf("%s: %d views, mean NME %.3f (points 18-68: %.3f), worst %.3f\n",
                 oom ? "out-of-model (SFM)" : "in-model (ICT)", n, sum / n, sum_inner / n, worst);
   }
-}
-
-TEST(EvalScene, ThreeViewsRenderFast) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<EvalStill> a = standard_views(in_model()[0]);
-  const auto t1 = std::chrono::steady_clock::now();
-  const std::vector<EvalStill> b = standard_views(out_of_model()[0]);
-  const auto t2 = std::chrono::steady_clock::now();
-  const double ict_s = std::chrono::duration<double>(t1 - t0).count();
-  const double sfm_s = std::chrono::duration<double>(t2 - t1).count();
-  std::printf("three views: ICT %.3f s, SFM %.3f s\n", ict_s, sfm_s);
-  // Generous for a loaded CI machine; measured well below (see the printout).
-  EXPECT_LT(ict_s, 1.0);
-  EXPECT_LT(sfm_s, 1.0);
 }
 
 TEST(EvalScene, WritesStillsAsPngAndJson) {

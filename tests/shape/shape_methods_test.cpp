@@ -28,6 +28,24 @@ TEST(ShapeMethods, NamesRoundTripAndUnknownNamesAreRejected) {
   }
 }
 
+TEST(ShapeMethods, WithoutADatabaseOnlyTheFitsRun) {
+  const FaceModel model = FaceModel::load(std::string(HEADCAST_TEST_DATA_DIR) + "/ict");
+  const LandmarkFitter fitter(model);
+  const ShapeMethods methods(fitter);
+  HeadRenderSetup s;
+  const HeadRender r = render_head(model, model.neutral(), s, visible_surface_mask(model));
+  const std::vector<ShapeView> views{{r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}}};
+  for (const std::string& name : shape_method_names()) {
+    const ShapeMethod m = parse_shape_method(name);
+    if (shape_method_needs_database(m)) {
+      EXPECT_THROW(methods.reconstruct(m, views), Error) << name;
+    } else {
+      EXPECT_EQ(methods.reconstruct(m, views).vertices.size(), model.neutral().size()) << name;
+    }
+  }
+  EXPECT_FALSE(shape_method_needs_database(kDefaultShapeMethod));
+}
+
 TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
   const FaceModel model = FaceModel::load(std::string(HEADCAST_TEST_DATA_DIR) + "/ict");
   const HeadDatabase db = HeadDatabase::build(model, sample_database_heads(model, 60, 20190217));
