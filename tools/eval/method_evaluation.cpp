@@ -60,8 +60,8 @@ double median_of(std::vector<double> v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + m));
 }
 
-// The texture of a head made from the views, rendered back into each: mean SSIM.
-double texture_ssim(const FaceModel& model, const std::vector<float>& vertices, const std::vector<DetectedView>& views,
+// The texture of a head made from the views, rendered back into each: mean SSIM and PSNR.
+TextureScore texture_score(const FaceModel& model, const std::vector<float>& vertices, const std::vector<DetectedView>& views,
                     int size) {
   std::vector<TextureView> tviews;
   for (const DetectedView& v : views) {
@@ -74,7 +74,7 @@ double texture_ssim(const FaceModel& model, const std::vector<float>& vertices, 
   TextureParams tp;
   tp.size = size;
   const TextureResult tex = build_texture(model, vertices, tviews, tp);
-  return evaluate_texture(model, vertices, tex.face_bgr, tviews).ssim;
+  return evaluate_texture(model, vertices, tex.face_bgr, tviews);
 }
 
 struct SelectionResult {
@@ -120,7 +120,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
   report.name = name;
   report.subjects = static_cast<int>(subjects.size());
   std::vector<std::vector<double>> pooled(o.methods.size());
-  std::vector<double> ssim_sum(o.methods.size(), 0), seconds_sum(o.methods.size(), 0);
+  std::vector<double> ssim_sum(o.methods.size(), 0), psnr_sum(o.methods.size(), 0), seconds_sum(o.methods.size(), 0);
   std::vector<std::array<double, 3>> fit_pose_sum(o.methods.size(), {0, 0, 0});
   std::vector<int> fit_pose_n(o.methods.size(), 0);
   report.methods.resize(o.methods.size());
@@ -194,7 +194,11 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
           ++fit_pose_n[m];
         }
       }
-      if (o.texture) ssim_sum[m] += texture_ssim(model, shape.vertices, detected, o.texture_size);
+      if (o.texture) {
+        const TextureScore t = texture_score(model, shape.vertices, detected, o.texture_size);
+        ssim_sum[m] += t.ssim;
+        psnr_sum[m] += t.psnr;
+      }
       if (o.verbose) std::fprintf(stderr, " %s %.2f", shape_method_name(o.methods[m]), e.mean_mm);
     }
     if (o.verbose) std::fprintf(stderr, " (mean mm)\n");
@@ -229,6 +233,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
     for (double x : d) sq += (x - r.mean_mm) * (x - r.mean_mm);
     r.std_mm = std::sqrt(sq / d.size());
     r.texture_ssim = o.texture ? ssim_sum[m] / report.used : 0;
+    r.texture_psnr = o.texture ? psnr_sum[m] / report.used : 0;
     r.seconds = seconds_sum[m] / report.used;
     if (fit_pose_n[m])
       for (int i = 0; i < 3; ++i) r.fit_pose_mae_deg[i] = fit_pose_sum[m][i] / fit_pose_n[m];
@@ -245,8 +250,8 @@ std::string markdown_table(const SetReport& r) {
                 r.name.c_str(), r.subjects, r.used, r.views_found, r.views, r.landmark_nme_pct, r.pose_mae_deg[0],
                 r.pose_mae_deg[1], r.pose_mae_deg[2]);
   s << line;
-  s << "| method | shape median mm | mean mm | std mm | vs mean head (mean) | fit pose MAE y/p/r deg | texture SSIM "
-       "| shape time ms |\n|---|---|---|---|---|---|---|---|\n";
+  s << "| method | shape median mm | mean mm | std mm | vs mean head (mean) | fit pose MAE y/p/r deg | texture SSIM / "
+       "PSNR dB | shape time ms |\n|---|---|---|---|---|---|---|---|\n";
   const MethodReport* floor = nullptr;
   for (const MethodReport& m : r.methods)
     if (m.method == ShapeMethod::kMean) floor = &m;
@@ -257,8 +262,8 @@ std::string markdown_table(const SetReport& r) {
                     m.fit_pose_mae_deg[2]);
     char vs[32] = "—";
     if (floor && floor->mean_mm > 0) std::snprintf(vs, sizeof vs, "%+.1f %%", 100.0 * (m.mean_mm / floor->mean_mm - 1));
-    char ssim[16] = "—";
-    if (m.texture_ssim > 0) std::snprintf(ssim, sizeof ssim, "%.3f", m.texture_ssim);
+    char ssim[32] = "—";
+    if (m.texture_ssim > 0) std::snprintf(ssim, sizeof ssim, "%.3f / %.1f", m.texture_ssim, m.texture_psnr);
     std::snprintf(line, sizeof line, "| %s%s | %.3f | %.3f | %.3f | %s | %s | %s | %.1f |\n", shape_method_name(m.method),
                   m.method == kDefaultShapeMethod ? " (default)" : "", m.median_mm, m.mean_mm, m.std_mm, vs, pose, ssim,
                   1e3 * m.seconds);

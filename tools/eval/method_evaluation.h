@@ -46,7 +46,7 @@ struct MethodReport {
   ShapeMethod method = ShapeMethod::kMean;
   double median_mm = 0, mean_mm = 0, std_mm = 0;  // pooled over the set's scan points
   std::vector<double> subject_mean_mm;            // per subject
-  double texture_ssim = 0;                        // mean over subjects and views
+  double texture_ssim = 0, texture_psnr = 0;      // mean over subjects and views
   double seconds = 0;                             // mean shape time per reconstruction
   double fit_pose_mae_deg[3] = {0, 0, 0};         // yaw, pitch, roll of the fit's poses (fit methods)
 };
