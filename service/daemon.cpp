@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "core/common/error.h"
@@ -34,8 +35,8 @@ std::string read_text(const std::string& path) {
 
 struct Daemon::Parts {
   FaceModel model;
-  HeadDatabase db;
-  ShapeReconstructor regions;
+  std::optional<HeadDatabase> db;            // only for the methods that use it
+  std::optional<ShapeReconstructor> regions;
   LandmarkFitter fitter;
   ShapeMethods shape;
   AvatarTopology topology;
@@ -46,17 +47,17 @@ struct Daemon::Parts {
   std::mutex shutdown_mutex;
   bool shut_down = false;
 
-  Parts(const DaemonConfig& c, FaceModel m, HeadDatabase d, AvatarTextureFn texture)
+  Parts(const DaemonConfig& c, FaceModel m, std::optional<HeadDatabase> d, AvatarTextureFn texture)
       : model(std::move(m)),
         db(std::move(d)),
-        regions(model, db),
+        regions(db ? std::optional<ShapeReconstructor>(std::in_place, model, *db) : std::nullopt),
         fitter(model),
-        shape(regions, fitter),
+        shape(regions ? ShapeMethods(*regions, fitter) : ShapeMethods(fitter)),
         topology(AvatarTopology::build(model)),
         hub(stats),
         pipeline(model, shape, topology, make_dlib_landmark_detector(c.landmark_model),
                  capture::open_frame_source(c.source.empty() ? default_source() : c.source), hub, stats,
-                 PipelineConfig{c.gone_timeout_s, c.out_dir, {}, {}, std::move(texture)}),
+                 PipelineConfig{c.gone_timeout_s, c.out_dir, {}, {}, std::move(texture), parse_shape_method(c.method)}),
         service(model, topology, hub, pipeline, stats, c.token_file.empty() ? "" : read_token_file(c.token_file),
                 ServiceLimits{c.max_push_frame_bytes, c.max_push_fps, 1 << 20}) {}
 };
@@ -64,8 +65,9 @@ struct Daemon::Parts {
 Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   config.check();
   FaceModel model = FaceModel::load_default();
-  HeadDatabase db =
-      load_or_build_database(model, config.db.empty() ? default_database_path() : config.db, /*verbose=*/true);
+  std::optional<HeadDatabase> db;
+  if (shape_method_needs_database(parse_shape_method(config.method)))
+    db = load_or_build_database(model, config.db.empty() ? default_database_path() : config.db, /*verbose=*/true);
   // The texturer keeps a reference to the model: it lives in Parts, beside it.
   const bool builtin_texture = !texture && config.texture_size > 0;
   auto texturer = std::make_shared<std::unique_ptr<AvatarTexturer>>();

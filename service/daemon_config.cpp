@@ -6,6 +6,7 @@
 
 #include "core/common/error.h"
 #include "core/common/paths.h"
+#include "core/shape/shape_methods.h"
 
 namespace headcast::service {
 namespace {
@@ -45,6 +46,7 @@ void DaemonConfig::merge_json_file(const std::string& path) {
     else if (key == "max_push_frame_bytes") take(j, "max_push_frame_bytes", max_push_frame_bytes, path);
     else if (key == "max_push_fps") take(j, "max_push_fps", max_push_fps, path);
     else if (key == "texture_size") take(j, "texture_size", texture_size, path);
+    else if (key == "method") take(j, "method", method, path);
     else throw Error("config '" + path + "': unknown key '" + key + "'");
   }
 }
@@ -55,6 +57,7 @@ void DaemonConfig::check() const {
   if (!(max_push_fps > 0)) throw Error("max_push_fps must be positive");
   if (max_push_frame_bytes == 0) throw Error("max_push_frame_bytes must be positive");
   if (texture_size < 0 || (texture_size > 0 && texture_size < 64)) throw Error("texture_size must be 0 or at least 64");
+  parse_shape_method(method);  // throws naming the valid ones
 }
 
 std::string default_source() { return "file:" + data_path("samples/head_turn.avi") + "?realtime=1&loop=1"; }

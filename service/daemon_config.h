@@ -2,7 +2,7 @@
 // headcastd's settings: defaults, then an optional JSON config file, then flags (each
 // later one wins). The JSON keys are the flag names without dashes, e.g.
 //   {"source": "v4l2:/dev/video0", "listen": "0.0.0.0:50051", "out_dir": "/var/lib/headcast",
-//    "token_file": "/etc/headcast/token", "gone_timeout_s": 3}
+//    "token_file": "/etc/headcast/token", "gone_timeout_s": 3, "method": "robust-fit"}
 #include <string>
 
 namespace headcast::service {
@@ -19,6 +19,7 @@ struct DaemonConfig {
   size_t max_push_frame_bytes = 2 << 20;
   double max_push_fps = 60;
   int texture_size = 2048;              // face texture side; 0: untextured avatars
+  std::string method = "robust-fit";    // shape method (core/shape/shape_methods.h)
 
   // Merges the keys of a JSON object file over this. Throws headcast::Error naming the
   // file and the key on a missing file, bad JSON, an unknown key or a wrongly typed value.

@@ -41,6 +41,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-push-frame-bytes", c.max_push_frame_bytes, "Largest JPEG PushFrames accepts");
   app.add_option("--max-push-fps", c.max_push_fps, "Highest PushFrames frame rate");
   app.add_option("--texture-size", c.texture_size, "Face texture size in texels (0: no textures)");
+  app.add_option("--method", c.method,
+                 "Shape method: mean, regions, fit, regions-fit or robust-fit (default; docs/EVALUATION.md). "
+                 "mean, regions and regions-fit load the head database (--db)");
   app.add_flag("-v,--verbose", verbose, "Debug logging");
   try {
     // The config file first, so that flags given as well override its values.

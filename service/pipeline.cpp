@@ -248,7 +248,7 @@ void Pipeline::worker_loop() {
     }
     if (session != job->session_id || !avatar) {
       session = job->session_id;
-      avatar = std::make_unique<IncrementalAvatar>(shape_, config_.texture);
+      avatar = std::make_unique<IncrementalAvatar>(shape_, config_.texture, config_.method);
     }
     try {
       // A new shape first, then its texture (IncrementalAvatar makes them as two

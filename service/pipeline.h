@@ -21,6 +21,7 @@
 #include "capture/frame_source.h"
 #include "core/avatar/avatar_topology.h"
 #include "core/avatar/incremental_avatar.h"
+#include "core/shape/shape_methods.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
 #include "service/avatar_hub.h"
@@ -42,6 +43,7 @@ struct PipelineConfig {
   // Textures for each version; empty: untextured avatars (the texture pipeline,
   // core/texture, plugs in here).
   AvatarTextureFn texture;
+  ShapeMethod method = kDefaultShapeMethod;  // core/shape/shape_methods.h
 };
 
 class Pipeline {

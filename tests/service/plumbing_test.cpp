@@ -69,6 +69,16 @@ TEST(DaemonConfig, JsonFileKeysAndErrors) {
   DaemonConfig tls;
   tls.tls_cert = "cert.pem";
   EXPECT_THROW(tls.check(), Error);
+  // The shape method: robust-fit by default, any of the five by name, others rejected.
+  DaemonConfig m;
+  EXPECT_EQ(m.method, "robust-fit");
+  EXPECT_NO_THROW(m.check());
+  std::ofstream(path) << R"({"method": "regions"})";
+  m.merge_json_file(path);
+  EXPECT_EQ(m.method, "regions");
+  EXPECT_NO_THROW(m.check());
+  m.method = "best";
+  EXPECT_THROW(m.check(), Error);
 }
 
 TEST(DaemonConfig, TokenFileIsTrimmedAndMustNotBeEmpty) {
