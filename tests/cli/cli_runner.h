@@ -2,15 +2,43 @@
 // Runs the built `headcast` binary as a user would and captures its exit code, stdout
 // and stderr, for the CLI tests.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace headcast::testing {
 
 inline const std::string kHeadcast = HEADCAST_TEST_BINARY_DIR "/client/headcast";
+// One head database for all CLI tests that need one (built by the first; the cache is
+// written atomically, so concurrent builders cannot corrupt it).
+inline const std::string kTestDb = HEADCAST_TEST_BINARY_DIR "/test-cache/heads-217.hcdb";
+
+// A fresh folder for one test (suite) under the system's temp dir, named after it and the
+// process (CTest runs tests in parallel processes); also makes kTestDb's folder.
+inline std::filesystem::path make_test_dir(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  std::filesystem::create_directories(std::filesystem::path(kTestDb).parent_path());
+  return dir;
+}
+
+// The JSON chunk of a GLB file (checks the magic); null if the file is not a GLB.
+inline nlohmann::json glb_json(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> b((std::istreambuf_iterator<char>(in)), {});
+  if (b.size() < 20 || std::memcmp(b.data(), "glTF", 4) != 0) return nullptr;
+  uint32_t json_len = 0;
+  std::memcpy(&json_len, b.data() + 12, 4);
+  if (20 + size_t(json_len) > b.size()) return nullptr;
+  return nlohmann::json::parse(std::string(b.data() + 20, json_len));
+}
 
 struct CliResult {
   int exit_code = -1;

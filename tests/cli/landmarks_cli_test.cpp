@@ -28,9 +28,7 @@ inline std::string quoted(const std::string& s) { return shell_quoted(s); }
 class LandmarksCli : public testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("headcast_landmarks_cli_" + std::to_string(getpid()));
-    std::filesystem::create_directories(dir_);
+    dir_ = headcast::testing::make_test_dir("headcast_landmarks_cli");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }

@@ -21,16 +21,12 @@ using testing::CliResult;
 using testing::shell_quoted;
 
 const std::string kSample = HEADCAST_TEST_DATA_DIR "/samples/frontal.jpg";
-// One database for all CLI tests (built by the first one that needs it; the cache is
-// written atomically, so concurrent builders cannot corrupt it).
-const std::string kDb = HEADCAST_TEST_BINARY_DIR "/test-cache/heads-217.hcdb";
+const std::string& kDb = testing::kTestDb;
 
 class ReconstructCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("headcast_reconstruct_cli_" + std::to_string(getpid()));
-    fs::create_directories(dir_);
-    fs::create_directories(fs::path(kDb).parent_path());
+    dir_ = testing::make_test_dir("headcast_reconstruct_cli");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
@@ -43,15 +39,7 @@ class ReconstructCli : public ::testing::Test {
   fs::path dir_;
 };
 
-nlohmann::json glb_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::vector<char> b((std::istreambuf_iterator<char>(in)), {});
-  EXPECT_GE(b.size(), 20u);
-  EXPECT_EQ(std::memcmp(b.data(), "glTF", 4), 0);
-  uint32_t json_len = 0;
-  std::memcpy(&json_len, b.data() + 12, 4);
-  return nlohmann::json::parse(std::string(b.data() + 20, json_len));
-}
+using testing::glb_json;
 
 TEST_F(ReconstructCli, TheSamplePhotoBecomesAGlbWithTheLandmarkExtras) {
   const CliResult r = reconstruct(kSample, "--obj " + shell_quoted(path("out.obj")));

@@ -22,16 +22,14 @@ namespace fs = std::filesystem;
 using testing::CliResult;
 using testing::shell_quoted;
 
-const std::string kDb = HEADCAST_TEST_BINARY_DIR "/test-cache/heads-217.hcdb";
+const std::string& kDb = testing::kTestDb;
 
 class ReconstructOtherPersonCli : public ::testing::Test {
  protected:
   // Person A (identity 4242, freckled light skin) at yaw 0, +30 and -30 (under a side
   // light, 20% darker), and person B (identity 101, darker skin) at yaw -30.
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("headcast_other_person_cli_" + std::to_string(getpid()));
-    fs::create_directories(dir_);
-    fs::create_directories(fs::path(kDb).parent_path());
+    dir_ = testing::make_test_dir("headcast_other_person_cli");
     const FaceModel model = FaceModel::load(HEADCAST_TEST_DATA_DIR "/ict");
     const FaceUvLayout layout = face_uv_layout(model, 1024);
     SkinRecipe a;

@@ -21,15 +21,13 @@ namespace fs = std::filesystem;
 using testing::CliResult;
 using testing::shell_quoted;
 
-const std::string kDb = HEADCAST_TEST_BINARY_DIR "/test-cache/heads-217.hcdb";
+const std::string& kDb = testing::kTestDb;
 const std::string kVideo = HEADCAST_TEST_DATA_DIR "/samples/head_turn.avi";
 
 class ReconstructViewsCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = fs::temp_directory_path() / ("headcast_views_cli_" + std::to_string(getpid()));
-    fs::create_directories(dir_);
-    fs::create_directories(fs::path(kDb).parent_path());
+    dir_ = testing::make_test_dir("headcast_views_cli");
     // The sample head (identity seed 4242, not in the database) seen at yaw 0, -30, +30.
     const FaceModel model = FaceModel::load(HEADCAST_TEST_DATA_DIR "/ict");
     const auto head = sample_database_heads(model, 1, 4242)[0].vertices;
@@ -52,13 +50,7 @@ class ReconstructViewsCli : public ::testing::Test {
                                      " " + args,
                                  path("stderr.txt"));
   }
-  static nlohmann::json glb_json() {
-    std::ifstream in(path("out.glb"), std::ios::binary);
-    std::vector<char> b((std::istreambuf_iterator<char>(in)), {});
-    uint32_t len = 0;
-    std::memcpy(&len, b.data() + 12, 4);
-    return nlohmann::json::parse(std::string(b.data() + 20, len));
-  }
+  static nlohmann::json glb_json() { return testing::glb_json(path("out.glb")); }
   static fs::path dir_;
 };
 fs::path ReconstructViewsCli::dir_;

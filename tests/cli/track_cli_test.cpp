@@ -31,9 +31,7 @@ const std::string kSampleUri = "file:" + kSample + "?realtime=0";
 class TrackCli : public testing::Test {
  protected:
   void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() / ("headcast_track_cli_" + std::to_string(getpid()));
-    std::filesystem::create_directories(dir_);
+    dir_ = headcast::testing::make_test_dir("headcast_track_cli");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
