@@ -11,7 +11,8 @@
 // Container: .avi is Motion-JPEG written by OpenCV's own AVI muxer (no FFmpeg encoder
 // needed, and every frame is a JPEG, as from a webcam); .mp4 is MPEG-4 part 2 (mp4v) via
 // FFmpeg. Both read back with OpenCV 4.6's FFmpeg backend. The head is an ICT identity
-// rendered untextured (grey Lambert, the paper's five lights) on a coloured wall: made
+// rendered grey (Lambert, the paper's five lights) with procedural irises on its eyeballs,
+// on a coloured wall: made
 // only from the MIT-licensed ICT model, so the project can ship it.
 #include <cmath>
 #include <cstdio>

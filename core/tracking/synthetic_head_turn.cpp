@@ -5,6 +5,7 @@
 #include "core/common/error.h"
 #include "core/database/head_database.h"
 #include "core/model/face_model.h"
+#include "core/texture/skin_texture.h"
 
 namespace headcast {
 
@@ -38,9 +39,17 @@ SyntheticSubject::SyntheticSubject(const FaceModel& model, const SubjectSetup& s
     : model_(model),
       setup_(setup),
       vertices_(sample_database_heads(model, 1, setup.identity_seed)[0].vertices),
-      mask_(visible_surface_mask(model)) {
+      mask_(visible_surface_mask(model)),
+      eye_texture_(make_eye_texture(model, 256)),
+      uv_(model.uv()) {
   if (setup.width <= 0 || setup.height <= 0 || !(setup.distance_cm > 0))
     throw Error("synthetic subject: image size and distance must be positive");
+  const GeometryRange& left = model.geometries()[kEyeballLeft];
+  const GeometryRange& right = model.geometries()[kEyeballRight];
+  for (int i = 0; i < model.num_uvs(); ++i) {
+    const bool eyeball = (i >= left.uv_first && i <= left.uv_last) || (i >= right.uv_first && i <= right.uv_last);
+    if (!eyeball) uv_[2 * i] += 16.f;  // a tile the renderer does not texture
+  }
 }
 
 HeadRender SyntheticSubject::render(const HeadRotation& rotation) const {
@@ -53,8 +62,10 @@ HeadRender SyntheticSubject::render(const HeadRotation& rotation) const {
   RenderOptions opt;
   opt.background = setup_.background;
   opt.triangle_mask = &mask_;
+  opt.texture = &eye_texture_;
+  opt.texture_tile = 0;
   const MeshView mesh{vertices_.data(), model_.num_vertices(), model_.triangles().data(),
-                      model_.num_triangles()};
+                      model_.num_triangles(), uv_.data(), model_.triangle_uv().data()};
   out.image = render_mesh(mesh, out.camera, opt).color;
   for (int i = 0; i < kNumLandmarks; ++i) {
     const int v = model_.landmark_vertices()[i];

@@ -66,6 +66,11 @@ class SyntheticSubject {
   SubjectSetup setup_;
   std::vector<float> vertices_;
   std::vector<uint8_t> mask_;
+  // The eyeballs carry an iris (core/texture/skin_texture.h, make_eye_texture); the rest of
+  // the head stays untextured grey. With plain grey eyeballs dlib's eye points, and with
+  // them the yaw, were a few degrees off at +-30 (docs/PERFORMANCE.md, tracking).
+  cv::Mat eye_texture_;
+  std::vector<float> uv_;  // the model's UVs, all but the eyeballs' moved out of tile 0
 };
 
 }  // namespace headcast

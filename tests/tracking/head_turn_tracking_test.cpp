@@ -3,14 +3,14 @@
 // MJPG video at test time and read back through capture's file source, as the bundled
 // sample and a camera would be.
 //
-// Measured here (identity 4242, the sample's): mean |yaw error| 1.8 deg raw, 1.9 smoothed,
-// worst 5.1; 5 detector runs in 150 frames. The side slots keep frames at -29.3 and 29.8
-// deg by the tracker's estimate, but on this head that estimate overshoots by 2-5 deg
-// around |yaw| 25-30 (dlib's points on an untextured render are 5-8 px off there, the
-// brows by 9-14 px, and the pose is solved against the ICT neutral, not this identity;
-// with the exact points the overshoot is 1.3-1.7 deg), so the kept frames' TRUE yaw is
-// -26.4 and 26.4: the 3 degree target holds for the frontal slot; the side slots are held
-// to 4.5 degrees, the measured 3.6 plus a margin.
+// The subject is the bundled sample's (identity 4242: grey skin, irises on the eyeballs,
+// core/tracking/synthetic_head_turn.h). Measured here: mean |yaw error| 1.2 deg; the slots
+// keep frames whose TRUE yaw is 0, -29.1 and 27.1 deg. How much that depends on the
+// subject (dlib's points are a few pixels off on renders, differently for each face; the
+// pose is solved against the ICT neutral, not the subject), over identities 4242 and 1-7:
+// mean slot error 1.55 deg, and 5 of the 8 heads have every slot within 3 deg (the worst
+// 5.1). With plain grey eyeballs it was 2.05 mean, 9.9 worst, and this subject's -30 slot
+// was 3.6 deg off.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -107,9 +107,8 @@ void smoothed_pose_follows_the_turn_without_large_lag(const HeadTurnRun& r) {
 void selects_a_frame_for_every_slot_near_its_target(const HeadTurnRun& r) {
   SCOPED_TRACE("a frame for every slot near its target");
   const double target[kNumSlots] = {0, -30, 30};
-  // The frontal slot must come from the still hold; the side slots are held to the bound
-  // the file header explains.
-  const double true_bound[kNumSlots] = {3, 4.5, 4.5};
+  // The bound: each slot's frame within 3 degrees of its target (true yaw).
+  const double true_bound[kNumSlots] = {3, 3, 3};
   for (int i = 0; i < kNumSlots; ++i) {
     ASSERT_TRUE(r.best[i].has_value()) << slot_name(Slot(i));
     const SelectedFrame& s = *r.best[i];
