@@ -8,6 +8,7 @@
 //   method_eval [--in-model N] [--out-of-model N] [--videos N] [--no-texture]
 //               [--methods mean,regions,fit,regions-fit] [--stills DIR] [--quiet]
 //   diagnostics and tuning: [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]
+//               [--part-scale PART=S] (robust-fit's relative noise of jaw, brows, nose, eyes, mouth)
 //               [--prior-sd S] [--landmark-stats] [--in-model-seed N] [--out-of-model-seed N]
 //               [--no-morph]
 //
@@ -68,6 +69,18 @@ int main(int argc, char** argv) {
       else if (a == "--sigma-iod") o.fit.fit.sigma_iod = std::stod(value());
       else if (a == "--robust-sigma-iod") o.fit.robust.sigma_iod = std::stod(value());
       else if (a == "--huber") o.fit.robust.huber_k = std::stod(value());
+      else if (a == "--part-scale") {  // PART=SCALE for robust-fit: jaw, brows, nose, eyes, mouth
+        const std::string spec = value();
+        const size_t eq = spec.find('=');
+        if (eq == std::string::npos) throw Error("--part-scale wants PART=SCALE, e.g. brows=3");
+        const std::string part = spec.substr(0, eq);
+        const double scale = std::stod(spec.substr(eq + 1));
+        const int first = part == "jaw" ? 0 : part == "brows" ? 17 : part == "nose" ? 27 : part == "eyes" ? 36
+                        : part == "mouth" ? 48 : -1;
+        if (first < 0) throw Error("--part-scale: unknown part '" + part + "' (jaw, brows, nose, eyes, mouth)");
+        const int last = part == "jaw" ? 16 : part == "brows" ? 26 : part == "nose" ? 35 : part == "eyes" ? 47 : 67;
+        for (int i = first; i <= last; ++i) o.fit.robust.point_scale[i] = scale;
+      }
       else if (a == "--no-morph") o.shape.apply_morph = false;
       else if (a == "--landmark-stats") landmark_stats = true;
       else if (a == "--in-model-seed") in_model_seed = std::stoull(value());
