@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "core/common/error.h"
-#include "core/texture/large_buffers.h"
 #include "core/texture/piecewise_affine.h"
 #include "core/texture/view_blend.h"
 
@@ -112,10 +111,7 @@ void paper_partial_texture(const PaperTriangulation& tri, int size, int work_siz
     bt.num_sources = static_cast<int>(in.sources.size()) - bt.first_source;
     if (bt.num_sources > 0) in.triangles.push_back(bt);
   }
-  create_large(colour, work_size, work_size, CV_8UC3);
-  create_large(coverage, work_size, work_size, CV_8U);
-  coverage.setTo(0);
-  blend_views(in, false, colour, coverage);
+  blend_views_into_new(in, false, work_size, colour, coverage);
 }
 
 }  // namespace headcast

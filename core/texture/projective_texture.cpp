@@ -10,7 +10,6 @@
 #include "core/database/head_render.h"  // visible_surface_mask
 #include "core/model/face_model.h"
 #include "core/texture/depth_buffer.h"
-#include "core/texture/large_buffers.h"
 #include "core/texture/view_blend.h"
 
 namespace headcast {
@@ -160,10 +159,7 @@ void project_views(const MeshView& surface, const std::vector<cv::Point2f>& texe
     bt.num_sources = static_cast<int>(in.sources.size()) - bt.first_source;
     if (bt.num_sources > 0) in.triangles.push_back(bt);
   }
-  create_large(colour, work_size, work_size, CV_8UC3);
-  create_large(coverage, work_size, work_size, CV_8U);
-  coverage.setTo(0);
-  blend_views(in, true, colour, coverage);
+  blend_views_into_new(in, true, work_size, colour, coverage);
 }
 
 void ProjectiveTexturer::partial_texture(const std::vector<float>& x, const std::vector<TextureView>& views,

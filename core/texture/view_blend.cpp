@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/texture/large_buffers.h"
 #include "core/texture/triangle_spans.h"
 
 namespace headcast {
@@ -259,6 +260,13 @@ void blend_views(const BlendInput& input, bool perspective, cv::Mat& colour, cv:
     blend_impl<true>(input, colour, coverage);
   else
     blend_impl<false>(input, colour, coverage);
+}
+
+void blend_views_into_new(const BlendInput& input, bool perspective, int size, cv::Mat& colour, cv::Mat& coverage) {
+  create_large(colour, size, size, CV_8UC3);
+  create_large(coverage, size, size, CV_8U);
+  coverage.setTo(0);
+  blend_views(input, perspective, colour, coverage);
 }
 
 }  // namespace headcast

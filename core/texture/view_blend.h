@@ -66,4 +66,8 @@ void plane_through(const float bary[9], const float v[3], float out[3]);
 // test (affine maps).
 void blend_views(const BlendInput& input, bool perspective, cv::Mat& colour, cv::Mat& coverage);
 
+// blend_views into buffers it allocates (size x size, large_buffers.h) with zero coverage:
+// the partial texture both modes end with.
+void blend_views_into_new(const BlendInput& input, bool perspective, int size, cv::Mat& colour, cv::Mat& coverage);
+
 }  // namespace headcast
