@@ -56,20 +56,6 @@ void write_preview(const std::string& path, const FaceModel& model, const std::v
   write_file_atomic(path, png.data(), png.size());
 }
 
-PinholeIntrinsics intrinsics_for(const cv::Mat& image, double focal_px) {
-  PinholeIntrinsics k = PoseIntrinsics::for_image(image.size());
-  if (focal_px > 0) k.fx = k.fy = focal_px;
-  return k;
-}
-
-// The camera that sees the reconstructed mesh as this view shows the face.
-TextureView texture_view(const InputView& v, const std::vector<float>& vertices, const FaceModel& model,
-                         double focal_px) {
-  const LandmarkTargets t = landmark_targets(vertices, model.landmark_vertices(), v.face.points,
-                                             intrinsics_for(v.image, focal_px), v.image.cols, v.image.rows);
-  return TextureView{v.image, v.face.points, t.camera, t.rotation.yaw_deg};
-}
-
 void attach_textures(ExportMesh& mesh, const TextureResult& tex, bool png) {
   const std::string mime = png ? "image/png" : "image/jpeg";
   attach_texture(mesh, "skin", {mime, encode_texture(tex.face_bgr, png)});
@@ -116,7 +102,7 @@ void run_reconstruct(const ReconstructOptions& o) {
   drop_other_people(views, fitter, model, o.focal_px);
   std::vector<ShapeView> shape_views;
   for (const InputView* v : {&views.frontal, views.left ? &*views.left : nullptr, views.right ? &*views.right : nullptr})
-    if (v) shape_views.push_back({v->image, v->face.points, intrinsics_for(v->image, o.focal_px)});
+    if (v) shape_views.push_back({v->image, v->face.points, PoseIntrinsics::for_image(v->image.size(), o.focal_px)});
   const ShapeMethods methods = reconstructor ? ShapeMethods(*reconstructor, fitter) : ShapeMethods(fitter);
   const MethodShape shape = methods.reconstruct(method, shape_views);
 

@@ -115,26 +115,23 @@ InputViews load_views(const ViewOptions& o) {
   return views;
 }
 
+TextureView texture_view(const InputView& v, const std::vector<float>& vertices, const FaceModel& model,
+                         double focal_px) {
+  const LandmarkTargets t = landmark_targets(vertices, model.landmark_vertices(), v.face.points,
+                                             PoseIntrinsics::for_image(v.image.size(), focal_px), v.image.cols,
+                                             v.image.rows);
+  return TextureView{v.image, v.face.points, t.camera, t.rotation.yaw_deg};
+}
+
 void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const FaceModel& model, double focal_px) {
   if (!views.left && !views.right) return;
-  const auto intrinsics = [&](const InputView& v) {
-    PinholeIntrinsics k = PoseIntrinsics::for_image(v.image.size());
-    if (focal_px > 0) k.fx = k.fy = focal_px;
-    return k;
-  };
-  const std::vector<float> mesh =
-      fitter.shape(fitter.fit({FitView{views.frontal.face.points, intrinsics(views.frontal)}}, {}).coeffs);
-  const auto texture_view = [&](const InputView& v) {
-    const PinholeIntrinsics k = intrinsics(v);
-    const LandmarkTargets t =
-        landmark_targets(mesh, model.landmark_vertices(), v.face.points, k, v.image.cols, v.image.rows);
-    return TextureView{v.image, v.face.points, t.camera, t.rotation.yaw_deg};
-  };
-  const TextureView frontal = texture_view(views.frontal);
+  const FitView frontal_fit{views.frontal.face.points, PoseIntrinsics::for_image(views.frontal.image.size(), focal_px)};
+  const std::vector<float> mesh = fitter.shape(fitter.fit({frontal_fit}, {}).coeffs);
+  const TextureView frontal = texture_view(views.frontal, mesh, model, focal_px);
   const ViewConsistencyParams params;
   for (std::optional<InputView>* side : {&views.left, &views.right}) {
     if (!*side) continue;
-    const ViewConsistency c = compare_views(model, mesh, frontal, texture_view(**side), params);
+    const ViewConsistency c = compare_views(model, mesh, frontal, texture_view(**side, mesh, model, focal_px), params);
     if (c.same_person) continue;
     char detail[200];
     std::snprintf(detail, sizeof detail,

@@ -10,6 +10,7 @@
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
+#include "core/texture/texture_types.h"
 
 namespace headcast::cli {
 
@@ -34,6 +35,12 @@ struct ViewOptions {
 // Reads, detects and checks the views. Throws Error when there is no usable frontal view;
 // unusable or swapped side views are reported on stderr and dropped or swapped.
 InputViews load_views(const ViewOptions& options);
+
+// The camera that sees `vertices` (a head in the model's frame) as view v shows the face:
+// PnP of v's landmarks against the head's landmark vertices. focal_px as --focal (0: the
+// guess of PoseIntrinsics::for_image).
+TextureView texture_view(const InputView& v, const std::vector<float>& vertices, const FaceModel& model,
+                         double focal_px);
 
 // Drops the side views that show another person than the frontal view, with a warning
 // that names the file and the score: their colours and shading-free grey pattern do not

@@ -69,7 +69,7 @@ bool shape_method_needs_database(ShapeMethod method) {
 }
 
 ShapeMethods::ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter, ShapeMethodParams params)
-    : regions_(&regions), fitter_(fitter), params_(params) {}
+    : regions_(&regions), mean_head_(regions.database().mean_head()), fitter_(fitter), params_(params) {}
 
 ShapeMethods::ShapeMethods(const LandmarkFitter& fitter, ShapeMethodParams params)
     : regions_(nullptr), fitter_(fitter), params_(params) {}
@@ -83,7 +83,7 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Shap
   const ShapeView& frontal = views.front();
   switch (method) {
     case ShapeMethod::kMean:
-      out.vertices = regions_->database().mean_head();
+      out.vertices = mean_head_;
       break;
     case ShapeMethod::kRegions:
       out.regions = regions_->reconstruct(frontal.image, frontal.landmarks, frontal.intrinsics);

@@ -76,6 +76,7 @@ class ShapeMethods {
 
  private:
   const ShapeReconstructor* regions_;  // null: no database
+  std::vector<float> mean_head_;       // the database's mean head, computed once (empty: no database)
   const LandmarkFitter& fitter_;
   ShapeMethodParams params_;
 };
