@@ -13,3 +13,7 @@ endif()
 if(TARGET headcast_wire)
   target_link_libraries(headcast PRIVATE headcast_wire)
 endif()
+# `headcast relay`: the fleet's gRPC front end over NATS (service/relay/).
+if(TARGET headcast_relay)
+  target_link_libraries(headcast PRIVATE headcast_relay)
+endif()

@@ -16,6 +16,9 @@ PACKAGES=(
   libturbojpeg0-dev        # fast MJPEG decode / JPEG encode
   libtinygltf-dev          # GLB reader for the export round-trip tests only
   openssl                  # the daemon test's self-signed TLS certificate
+  libssl-dev               # SHA-256 for the NATS object store digests and kiosk token hashes
+  libnats-dev              # NATS JetStream client (cnats): headcastd --publish, headcast relay
+  nats-server              # the fleet's message server; the fleet tests start their own
 )
 
 missing=()

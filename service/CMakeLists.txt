@@ -9,12 +9,30 @@ find_package(gRPC CONFIG REQUIRED)
 add_library(headcast_wire STATIC wire/position_codec.cpp wire/avatar_messages.cpp wire/client_channel.cpp)
 target_link_libraries(headcast_wire PUBLIC headcast_proto headcast_core gRPC::grpc++ PRIVATE ZLIB::ZLIB)
 
+# One log line format for the daemon and the relay.
+add_library(headcast_log STATIC log.cpp)
+target_include_directories(headcast_log PUBLIC ${PROJECT_SOURCE_DIR})
+
 # headcast_service: the daemon without main(), so the end-to-end tests can run it in-process.
 add_library(headcast_service STATIC
-  avatar_hub.cpp avatar_texturer.cpp daemon.cpp daemon_config.cpp headcast_service.cpp log.cpp pipeline.cpp
+  avatar_hub.cpp avatar_texturer.cpp daemon.cpp daemon_config.cpp headcast_service.cpp pipeline.cpp
   session_messages.cpp)
-target_link_libraries(headcast_service PUBLIC headcast_wire headcast_capture headcast_dlib
+target_link_libraries(headcast_service PUBLIC headcast_wire headcast_log headcast_capture headcast_dlib
                                               gRPC::grpc++ gRPC::grpc++_reflection)
+
+# The fleet (docs/DEPLOYMENT.md): the kiosk's NATS JetStream publisher and the relay.
+# Debian 12's libnats-dev (cnats 3.4) and OpenSSL's SHA-256 (object digests, token hashes).
+# (pkg-config: Debian's cnats CMake config names a static library the package lacks.)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
+find_package(OpenSSL REQUIRED)
+add_library(headcast_nats STATIC nats/nats_connection.cpp nats/object_store.cpp)
+target_link_libraries(headcast_nats PUBLIC headcast_core headcast_log PkgConfig::NATS PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json)
+target_sources(headcast_service PRIVATE nats/nats_publisher.cpp)
+target_link_libraries(headcast_service PUBLIC headcast_nats PRIVATE OpenSSL::Crypto)
+add_library(headcast_relay STATIC relay/kiosk_mirror.cpp relay/relay_service.cpp relay/relay.cpp)
+target_link_libraries(headcast_relay PUBLIC headcast_wire headcast_nats gRPC::grpc++ gRPC::grpc++_reflection
+                                     PRIVATE OpenSSL::Crypto)
 
 add_executable(headcastd main.cpp)
 target_link_libraries(headcastd PRIVATE headcast_service CLI11::CLI11)

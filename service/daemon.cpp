@@ -19,6 +19,7 @@
 #include "service/avatar_texturer.h"
 #include "service/headcast_service.h"
 #include "service/log.h"
+#include "service/nats/nats_publisher.h"
 
 namespace headcast::service {
 namespace {
@@ -44,6 +45,7 @@ struct Daemon::Parts {
   AvatarHub hub;
   Pipeline pipeline;
   HeadcastService service;
+  std::unique_ptr<NatsPublisher> publisher;  // --publish only
   std::mutex shutdown_mutex;
   bool shut_down = false;
 
@@ -99,6 +101,10 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   server_ = builder.BuildAndStart();
   if (!server_ || port_ == 0) throw Error("cannot listen on '" + config.listen + "'");
   server_->GetHealthCheckService()->SetServingStatus("headcast.v1.Headcast", true);
+  if (config.publish.enabled())
+    parts_->publisher = std::make_unique<NatsPublisher>(
+        config.publish, parts_->hub, parts_->model, parts_->topology,
+        config.token_file.empty() ? "" : read_token_file(config.token_file), parts_->stats);
   parts_->pipeline.start();
   HC_LOG_INFO("listening on %s (port %d)%s%s; source %s", config.listen.c_str(), port_,
               config.tls_cert.empty() ? "" : ", TLS", config.token_file.empty() ? "" : ", token required",
@@ -118,6 +124,7 @@ void Daemon::shutdown() {
   HC_LOG_INFO("shutting down: finishing the live session");
   server_->GetHealthCheckService()->Shutdown();
   parts_->pipeline.stop();  // the live session's avatar is written before streams close
+  if (parts_->publisher) parts_->publisher->stop();  // ... and published
   parts_->hub.shutdown();
   server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   HC_LOG_INFO("stopped");

@@ -58,6 +58,7 @@ void DaemonConfig::check() const {
   if (max_push_frame_bytes == 0) throw Error("max_push_frame_bytes must be positive");
   if (texture_size < 0 || (texture_size > 0 && texture_size < 64)) throw Error("texture_size must be 0 or at least 64");
   parse_shape_method(method);  // throws naming the valid ones
+  publish.check();
 }
 
 std::string default_source() { return "file:" + data_path("samples/head_turn.avi") + "?realtime=1&loop=1"; }

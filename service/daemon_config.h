@@ -5,6 +5,8 @@
 //    "token_file": "/etc/headcast/token", "gone_timeout_s": 3, "method": "robust-fit"}
 #include <string>
 
+#include "service/nats/publish_config.h"
+
 namespace headcast::service {
 
 struct DaemonConfig {
@@ -20,6 +22,7 @@ struct DaemonConfig {
   double max_push_fps = 60;
   int texture_size = 2048;              // face texture side; 0: untextured avatars
   std::string method = "robust-fit";    // shape method (core/shape/shape_methods.h)
+  PublishConfig publish;                // --publish: the kiosk in a fleet (service/nats/)
 
   // Merges the keys of a JSON object file over this. Throws headcast::Error naming the
   // file and the key on a missing file, bad JSON, an unknown key or a wrongly typed value.

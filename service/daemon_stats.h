@@ -16,6 +16,8 @@ struct DaemonStats {
   std::atomic<uint64_t> updates_sent{0}, versions_skipped{0};
   std::atomic<uint32_t> subscribers{0};
   std::atomic<double> first_mesh_latency_ms{0};
+  std::atomic<bool> nats_connected{false};  // --publish: the fleet's NATS (service/nats/)
+  std::atomic<uint64_t> nats_outages{0};
   LatencyRecorder update_latency_ms;
 };
 

@@ -306,6 +306,8 @@ grpc::Status HeadcastService::GetStats(grpc::ServerContext* ctx, const v1::GetSt
   r->set_update_latency_p99_ms(stats_.update_latency_ms.percentile(0.99));
   r->set_first_mesh_latency_ms(stats_.first_mesh_latency_ms);
   r->set_source(pipeline_.source_description());
+  r->set_nats_connected(stats_.nats_connected);
+  r->set_nats_outages(stats_.nats_outages);
   return grpc::Status::OK;
 }
 

@@ -20,6 +20,11 @@ const char* name(LogLevel l) {
 
 void set_log_level(LogLevel level) { g_level = static_cast<int>(level); }
 
+namespace {
+std::atomic<const char*> g_program{"headcastd"};
+}
+void set_log_program(const char* name) { g_program = name; }
+
 void log(LogLevel level, const char* format, ...) {
   if (static_cast<int>(level) < g_level) return;
   const auto now = std::chrono::system_clock::now();
@@ -35,7 +40,7 @@ void log(LogLevel level, const char* format, ...) {
   va_start(args, format);
   std::vsnprintf(message, sizeof message, format, args);
   va_end(args);
-  std::fprintf(stderr, "%s.%03dZ headcastd %s: %s\n", stamp, ms, name(level), message);
+  std::fprintf(stderr, "%s.%03dZ %s %s: %s\n", stamp, ms, g_program.load(), name(level), message);
 }
 
 }  // namespace headcast::service

@@ -10,6 +10,8 @@ namespace headcast::service {
 enum class LogLevel { kDebug, kInfo, kWarn, kError };
 
 void set_log_level(LogLevel level);
+// The name after the time stamp (default "headcastd"; the relay says "headcast-relay").
+void set_log_program(const char* name);
 void log(LogLevel level, const char* format, ...) __attribute__((format(printf, 2, 3)));
 
 #define HC_LOG_INFO(...) ::headcast::service::log(::headcast::service::LogLevel::kInfo, __VA_ARGS__)

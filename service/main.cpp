@@ -8,6 +8,7 @@
 #include "core/common/error.h"
 #include "service/daemon.h"
 #include "service/log.h"
+#include "service/nats/nats_flags.h"
 
 namespace {
 
@@ -45,6 +46,16 @@ int main(int argc, char** argv) {
                  "Shape method: mean, regions, fit, regions-fit or robust-fit (default; docs/EVALUATION.md). "
                  "mean, regions and regions-fit load the head database (--db)");
   app.add_flag("-v,--verbose", verbose, "Debug logging");
+  // A kiosk in a fleet (docs/DEPLOYMENT.md): publish everything to NATS JetStream.
+  app.add_option("--publish", c.publish.nats.url, "Publish sessions to NATS JetStream at this URL (nats://host:4222)")
+      ->group("Fleet");
+  app.add_option("--kiosk", c.publish.kiosk, "This kiosk's name in the fleet (letters, digits, - and _)")->group("Fleet");
+  app.add_option("--glb-bucket", c.publish.glb_bucket, "JetStream object store bucket for finished GLBs ('' for none)")
+      ->group("Fleet");
+  app.add_option("--glb-ttl", c.publish.glb_ttl_s, "Seconds a finished GLB stays in the bucket")->group("Fleet");
+  app.add_option("--state-max-age", c.publish.state_max_age_s, "Seconds a session's state stays in the stream")
+      ->group("Fleet");
+  headcast::fleet::add_nats_flags(app, c.publish.nats, "Fleet");
   try {
     // The config file first, so that flags given as well override its values.
     for (int i = 1; i + 1 < argc; ++i)

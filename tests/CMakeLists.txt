@@ -78,3 +78,12 @@ if(TARGET headcast_service)
     add_dependencies(e2e_v4l2_tests headcast_v4l2_emulator)
   endif()
 endif()
+# The fleet (issue 14): kiosks publishing to a nats-server of each test's own, relays,
+# `headcast watch` failing over (tests/fleet).
+if(TARGET headcast_relay)
+  headcast_test_suite(fleet_tests fleet headcast_service headcast_relay)
+  if(TARGET fleet_tests)
+    target_sources(fleet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
+    add_dependencies(fleet_tests headcast headcastd)
+  endif()
+endif()

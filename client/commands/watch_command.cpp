@@ -3,12 +3,17 @@
 // newest one as DIR/<session>.glb on every update, atomically, so a viewer watching the
 // file never reads half of one. When a session finishes, its full rig (with the 53
 // expression morph targets, which the live stream does not carry) replaces it via GetAvatar.
+//
+// Several addresses (relays of a fleet, `headcast relay`): when the stream breaks, it
+// subscribes to the next one and resumes at the latest version; versions older than those
+// it has (a relay that lags) never replace the GLB it keeps.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <thread>
 
 #include "client/command_registry.h"
 #include "core/common/binary_io.h"
@@ -24,7 +29,10 @@ namespace {
 namespace v1 = headcast::v1;
 
 struct WatchOptions {
-  std::string address, session, out, encoding = "int16-delta";
+  std::vector<std::string> addresses;
+  std::string kiosk;           // through a relay: which kiosk
+  double reconnect_for_s = -1;  // <0: 30 s with several addresses, else 0 (no reconnection)
+  std::string session, out, encoding = "int16-delta";
   wire::ClientOptions client;
   bool skip_texture = false, json = false, exit_when_finished = false, no_rig = false;
 };
@@ -61,12 +69,64 @@ class Watcher {
  public:
   explicit Watcher(const WatchOptions& o) : o_(o) {
     std::filesystem::create_directories(o.out);
-    stub_ = v1::Headcast::NewStub(wire::make_channel(o.address, o.client));
+    if (o_.reconnect_for_s < 0) o_.reconnect_for_s = o_.addresses.size() > 1 ? 30 : 0;
   }
 
+  // Subscribes to the addresses in turn until the watch is over: a broken stream (the
+  // server died or went away: UNAVAILABLE and the like) moves on to the next address for up
+  // to --reconnect-for seconds; a refusal (wrong token, unknown session) ends it at once.
   void run() {
+    connect(0);
+    auto broken_since = std::chrono::steady_clock::now();
+    while (true) {
+      const size_t received = bytes_;
+      // Following the kiosk, a broken stream resumes the session it was in (another server
+      // would start at the kiosk's newest, and this one's final version would be lost).
+      const std::string resume = o_.session.empty() && m_.seen_live && !m_.finished && !m_.skip ? m_.id : "";
+      const grpc::Status s = subscribe_once(resume.empty() ? o_.session : resume);
+      if (s.ok() && (done_ || resume.empty())) return;
+      if (s.ok()) continue;  // the resumed session is over: follow the kiosk again
+      if (!resume.empty() && s.error_code() == grpc::StatusCode::NOT_FOUND) {
+        m_.skip = true;  // gone from the server: follow the kiosk
+        continue;
+      }
+      if (bytes_ > received) broken_since = std::chrono::steady_clock::now();  // it was working
+      if (!fail_over(s, broken_since)) throw Error(grpc_error(what("watch").c_str(), s));
+    }
+  }
+
+ private:
+  void connect(size_t attempt) {
+    attempt_ = attempt;
+    stub_ = v1::Headcast::NewStub(wire::make_channel(address(), o_.client));
+  }
+  const std::string& address() const { return o_.addresses[attempt_ % o_.addresses.size()]; }
+  std::string what(const char* call) const { return o_.addresses.size() > 1 ? call + (" " + address()) : call; }
+
+  // After a failed call: moves to the next address and returns true, unless the server
+  // refused (a wrong token, an unknown session: every server would) or the addresses
+  // have been failing for --reconnect-for seconds.
+  bool fail_over(const grpc::Status& s, std::chrono::steady_clock::time_point broken_since) {
+    const grpc::StatusCode c = s.error_code();
+    const bool refused = c == grpc::StatusCode::UNAUTHENTICATED || c == grpc::StatusCode::PERMISSION_DENIED ||
+                         c == grpc::StatusCode::INVALID_ARGUMENT || c == grpc::StatusCode::NOT_FOUND ||
+                         c == grpc::StatusCode::UNIMPLEMENTED;
+    const double broken_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - broken_since).count();
+    if (refused || broken_s >= o_.reconnect_for_s) return false;
+    const std::string from = address();
+    connect(attempt_ + 1);
+    event("reconnect", "\"from\":\"" + from + "\",\"to\":\"" + address() + "\",\"reason\":\"" +
+                           grpc_error("stream", s) + "\"");
+    // The next address at once; after a full round that failed, a short pause.
+    if (attempt_ % o_.addresses.size() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    return true;
+  }
+
+  // One subscription; OK when the watch is over.
+  grpc::Status subscribe_once(const std::string& session) {
     v1::SubscribeRequest req;
-    req.set_session_id(o_.session);
+    req.set_kiosk(o_.kiosk);
+    req.set_session_id(session);
     req.set_skip_texture(o_.skip_texture);
     if (o_.encoding == "float32") req.set_encoding(v1::FLOAT32);
     else if (o_.encoding == "int16") req.set_encoding(v1::INT16);
@@ -80,13 +140,14 @@ class Watcher {
       done = handle(u);
     }
     if (done) ctx_->TryCancel();
+    done_ = done;
     const grpc::Status s = reader->Finish();
-    if (!done && !s.ok()) throw Error(grpc_error("watch", s));
+    if (!done && !s.ok()) return s;
     // One session: the daemon sent its final state, then ended the stream.
-    if (!o_.session.empty() && m_.finished && m_.mesh_version > 0 && !o_.no_rig) fetch_rig();
+    if (!o_.session.empty() && m_.finished && m_.mesh_version > 0 && !o_.no_rig && !m_.rig) fetch_rig();
+    return grpc::Status::OK;
   }
 
- private:
   // True when the watch is over.
   bool handle(const v1::AvatarUpdate& u) {
     if (u.session_id() != m_.id) {
@@ -97,12 +158,13 @@ class Watcher {
     switch (u.kind_case()) {
       case v1::AvatarUpdate::kTopology:
         m_.topology = wire::topology_from_proto(u.topology());
-        m_.positions = m_.topology->base_positions_m;
+        if (m_.mesh_version == 0) m_.positions = m_.topology->base_positions_m;  // else: a new stream, same session
         event("topology", "\"positions\":" + std::to_string(m_.topology->num_positions()) +
                               ",\"bytes\":" + std::to_string(u.ByteSizeLong()));
         return false;
       case v1::AvatarUpdate::kMesh: {
         if (!m_.topology) throw Error("watch: a mesh update came before the topology");
+        if (u.mesh().version() <= m_.mesh_version) return false;  // one we have (a resumed stream)
         m_.positions = wire::decode_positions(wire::positions_from_proto(u.mesh()), m_.topology->base_positions_m,
                                               m_.topology->num_positions());
         m_.mesh_version = u.mesh().version();
@@ -120,6 +182,7 @@ class Watcher {
         m_.texture_parts += c.data();
         if (!c.last()) return false;
         if (m_.texture_parts.size() != c.total_size()) throw Error("watch: a texture arrived incomplete");
+        if (c.version() < m_.texture_version) return false;  // older than ours (a lagging relay)
         m_.textures[c.material()] =
             MaterialTexture{c.material(), ExportTexture{c.mime(), {m_.texture_parts.begin(), m_.texture_parts.end()}}};
         m_.texture_version = c.version();
@@ -150,7 +213,7 @@ class Watcher {
                         "],\"mesh_version\":" + std::to_string(s.mesh_version()) + ",\"message\":\"" + s.message() +
                         "\"");
     if (!o_.session.empty()) return false;  // the daemon ends the stream after the final state
-    if (s.state() == v1::FINISHED && s.mesh_version() > 0 && !o_.no_rig) fetch_rig();
+    if (s.state() == v1::FINISHED && s.mesh_version() > 0 && !o_.no_rig && !m_.rig) fetch_rig();
     return finished && o_.exit_when_finished;
   }
 
@@ -166,14 +229,20 @@ class Watcher {
   // The finished avatar with its morph targets, as headcastd's GetAvatar serves it.
   void fetch_rig() {
     v1::GetAvatarRequest req;
+    req.set_kiosk(o_.kiosk);
     req.set_session_id(m_.id);
-    auto ctx = wire::make_context(o_.client);
-    auto reader = stub_->GetAvatar(ctx.get(), req);
     std::string glb;
-    v1::AvatarChunk c;
-    while (reader->Read(&c)) glb += c.data();
-    const grpc::Status s = reader->Finish();
-    if (!s.ok()) throw Error(grpc_error("watch: GetAvatar", s));
+    const auto broken_since = std::chrono::steady_clock::now();
+    while (true) {
+      auto ctx = wire::make_context(o_.client);
+      auto reader = stub_->GetAvatar(ctx.get(), req);
+      glb.clear();
+      v1::AvatarChunk c;
+      while (reader->Read(&c)) glb += c.data();
+      const grpc::Status s = reader->Finish();
+      if (s.ok()) break;
+      if (!fail_over(s, broken_since)) throw Error(grpc_error(what("watch: GetAvatar").c_str(), s));
+    }
     write_file_atomic(path(), glb.data(), glb.size());
     m_.rig = true;
     event("avatar", "\"bytes\":" + std::to_string(glb.size()) + ",\"path\":\"" + path() + "\"");
@@ -193,6 +262,8 @@ class Watcher {
 
   WatchOptions o_;
   std::unique_ptr<v1::Headcast::Stub> stub_;
+  size_t attempt_ = 0;  // the address in use: addresses[attempt_ % size]
+  bool done_ = false;   // the watch is over (--exit-when-finished)
   std::unique_ptr<grpc::ClientContext> ctx_;
   SessionMirror m_;
   size_t bytes_ = 0;
@@ -201,7 +272,11 @@ class Watcher {
 CommandRegistrar registrar([](CLI::App& app) {
   auto o = std::make_shared<WatchOptions>();
   auto* cmd = app.add_subcommand("watch", "Receive a headcastd's avatar live and keep the newest GLB in a folder");
-  cmd->add_option("address", o->address, "headcastd address, host:port")->required();
+  cmd->add_option("address", o->addresses, "headcastd or relay address(es), host:port; several: fail over in turn")
+      ->required();
+  cmd->add_option("--kiosk", o->kiosk, "Through a relay: the kiosk to watch (its headcastd --kiosk)");
+  cmd->add_option("--reconnect-for", o->reconnect_for_s,
+                  "Seconds to keep trying the addresses after a stream breaks (default: 30 with several, else 0)");
   cmd->add_option("--session", o->session, "Follow this session only (default: the kiosk, session after session)");
   cmd->add_option("--out", o->out, "Folder for <session>.glb")->required();
   cmd->add_option("--encoding", o->encoding, "Mesh positions: int16-delta (smallest), int16 or float32")
