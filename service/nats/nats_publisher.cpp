@@ -76,8 +76,11 @@ void NatsPublisher::run() {
     std::optional<SessionPtr> rang = doorbell_->take(kPoll);
     if (rang || last_round) dirty = true;
     if (doorbell_->closed() && !last_round) std::this_thread::sleep_for(kPoll);  // the hub shut down first
-    if (std::optional<PoseSample> p = poses_->take(std::chrono::milliseconds(0)); p && nats_->connected())
-      publish_pose(*p);
+    // Poses at most 5 a second: every one is stored and goes to every relay following us.
+    if (std::optional<PoseSample> p = poses_->take(std::chrono::milliseconds(0)); p && nats_->connected()) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_pose_ >= std::chrono::milliseconds(200)) publish_pose(*p), last_pose_ = now;
+    }
     if (nats_->connected() && resync_.exchange(false)) {
       // (Re)connected: the server may have lost everything (a new store); send it all.
       sent_.clear();

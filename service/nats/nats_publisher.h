@@ -64,6 +64,7 @@ class NatsPublisher {
   std::atomic<bool> resync_{true}, stopping_{false};
   std::unique_ptr<fleet::NatsConnection> nats_;
   std::map<std::string, Sent> sent_;
+  std::chrono::steady_clock::time_point last_pose_{};
   std::thread thread_;
 };
 

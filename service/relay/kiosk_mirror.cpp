@@ -80,6 +80,10 @@ void KioskMirror::subscribe_stream() {
     throw Error(fleet::nats_error(s, ("reading stream " + stream).c_str()));
   }
   const bool empty = si->State.Msgs == 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    sync_seq_ = si->State.LastSeq;
+  }
   jsStreamInfo_Destroy(si);
 
   jsSubOptions so;
@@ -134,7 +138,10 @@ void KioskMirror::handle(natsMsg* msg) {
   bool caught_up = false;
   jsMsgMetaData* meta = nullptr;
   if (natsMsg_GetMetaData(&meta, msg) == NATS_OK) {
-    caught_up = meta->NumPending == 0;
+    // Caught up with the state as it was when we subscribed: a busy kiosk keeps adding
+    // messages, so "nothing pending" may never be seen.
+    std::lock_guard<std::mutex> lock(mutex_);
+    caught_up = meta->NumPending == 0 || meta->Sequence.Stream >= sync_seq_;
     jsMsgMetaData_Destroy(meta);
   }
   struct SyncOnExit {

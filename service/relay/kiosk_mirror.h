@@ -96,6 +96,7 @@ class KioskMirror {
   mutable std::mutex mutex_;
   std::condition_variable synced_cv_;
   bool synced_ = false, closed_ = false;
+  uint64_t sync_seq_ = 0;  // the stream's last sequence when we subscribed: synced once it arrived
   std::string auth_;
   std::map<std::string, RelaySessionPtr> sessions_;
   std::list<Subscriber> subscribers_;

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <set>
 #include <thread>
 
 #include "core/common/error.h"
@@ -53,6 +54,7 @@ class RelayStream {
       : writer_(w), encoding_(e), skip_texture_(skip_texture), counters_(c), subscribed_us_(unix_us()) {}
 
   const std::string& session() const { return session_; }
+  const RelaySession& current() const { return current_; }  // id and info of the session being sent
 
   bool send(const RelaySession& v) {
     if (v.id != session_) {
@@ -216,41 +218,64 @@ grpc::Status RelayService::Subscribe(grpc::ServerContext* ctx, const v1::Subscri
   } leave{*mirror, slot, counters_};
   HC_LOG_DEBUG("relay: subscriber %s joined kiosk '%s'", ctx->peer().c_str(), req->kiosk().c_str());
   RelayStream stream(writer, req->encoding(), req->skip_texture(), counters_);
-  // Following the kiosk, the next person's session can start before the last one's final
-  // version is out (the kiosk finishes it in the background): the stream stays with the
-  // last session until it has finished (or kFinishWait passed), then moves on, so that no
-  // client misses a final version.
-  std::string next;  // a newer session, waiting for the current one to finish
-  auto next_since = std::chrono::steady_clock::now();
-  const auto move_on = [&]() -> bool {
-    const RelaySessionPtr current = mirror->find(stream.session());
-    if (current && !current->finished() && std::chrono::steady_clock::now() - next_since < kFinishWait) return true;
-    const RelaySessionPtr n = mirror->find(next);
-    next.clear();
-    return !n || stream.send(*n);
-  };
+  if (!wanted.empty()) {
+    while (!ctx->IsCancelled()) {
+      std::optional<RelaySessionPtr> woke = slot->take(kWake);
+      if (slot->closed()) return shutting_down();
+      if (!woke) continue;
+      const RelaySessionPtr view = mirror->find(wanted);
+      if (!view) return {grpc::StatusCode::NOT_FOUND, "session '" + wanted + "' was dropped"};
+      if (!stream.send(*view)) return {grpc::StatusCode::CANCELLED, "client went away"};
+      if (view->finished()) return grpc::Status::OK;
+    }
+    return {grpc::StatusCode::CANCELLED, "cancelled"};
+  }
+  // Following the kiosk: the newest session at joining, then every later one in the order
+  // they started, each until its final state was sent. The next person's session can start
+  // before the last one's final version is out (the kiosk finishes it in the background),
+  // so a stream stays with a session until it finished (or kFinishWait passed while a newer
+  // one waits): no client misses a final version, nor a session that began after it joined.
+  std::set<std::string> before_join;
+  for (const RelaySessionPtr& s : mirror->sessions()) before_join.insert(s->id);
+  const bool had_session = !before_join.empty();
+  auto newer_waiting_since = std::chrono::steady_clock::now();
+  bool newer_waiting = false;
   while (!ctx->IsCancelled()) {
     std::optional<RelaySessionPtr> woke = slot->take(kWake);
     if (slot->closed()) return shutting_down();
-    if (!woke) {
-      if (!next.empty() && !move_on()) return {grpc::StatusCode::CANCELLED, "client went away"};
+    RelaySessionPtr current;
+    if (stream.session().empty()) {
+      if (had_session) {
+        current = woke ? *woke : nullptr;  // the slot's first value: the newest at joining
+      } else {
+        for (const RelaySessionPtr& s : mirror->sessions())
+          if (!before_join.count(s->id)) {  // the first one that began after we joined
+            current = s;
+            break;
+          }
+      }
+      if (!current) continue;
+    } else {
+      current = mirror->find(stream.session());
+    }
+    if (current && !stream.send(*current)) return {grpc::StatusCode::CANCELLED, "client went away"};
+    // The next session in start order, once this one is over.
+    RelaySessionPtr next;
+    for (const RelaySessionPtr& s : mirror->sessions())
+      if (started_before(current ? *current : stream.current(), *s)) {
+        next = s;
+        break;
+      }
+    if (!next) {
+      newer_waiting = false;
       continue;
     }
-    RelaySessionPtr view = wanted.empty() ? *woke : mirror->find(wanted);
-    if (!view) return {grpc::StatusCode::NOT_FOUND, "session '" + wanted + "' was dropped"};
-    if (wanted.empty() && !stream.session().empty() && view->id != stream.session()) {
-      const RelaySessionPtr current = mirror->find(stream.session());
-      if (current && started_before(*current, *view)) {
-        if (next.empty() || started_before(*mirror->find(next), *view)) {
-          if (next.empty()) next_since = std::chrono::steady_clock::now();
-          next = view->id;
-        }
-        view = current;
-      }
+    if (!newer_waiting) newer_waiting = true, newer_waiting_since = std::chrono::steady_clock::now();
+    const bool waited_enough = std::chrono::steady_clock::now() - newer_waiting_since >= kFinishWait;
+    if (!current || current->finished() || waited_enough) {
+      newer_waiting = false;
+      if (!stream.send(*next)) return {grpc::StatusCode::CANCELLED, "client went away"};
     }
-    if (!stream.send(*view)) return {grpc::StatusCode::CANCELLED, "client went away"};
-    if (!next.empty() && !move_on()) return {grpc::StatusCode::CANCELLED, "client went away"};
-    if (!wanted.empty() && view->finished()) return grpc::Status::OK;
   }
   return {grpc::StatusCode::CANCELLED, "cancelled"};
 }

@@ -85,13 +85,21 @@ bool kiosk_known(const std::string& relay, const std::string& kiosk, const std::
       30s);
 }
 
-void push_clip(int kiosk_port) {
-  std::string out;
-  ASSERT_EQ(e2e::run_command("timeout 60 '" + headcast_binary() + "' push '" + e2e::head_turn_clip() + "' --to " +
-                                 e2e::address(kiosk_port) + " 2>&1",
-                             out),
-            0)
-      << out;
+// A phone pushes the clip (one person: one session) until the kiosk has finished a
+// textured avatar from it: on a loaded machine the tracker can miss the one good frontal
+// frame of a pass, so up to three passes.
+std::optional<v1::SessionInfo> push_until_finished(int kiosk_port) {
+  std::optional<v1::SessionInfo> final;
+  for (int pass = 0; pass < 3 && !final; ++pass) {
+    std::string out;
+    EXPECT_EQ(e2e::run_command("timeout 60 '" + headcast_binary() + "' push '" + e2e::head_turn_clip() + "' --to " +
+                                   e2e::address(kiosk_port) + " 2>&1",
+                               out),
+              0)
+        << out;
+    wait_until([&] { return (final = finished_session(kiosk_port)).has_value(); }, 20s);
+  }
+  return final;
 }
 
 relay::RelayConfig relay_config(const NatsServer& nats) {
@@ -109,7 +117,7 @@ TEST(Fleet, TwoKiosksTwoRelaysTwoHundredSubscribersAllEndWithTheFinalVersions) {
   service::DaemonConfig ca = kiosk_config(nats.url(), "a");
   ca.source = "file:" HEADCAST_TEST_DATA_DIR "/samples/head_turn.avi?realtime=1&loop=1";
   service::DaemonConfig cb = kiosk_config(nats.url(), "b");
-  cb.source = "images:" + e2e::scratch_dir() + "/no_camera?loop=1";
+  cb.source = "images:" + e2e::scratch_dir() + "/no_camera?fps=2&loop=1";
   service::Daemon a(ca), b(cb);
   relay::Relay r1(relay_config(nats)), r2(relay_config(nats));
   const std::string relays[2] = {e2e::address(r1.port()), e2e::address(r2.port())};
@@ -120,8 +128,9 @@ TEST(Fleet, TwoKiosksTwoRelaysTwoHundredSubscribersAllEndWithTheFinalVersions) {
     subs_a.push_back(std::make_unique<FleetSubscriber>(relays[i % 2], "a"));
     subs_b.push_back(std::make_unique<FleetSubscriber>(relays[i % 2], "b"));
   }
-  // Kiosk b's person: one pass of the clip, then gone (the session finishes by itself).
-  push_clip(b.port());
+  // Kiosk b's person: a pass of the clip, then gone (the session finishes by itself).
+  std::optional<v1::SessionInfo> final_b = push_until_finished(b.port());
+  ASSERT_TRUE(final_b) << "kiosk b made no textured avatar from the pushed clip";
   // Kiosk a's person never leaves the looping sample: the operator ends the session once
   // it has a textured avatar.
   ASSERT_TRUE(wait_until(
@@ -137,8 +146,8 @@ TEST(Fleet, TwoKiosksTwoRelaysTwoHundredSubscribersAllEndWithTheFinalVersions) {
     v1::SessionInfo info;
     ASSERT_TRUE(stub_at(e2e::address(a.port()))->FinaliseSession(&ctx, v1::FinaliseSessionRequest{}, &info).ok());
   }
-  std::optional<v1::SessionInfo> final_a, final_b;
-  ASSERT_TRUE(wait_until([&] { return (final_a = finished_session(a.port())) && (final_b = finished_session(b.port())); }, 60s));
+  std::optional<v1::SessionInfo> final_a;
+  ASSERT_TRUE(wait_until([&] { return (final_a = finished_session(a.port())).has_value(); }, 60s));
 
   const auto all_final = [&] {
     for (const auto& s : subs_a)
@@ -296,11 +305,10 @@ TEST(Fleet, ALateJoinerThroughARelayGetsTopologyLatestMeshAndTextures) {
   REQUIRE_NATS();
   NatsServer nats;
   service::DaemonConfig c = kiosk_config(nats.url(), "late");
-  c.source = "images:" + e2e::scratch_dir() + "/no_camera?loop=1";
+  c.source = "images:" + e2e::scratch_dir() + "/no_camera?fps=2&loop=1";
   service::Daemon kiosk(c);
-  push_clip(kiosk.port());
-  std::optional<v1::SessionInfo> final;
-  ASSERT_TRUE(wait_until([&] { return (final = finished_session(kiosk.port())).has_value(); }, 60s));
+  const std::optional<v1::SessionInfo> final = push_until_finished(kiosk.port());
+  ASSERT_TRUE(final) << "the kiosk made no textured avatar from the pushed clip";
   // Both the session and the relay come after it all happened.
   relay::Relay relay(relay_config(nats));
   const std::string addr = e2e::address(relay.port());
