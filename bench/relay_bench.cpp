@@ -5,15 +5,15 @@
 // 100 ms). The relay and nats-server run as their own processes, so their CPU time
 // (from /proc) gives the capacity figures of docs/DEPLOYMENT.md: CPU per delivered update.
 // Needs nats-server (scripts/setup.sh); without it the relay benchmark says so and skips.
-#include <benchmark/benchmark.h>
-#include <grpcpp/grpcpp.h>
 #include <arpa/inet.h>
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <grpcpp/grpcpp.h>
 #include <netinet/in.h>
 #include <signal.h>
-#include <sys/socket.h>
 #include <spawn.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -38,14 +38,16 @@ namespace headcast::service {
 namespace {
 
 int64_t unix_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+  return v[std::min(v.size() - 1,
+                    static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
 }
 
 int free_port() {  // let the kernel pick one, then give it back
@@ -84,11 +86,14 @@ struct Child {
     std::vector<std::string> fields;
     while (ss >> f) fields.push_back(f);
     if (fields.size() < 13) return 0;
-    return (std::stod(fields[11]) + std::stod(fields[12])) / static_cast<double>(sysconf(_SC_CLK_TCK));
+    return (std::stod(fields[11]) + std::stod(fields[12])) /
+           static_cast<double>(sysconf(_SC_CLK_TCK));
   }
 };
 
-bool nats_server_installed() { return access("/usr/sbin/nats-server", X_OK) == 0 || access("/usr/bin/nats-server", X_OK) == 0; }
+bool nats_server_installed() {
+  return access("/usr/sbin/nats-server", X_OK) == 0 || access("/usr/bin/nats-server", X_OK) == 0;
+}
 
 struct Rig {
   FaceModel model = FaceModel::load(std::string(HEADCAST_BENCH_DATA_DIR) + "/ict");
@@ -97,9 +102,15 @@ struct Rig {
   AvatarTopology topology = AvatarTopology::build(model);
   DaemonStats stats;
   AvatarHub hub{stats};
-  Pipeline pipeline{model, shape, topology, make_dlib_landmark_detector(),
-                    capture::open_frame_source("file:" + std::string(HEADCAST_BENCH_DATA_DIR) + "/samples/head_turn.avi"),
-                    hub, stats, PipelineConfig{}};
+  Pipeline pipeline{model,
+                    shape,
+                    topology,
+                    make_dlib_landmark_detector(),
+                    capture::open_frame_source("file:" + std::string(HEADCAST_BENCH_DATA_DIR) +
+                                               "/samples/head_turn.avi"),
+                    hub,
+                    stats,
+                    PipelineConfig{}};
   HeadcastService service{model, topology, hub, pipeline, stats, "", ServiceLimits{}};
   std::unique_ptr<grpc::Server> server;
   int port = 0;
@@ -122,8 +133,9 @@ struct Result {
 };
 
 // `subscribers` streams to `address` (asking for `kiosk`), then `versions` shapes at 100 ms.
-Result deliver(Rig& rig, const std::string& address, const std::string& kiosk, int subscribers, int versions,
-               const std::function<bool()>& ready_to_publish = [] { return true; }) {
+Result deliver(
+    Rig& rig, const std::string& address, const std::string& kiosk, int subscribers, int versions,
+    const std::function<bool()>& ready_to_publish = [] { return true; }) {
   std::mutex mutex;
   Result r;
   std::atomic<int> ready{0}, complete{0};
@@ -141,8 +153,10 @@ Result deliver(Rig& rig, const std::string& address, const std::string& kiosk, i
     threads.emplace_back([&, i] {
       grpc::ChannelArguments args;
       args.SetMaxReceiveMessageSize(16 << 20);
-      args.SetInt("grpc.use_local_subchannel_pool", 1);  // one connection per client, as on real headsets
-      auto stub = v1::Headcast::NewStub(grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+      args.SetInt("grpc.use_local_subchannel_pool",
+                  1);  // one connection per client, as on real headsets
+      auto stub = v1::Headcast::NewStub(
+          grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
       v1::SubscribeRequest req;
       req.set_kiosk(kiosk);
       auto reader = stub->Subscribe(contexts[i].get(), req);
@@ -174,7 +188,8 @@ Result deliver(Rig& rig, const std::string& address, const std::string& kiosk, i
     av.mesh_version = static_cast<uint64_t>(v);
     av.vertices_cm = std::make_shared<const std::vector<float>>(rig.model.shape(c));
     const std::vector<float> positions = rig.topology.positions_m(*av.vertices_cm);
-    view.version = std::make_shared<const PublishedVersion>(av, positions, rig.topology.base_positions_m, unix_us());
+    view.version = std::make_shared<const PublishedVersion>(
+        av, positions, rig.topology.base_positions_m, unix_us());
     rig.hub.publish(std::make_shared<const SessionView>(view));
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
@@ -194,7 +209,8 @@ void report(benchmark::State& state, const Result& r, int subscribers, int versi
   state.counters["max_ms"] = percentile(r.latencies, 1.0);
   state.counters["mesh_update_KB"] = r.mesh_bytes / 1024.0;
   state.counters["received"] = static_cast<double>(r.latencies.size());
-  state.counters["skipped"] = static_cast<double>(subscribers * versions) - static_cast<double>(r.latencies.size());
+  state.counters["skipped"] =
+      static_cast<double>(subscribers * versions) - static_cast<double>(r.latencies.size());
 }
 
 constexpr int kVersions = 20;
@@ -203,7 +219,8 @@ void BM_DirectDelivery(benchmark::State& state) {
   const int subscribers = static_cast<int>(state.range(0));
   Rig rig;
   Result r;
-  for (auto _ : state) r = deliver(rig, "127.0.0.1:" + std::to_string(rig.port), "", subscribers, kVersions);
+  for (auto _ : state)
+    r = deliver(rig, "127.0.0.1:" + std::to_string(rig.port), "", subscribers, kVersions);
   report(state, r, subscribers, kVersions);
 }
 
@@ -214,11 +231,12 @@ void BM_RelayDelivery(benchmark::State& state) {
   }
   const int subscribers = static_cast<int>(state.range(0));
   const int nats_port = free_port(), relay_port = free_port();
-  const std::string dir = std::filesystem::temp_directory_path() / ("headcast_relay_bench_" + std::to_string(getpid()));
+  const std::string dir =
+      std::filesystem::temp_directory_path() / ("headcast_relay_bench_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/nats.conf") << "max_payload: 8MB\n";
-  Child nats({"nats-server", "-js", "-a", "127.0.0.1", "-p", std::to_string(nats_port), "-sd", dir + "/store", "-c",
-              dir + "/nats.conf"});
+  Child nats({"nats-server", "-js", "-a", "127.0.0.1", "-p", std::to_string(nats_port), "-sd",
+              dir + "/store", "-c", dir + "/nats.conf"});
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   const std::string url = "nats://127.0.0.1:" + std::to_string(nats_port);
   Rig rig;
@@ -227,8 +245,8 @@ void BM_RelayDelivery(benchmark::State& state) {
   pc.kiosk = "bench";
   pc.glb_bucket = "";
   NatsPublisher publisher(pc, rig.hub, rig.model, rig.topology, "", rig.stats);
-  Child relay({std::string(HEADCAST_BENCH_BINARY_DIR) + "/client/headcast", "relay", "--nats", url, "--listen",
-               "127.0.0.1:" + std::to_string(relay_port)});
+  Child relay({std::string(HEADCAST_BENCH_BINARY_DIR) + "/client/headcast", "relay", "--nats", url,
+               "--listen", "127.0.0.1:" + std::to_string(relay_port)});
   const std::string address = "127.0.0.1:" + std::to_string(relay_port);
   // Until the relay knows the kiosk (its stream exists and the relay serves).
   const auto known = [&] {
@@ -256,15 +274,27 @@ void BM_RelayDelivery(benchmark::State& state) {
   state.counters["nats_cpu_s"] = nats_cpu;
   // CPU per delivered mesh update (relay), and what one core sustains at 10 meshes/s each.
   state.counters["relay_cpu_us_per_update"] = delivered > 0 ? relay_cpu * 1e6 / delivered : 0;
-  state.counters["subscribers_per_relay_core_at_10Hz"] = relay_cpu > 0 ? delivered / relay_cpu / 10.0 : 0;
+  state.counters["subscribers_per_relay_core_at_10Hz"] =
+      relay_cpu > 0 ? delivered / relay_cpu / 10.0 : 0;
   state.counters["published_msgs"] = static_cast<double>(publisher.counters().messages - msgs0);
-  state.counters["published_KB"] = static_cast<double>(publisher.counters().bytes - bytes0) / 1024.0;
+  state.counters["published_KB"] =
+      static_cast<double>(publisher.counters().bytes - bytes0) / 1024.0;
   publisher.stop();
   std::filesystem::remove_all(dir);
 }
 
-BENCHMARK(BM_DirectDelivery)->Arg(100)->Arg(200)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RelayDelivery)->Arg(100)->Arg(200)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DirectDelivery)
+    ->Arg(100)
+    ->Arg(200)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_RelayDelivery)
+    ->Arg(100)
+    ->Arg(200)
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace headcast::service

@@ -41,13 +41,17 @@ void run_relay(const relay::RelayConfig& c, bool verbose) {
 CommandRegistrar registrar([](CLI::App& app) {
   auto c = std::make_shared<relay::RelayConfig>();
   auto verbose = std::make_shared<bool>(false);
-  auto* cmd = app.add_subcommand("relay", "Serve every kiosk of a fleet from NATS JetStream over gRPC (docs/DEPLOYMENT.md)");
-  cmd->add_option("--nats", c->nats.url, "NATS server URL(s), nats://host:4222 (comma-separated for a cluster)")
+  auto* cmd = app.add_subcommand(
+      "relay", "Serve every kiosk of a fleet from NATS JetStream over gRPC (docs/DEPLOYMENT.md)");
+  cmd->add_option("--nats", c->nats.url,
+                  "NATS server URL(s), nats://host:4222 (comma-separated for a cluster)")
       ->required();
-  cmd->add_option("--listen", c->listen, "gRPC address (host:port; port 0 picks one)")->capture_default_str();
+  cmd->add_option("--listen", c->listen, "gRPC address (host:port; port 0 picks one)")
+      ->capture_default_str();
   cmd->add_option("--tls-cert", c->tls_cert, "PEM certificate chain for gRPC TLS (with --tls-key)");
   cmd->add_option("--tls-key", c->tls_key, "PEM private key");
-  cmd->add_option("--glb-bucket", c->glb_bucket, "Object store bucket the kiosks put finished GLBs in")
+  cmd->add_option("--glb-bucket", c->glb_bucket,
+                  "Object store bucket the kiosks put finished GLBs in")
       ->capture_default_str();
   fleet::add_nats_flags(*cmd, c->nats);
   cmd->add_flag("-v,--verbose", *verbose, "Debug logging");

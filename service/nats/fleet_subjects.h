@@ -2,13 +2,13 @@
 // The fleet's NATS layout, shared by the kiosk (writer) and the relays (readers).
 //
 //   stream HEADCAST_<kiosk>, subjects headcast.<kiosk>.>, max 1 message per subject:
-//     headcast.<kiosk>.auth                         "sha256:<hex>" of the kiosk's bearer token, or "none"
-//     headcast.<kiosk>.<session>.info               v1::SessionInfo
+//     headcast.<kiosk>.auth                         "sha256:<hex>" of the kiosk's bearer token, or
+//     "none" headcast.<kiosk>.<session>.info               v1::SessionInfo
 //     headcast.<kiosk>.<session>.status             v1::AvatarUpdate { status }
 //     headcast.<kiosk>.<session>.topology           v1::AvatarUpdate { topology }
 //     headcast.<kiosk>.<session>.mesh               v1::AvatarUpdate { mesh } (INT16_DELTA)
-//     headcast.<kiosk>.<session>.texture.<material> v1::AvatarUpdate { texture } (whole: offset 0, last)
-//     headcast.<kiosk>.<session>.pose               v1::Pose
+//     headcast.<kiosk>.<session>.texture.<material> v1::AvatarUpdate { texture } (whole: offset 0,
+//     last) headcast.<kiosk>.<session>.pose               v1::Pose
 //   Latest-wins per subject, as the daemon's slots: a late joiner reads one message per
 //   subject and has the full current state of every kept session.
 //
@@ -22,7 +22,8 @@ namespace headcast::fleet {
 inline std::string kiosk_stream(const std::string& kiosk) { return "HEADCAST_" + kiosk; }
 inline std::string kiosk_subjects(const std::string& kiosk) { return "headcast." + kiosk + ".>"; }
 inline std::string auth_subject(const std::string& kiosk) { return "headcast." + kiosk + ".auth"; }
-inline std::string session_subject(const std::string& kiosk, const std::string& session, const std::string& what) {
+inline std::string session_subject(const std::string& kiosk, const std::string& session,
+                                   const std::string& what) {
   return "headcast." + kiosk + "." + session + "." + what;
 }
 inline std::string glb_object_name(const std::string& kiosk, const std::string& session) {

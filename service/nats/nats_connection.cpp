@@ -11,17 +11,20 @@ namespace headcast::fleet {
 
 void NatsOptions::check() const {
   if (url.empty()) throw Error("NATS: no server URL");
-  if (tls_cert.empty() != tls_key.empty()) throw Error("NATS: give both --nats-tls-cert and --nats-tls-key, or neither");
+  if (tls_cert.empty() != tls_key.empty())
+    throw Error("NATS: give both --nats-tls-cert and --nats-tls-key, or neither");
   if (nkey_public.empty() != nkey_seed_file.empty())
     throw Error("NATS: an nkey user needs both --nats-nkey and --nats-nkey-seed");
-  if (!user.empty() && !creds_file.empty()) throw Error("NATS: give a user/password or a creds file, not both");
+  if (!user.empty() && !creds_file.empty())
+    throw Error("NATS: give a user/password or a creds file, not both");
 }
 
 std::string nats_error(natsStatus s, const char* what) {
   std::string out = std::string("NATS ") + what + ": " + natsStatus_GetText(s);
   natsStatus last = NATS_OK;
   const char* text = nats_GetLastError(&last);
-  if (text && *text && std::string(text) != natsStatus_GetText(s)) out += std::string(" (") + text + ")";
+  if (text && *text && std::string(text) != natsStatus_GetText(s))
+    out += std::string(" (") + text + ")";
   return out;
 }
 
@@ -31,7 +34,8 @@ void check_ok(natsStatus s, const char* what) {
 }
 }  // namespace
 
-NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state) : url_(o.url), on_state_(std::move(on_state)) {
+NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state)
+    : url_(o.url), on_state_(std::move(on_state)) {
   o.check();
   try {
     check_ok(natsOptions_Create(&opts_), "options");
@@ -43,20 +47,26 @@ NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state) : url_(o.
       std::stringstream ss;
       ss << in.rdbuf();
       password = ss.str();
-      while (!password.empty() && std::isspace(static_cast<unsigned char>(password.back()))) password.pop_back();
+      while (!password.empty() && std::isspace(static_cast<unsigned char>(password.back())))
+        password.pop_back();
     }
-    if (!o.user.empty()) check_ok(natsOptions_SetUserInfo(opts_, o.user.c_str(), password.c_str()), "user");
+    if (!o.user.empty())
+      check_ok(natsOptions_SetUserInfo(opts_, o.user.c_str(), password.c_str()), "user");
     if (!o.token.empty()) check_ok(natsOptions_SetToken(opts_, o.token.c_str()), "token");
     if (!o.creds_file.empty())
       check_ok(natsOptions_SetUserCredentialsFromFiles(opts_, o.creds_file.c_str(), nullptr),
                ("creds file '" + o.creds_file + "'").c_str());
     if (!o.nkey_public.empty())
-      check_ok(natsOptions_SetNKeyFromSeed(opts_, o.nkey_public.c_str(), o.nkey_seed_file.c_str()), "nkey");
-    if (o.tls || !o.tls_ca.empty() || !o.tls_cert.empty()) check_ok(natsOptions_SetSecure(opts_, true), "TLS");
+      check_ok(natsOptions_SetNKeyFromSeed(opts_, o.nkey_public.c_str(), o.nkey_seed_file.c_str()),
+               "nkey");
+    if (o.tls || !o.tls_ca.empty() || !o.tls_cert.empty())
+      check_ok(natsOptions_SetSecure(opts_, true), "TLS");
     if (!o.tls_ca.empty())
-      check_ok(natsOptions_LoadCATrustedCertificates(opts_, o.tls_ca.c_str()), ("CA file '" + o.tls_ca + "'").c_str());
+      check_ok(natsOptions_LoadCATrustedCertificates(opts_, o.tls_ca.c_str()),
+               ("CA file '" + o.tls_ca + "'").c_str());
     if (!o.tls_cert.empty())
-      check_ok(natsOptions_LoadCertificatesChain(opts_, o.tls_cert.c_str(), o.tls_key.c_str()), "client certificate");
+      check_ok(natsOptions_LoadCertificatesChain(opts_, o.tls_cert.c_str(), o.tls_key.c_str()),
+               "client certificate");
     // Forever, every 250 ms: a kiosk outlives any NATS outage and catches up after it.
     check_ok(natsOptions_SetMaxReconnect(opts_, -1), "reconnect");
     check_ok(natsOptions_SetReconnectWait(opts_, 250), "reconnect wait");
@@ -65,7 +75,8 @@ NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state) : url_(o.
     check_ok(natsOptions_SetReconnectBufSize(opts_, 0), "reconnect buffer");
     check_ok(natsOptions_SetPingInterval(opts_, 2000), "ping interval");
     check_ok(natsOptions_SetMaxPingsOut(opts_, 2), "pings");
-    check_ok(natsOptions_SetDisconnectedCB(opts_, &NatsConnection::on_disconnected, this), "callback");
+    check_ok(natsOptions_SetDisconnectedCB(opts_, &NatsConnection::on_disconnected, this),
+             "callback");
     check_ok(natsOptions_SetReconnectedCB(opts_, &NatsConnection::on_connected, this), "callback");
   } catch (...) {
     natsOptions_Destroy(opts_);
@@ -81,7 +92,8 @@ NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state) : url_(o.
   if (s == NATS_OK) {
     connected_ = true;
   } else if (s == NATS_NOT_YET_CONNECTED) {
-    HC_LOG_WARN("NATS %s not reachable yet: working locally, retrying in the background", url_.c_str());
+    HC_LOG_WARN("NATS %s not reachable yet: working locally, retrying in the background",
+                url_.c_str());
     outages_ = 1;
   } else {
     const std::string why = nats_error(s, ("connection to " + url_).c_str());
@@ -123,8 +135,8 @@ void NatsConnection::on_disconnected(natsConnection*, void* self) {
   auto* c = static_cast<NatsConnection*>(self);
   if (c->closing_ || !c->connected_.exchange(false)) return;  // ours, or already counted
   ++c->outages_;
-  HC_LOG_WARN("NATS connection to %s lost (outage %llu): working locally, reconnecting", c->url_.c_str(),
-              static_cast<unsigned long long>(c->outages_.load()));
+  HC_LOG_WARN("NATS connection to %s lost (outage %llu): working locally, reconnecting",
+              c->url_.c_str(), static_cast<unsigned long long>(c->outages_.load()));
   if (c->on_state_) c->on_state_(false);
 }
 

@@ -14,7 +14,6 @@
 
 namespace headcast::fleet {
 
-
 // "nats: <status text>: <last error>", for logs and exceptions.
 std::string nats_error(natsStatus s, const char* what);
 

@@ -13,7 +13,8 @@
 namespace headcast::service {
 namespace {
 
-constexpr std::chrono::milliseconds kPoll{50};  // pose cadence and how soon a reconnection is noticed
+constexpr std::chrono::milliseconds kPoll{
+    50};  // pose cadence and how soon a reconnection is noticed
 
 std::string token_digest(const std::string& token) {
   if (token.empty()) return "none";
@@ -31,14 +32,16 @@ void PublishConfig::check() const {
   if (!enabled()) return;
   nats.check();
   if (kiosk.empty()) throw Error("--publish needs --kiosk NAME (the kiosk's name in the fleet)");
-  if (!fleet::is_subject_token(kiosk)) throw Error("kiosk name '" + kiosk + "': use letters, digits, - and _ only");
+  if (!fleet::is_subject_token(kiosk))
+    throw Error("kiosk name '" + kiosk + "': use letters, digits, - and _ only");
   if (!glb_bucket.empty() && !fleet::is_subject_token(glb_bucket))
     throw Error("GLB bucket '" + glb_bucket + "': use letters, digits, - and _ only");
   if (glb_ttl_s <= 0 || state_max_age_s <= 0) throw Error("NATS expiry times must be positive");
 }
 
 NatsPublisher::NatsPublisher(const PublishConfig& c, AvatarHub& hub, const FaceModel& model,
-                             const AvatarTopology& topology, const std::string& token, DaemonStats& stats)
+                             const AvatarTopology& topology, const std::string& token,
+                             DaemonStats& stats)
     : config_(c), hub_(hub), model_(model), auth_(token_digest(token)), stats_(stats) {
   c.check();
   v1::AvatarUpdate t;
@@ -46,8 +49,10 @@ NatsPublisher::NatsPublisher(const PublishConfig& c, AvatarHub& hub, const FaceM
   topology_bytes_ = t.SerializeAsString();
   nats_ = std::make_unique<fleet::NatsConnection>(c.nats, [this](bool up) {
     stats_.nats_connected = up;
-    if (up) resync_ = true;  // the run thread republishes everything
-    else ++stats_.nats_outages;
+    if (up)
+      resync_ = true;  // the run thread republishes everything
+    else
+      ++stats_.nats_outages;
   });
   stats_.nats_connected = nats_->connected();
   stats_.nats_outages = nats_->outages();
@@ -75,9 +80,11 @@ void NatsPublisher::run() {
     const bool last_round = stopping_.load();
     std::optional<SessionPtr> rang = doorbell_->take(kPoll);
     if (rang || last_round) dirty = true;
-    if (doorbell_->closed() && !last_round) std::this_thread::sleep_for(kPoll);  // the hub shut down first
+    if (doorbell_->closed() && !last_round)
+      std::this_thread::sleep_for(kPoll);  // the hub shut down first
     // Poses at most 5 a second: every one is stored and goes to every relay following us.
-    if (std::optional<PoseSample> p = poses_->take(std::chrono::milliseconds(0)); p && nats_->connected()) {
+    if (std::optional<PoseSample> p = poses_->take(std::chrono::milliseconds(0));
+        p && nats_->connected()) {
       const auto now = std::chrono::steady_clock::now();
       if (now - last_pose_ >= std::chrono::milliseconds(200)) publish_pose(*p), last_pose_ = now;
     }
@@ -100,7 +107,9 @@ void NatsPublisher::run() {
       }
       sent_.swap(kept);  // sessions the hub dropped are forgotten (the stream expires them)
       dirty = !ok;
-      if (!ok) std::this_thread::sleep_for(std::chrono::milliseconds(200));  // NATS is struggling: back off a little
+      if (!ok)
+        std::this_thread::sleep_for(
+            std::chrono::milliseconds(200));  // NATS is struggling: back off a little
     }
     if (last_round) break;
   }
@@ -109,7 +118,8 @@ void NatsPublisher::run() {
 bool NatsPublisher::ensure_stream() {
   jsStreamInfo* si = nullptr;
   jsErrCode jerr = static_cast<jsErrCode>(0);
-  const std::string name = fleet::kiosk_stream(config_.kiosk), subjects = fleet::kiosk_subjects(config_.kiosk);
+  const std::string name = fleet::kiosk_stream(config_.kiosk),
+                    subjects = fleet::kiosk_subjects(config_.kiosk);
   if (js_GetStreamInfo(&si, nats_->js(), name.c_str(), nullptr, &jerr) == NATS_OK) {
     jsStreamInfo_Destroy(si);
   } else {
@@ -147,8 +157,10 @@ bool NatsPublisher::publish(const std::string& subject, const std::string& paylo
   if (max > 0 && static_cast<int64_t>(payload.size()) > max) {
     // Retrying cannot help: say what to change, count it, and go on with the rest.
     ++counters_.failures;
-    HC_LOG_ERROR("NATS: %s is %zu bytes, over the server's max_payload of %lld: raise max_payload (docs/DEPLOYMENT.md)",
-                 subject.c_str(), payload.size(), static_cast<long long>(max));
+    HC_LOG_ERROR(
+        "NATS: %s is %zu bytes, over the server's max_payload of %lld: raise max_payload "
+        "(docs/DEPLOYMENT.md)",
+        subject.c_str(), payload.size(), static_cast<long long>(max));
     return true;
   }
   jsPubOptions po;
@@ -156,8 +168,8 @@ bool NatsPublisher::publish(const std::string& subject, const std::string& paylo
   po.MaxWait = 2000;
   jsPubAck* ack = nullptr;
   jsErrCode jerr = static_cast<jsErrCode>(0);
-  const natsStatus s = js_Publish(&ack, nats_->js(), subject.c_str(), payload.data(), static_cast<int>(payload.size()),
-                                  &po, &jerr);
+  const natsStatus s = js_Publish(&ack, nats_->js(), subject.c_str(), payload.data(),
+                                  static_cast<int>(payload.size()), &po, &jerr);
   jsPubAck_Destroy(ack);
   if (s != NATS_OK) {
     ++counters_.failures;
@@ -175,12 +187,15 @@ void NatsPublisher::publish_pose(const PoseSample& p) {
   fill_pose(p, &msg);
   const std::string bytes = msg.SerializeAsString();
   // Fire and forget: poses come 10-30 times a second and only the newest one matters.
-  natsConnection_Publish(nats_->get(), fleet::session_subject(config_.kiosk, p.session_id, "pose").c_str(),
+  natsConnection_Publish(nats_->get(),
+                         fleet::session_subject(config_.kiosk, p.session_id, "pose").c_str(),
                          bytes.data(), static_cast<int>(bytes.size()));
 }
 
 bool NatsPublisher::publish_session(const SessionView& view, Sent& sent) {
-  const auto subject = [&](const std::string& what) { return fleet::session_subject(config_.kiosk, view.id, what); };
+  const auto subject = [&](const std::string& what) {
+    return fleet::session_subject(config_.kiosk, view.id, what);
+  };
   if (!fleet::is_subject_token(view.id)) return true;  // never happens with the daemon's ids
   const bool final = view.state != SessionState::kLive;
   // The finished rig first: whoever sees the FINISHED status can fetch it at once.
@@ -189,7 +204,8 @@ bool NatsPublisher::publish_session(const SessionView& view, Sent& sent) {
       fleet::ObjectStore store(nats_->js(), config_.glb_bucket, config_.glb_ttl_s);
       store.put(fleet::glb_object_name(config_.kiosk, view.id), *view.version->glb(model_));
       ++counters_.glbs_stored;
-      HC_LOG_INFO("stored %s in NATS bucket %s", fleet::glb_object_name(config_.kiosk, view.id).c_str(),
+      HC_LOG_INFO("stored %s in NATS bucket %s",
+                  fleet::glb_object_name(config_.kiosk, view.id).c_str(),
                   config_.glb_bucket.c_str());
     } catch (const Error& e) {
       ++counters_.failures;
@@ -218,7 +234,8 @@ bool NatsPublisher::publish_session(const SessionView& view, Sent& sent) {
     if (av.mesh_version != sent.mesh_version) {
       v1::AvatarUpdate u;
       u.set_session_id(view.id);
-      wire::fill_mesh(pv.encoded(wire::Encoding::kInt16Delta), av.mesh_version, pv.ready_unix_us(), u.mutable_mesh());
+      wire::fill_mesh(pv.encoded(wire::Encoding::kInt16Delta), av.mesh_version, pv.ready_unix_us(),
+                      u.mutable_mesh());
       if (!publish(subject("mesh"), u.SerializeAsString())) return false;
       sent.mesh_version = av.mesh_version;
     }

@@ -23,7 +23,6 @@
 
 namespace headcast::service {
 
-
 struct PublisherCounters {
   std::atomic<uint64_t> messages{0}, bytes{0}, failures{0}, republished{0}, glbs_stored{0};
 };
@@ -32,8 +31,8 @@ class NatsPublisher {
  public:
   // token: the daemon's bearer token ("" for none); the relays enforce it for this kiosk
   // (they see only its SHA-256). Throws headcast::Error on settings NATS refuses.
-  NatsPublisher(const PublishConfig& c, AvatarHub& hub, const FaceModel& model, const AvatarTopology& topology,
-                const std::string& token, DaemonStats& stats);
+  NatsPublisher(const PublishConfig& c, AvatarHub& hub, const FaceModel& model,
+                const AvatarTopology& topology, const std::string& token, DaemonStats& stats);
   ~NatsPublisher();
   // Publishes what is left (the final session), then stops. Idempotent.
   void stop();
@@ -55,7 +54,8 @@ class NatsPublisher {
   PublishConfig config_;
   AvatarHub& hub_;
   const FaceModel& model_;
-  std::string topology_bytes_;  // one AvatarUpdate{topology} without the session id, serialized once
+  std::string
+      topology_bytes_;  // one AvatarUpdate{topology} without the session id, serialized once
   std::string auth_;
   DaemonStats& stats_;
   PublisherCounters counters_;

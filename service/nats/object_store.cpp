@@ -6,8 +6,8 @@
 #include <ctime>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "core/common/error.h"
 #include "service/nats/nats_connection.h"
@@ -58,7 +58,9 @@ void publish(jsCtx* js, natsMsg* msg, const char* what) {
   jsErrCode jerr = static_cast<jsErrCode>(0);
   const natsStatus s = js_PublishMsg(&ack, js, msg, nullptr, &jerr);
   jsPubAck_Destroy(ack);
-  if (s != NATS_OK) throw Error(nats_error(s, what) + (jerr ? " (JetStream error " + std::to_string(jerr) + ")" : ""));
+  if (s != NATS_OK)
+    throw Error(nats_error(s, what) +
+                (jerr ? " (JetStream error " + std::to_string(jerr) + ")" : ""));
 }
 
 }  // namespace
@@ -79,7 +81,8 @@ std::string ObjectStore::base64url(const uint8_t* data, size_t n) {
 
 ObjectStore::ObjectStore(jsCtx* js, std::string bucket, int64_t ttl_s)
     : js_(js), bucket_(std::move(bucket)), stream_("OBJ_" + bucket_), ttl_s_(ttl_s) {
-  if (!is_subject_token(bucket_)) throw Error("object store bucket '" + bucket_ + "': use letters, digits, - and _");
+  if (!is_subject_token(bucket_))
+    throw Error("object store bucket '" + bucket_ + "': use letters, digits, - and _");
 }
 
 void ObjectStore::ensure_stream() {
@@ -116,29 +119,32 @@ void ObjectStore::put(const std::string& name, const std::vector<uint8_t>& bytes
   for (size_t off = 0; off < bytes.size(); off += kChunkBytes, ++chunks) {
     natsMsg* m = nullptr;
     const size_t n = std::min(kChunkBytes, bytes.size() - off);
-    if (natsMsg_Create(&m, chunk_subject.c_str(), nullptr, reinterpret_cast<const char*>(bytes.data() + off),
+    if (natsMsg_Create(&m, chunk_subject.c_str(), nullptr,
+                       reinterpret_cast<const char*>(bytes.data() + off),
                        static_cast<int>(n)) != NATS_OK)
       throw Error("NATS: cannot make a message");
     MsgPtr guard(m);
     publish(js_, m, "object chunk");
   }
-  const nlohmann::json info = nlohmann::json::object({{"name", name},
-                               {"description", ""},
-                               {"headers", nlohmann::json::object()},
-                               {"options", nlohmann::json::object({{"max_chunk_size", kChunkBytes}})},
-                               {"bucket", bucket_},
-                               {"nuid", nuid},
-                               {"size", bytes.size()},
-                               {"mtime", rfc3339_now()},
-                               {"chunks", chunks},
-                               {"digest", digest(bytes.data(), bytes.size())}});
+  const nlohmann::json info = nlohmann::json::object(
+      {{"name", name},
+       {"description", ""},
+       {"headers", nlohmann::json::object()},
+       {"options", nlohmann::json::object({{"max_chunk_size", kChunkBytes}})},
+       {"bucket", bucket_},
+       {"nuid", nuid},
+       {"size", bytes.size()},
+       {"mtime", rfc3339_now()},
+       {"chunks", chunks},
+       {"digest", digest(bytes.data(), bytes.size())}});
   const std::string text = info.dump();
   natsMsg* m = nullptr;
-  if (natsMsg_Create(&m, meta_subject(bucket_, name).c_str(), nullptr, text.data(), static_cast<int>(text.size())) !=
-      NATS_OK)
+  if (natsMsg_Create(&m, meta_subject(bucket_, name).c_str(), nullptr, text.data(),
+                     static_cast<int>(text.size())) != NATS_OK)
     throw Error("NATS: cannot make a message");
   MsgPtr guard(m);
-  natsMsgHeader_Set(m, "Nats-Rollup", "sub");  // the newest metadata of this name replaces the older ones
+  natsMsgHeader_Set(m, "Nats-Rollup",
+                    "sub");  // the newest metadata of this name replaces the older ones
   publish(js_, m, "object metadata");
   // The older versions' chunks stay until the bucket's TTL expires them (the Go client
   // purges them; here one avatar is written once per session, so it does not matter).
@@ -147,13 +153,16 @@ void ObjectStore::put(const std::string& name, const std::vector<uint8_t>& bytes
 std::optional<std::vector<uint8_t>> ObjectStore::get(const std::string& name, int64_t timeout_ms) {
   natsMsg* meta_msg = nullptr;
   jsErrCode jerr = static_cast<jsErrCode>(0);
-  natsStatus s = js_GetLastMsg(&meta_msg, js_, stream_.c_str(), meta_subject(bucket_, name).c_str(), nullptr, &jerr);
-  if (s == NATS_NOT_FOUND || jerr == JSNoMessageFoundErr || jerr == JSStreamNotFoundErr) return std::nullopt;
+  natsStatus s = js_GetLastMsg(&meta_msg, js_, stream_.c_str(), meta_subject(bucket_, name).c_str(),
+                               nullptr, &jerr);
+  if (s == NATS_NOT_FOUND || jerr == JSNoMessageFoundErr || jerr == JSStreamNotFoundErr)
+    return std::nullopt;
   if (s != NATS_OK) throw Error(nats_error(s, ("reading object '" + name + "'").c_str()));
   MsgPtr meta_guard(meta_msg);
   nlohmann::json info;
   try {
-    info = nlohmann::json::parse(std::string(natsMsg_GetData(meta_msg), natsMsg_GetDataLength(meta_msg)));
+    info = nlohmann::json::parse(
+        std::string(natsMsg_GetData(meta_msg), natsMsg_GetDataLength(meta_msg)));
   } catch (const std::exception& e) {
     throw Error("object '" + name + "': unreadable metadata: " + e.what());
   }
@@ -181,14 +190,18 @@ std::optional<std::vector<uint8_t>> ObjectStore::get(const std::string& name, in
     for (size_t i = 0; i < chunks; ++i) {
       natsMsg* m = nullptr;
       s = natsSubscription_NextMsg(&m, sub, timeout_ms);
-      if (s != NATS_OK) throw Error(nats_error(s, ("reading a chunk of object '" + name + "'").c_str()));
+      if (s != NATS_OK)
+        throw Error(nats_error(s, ("reading a chunk of object '" + name + "'").c_str()));
       MsgPtr guard(m);
       const auto* d = reinterpret_cast<const uint8_t*>(natsMsg_GetData(m));
       out.insert(out.end(), d, d + natsMsg_GetDataLength(m));
     }
   }
-  if (out.size() != size) throw Error("object '" + name + "': " + std::to_string(out.size()) + " bytes, its metadata says " + std::to_string(size));
-  if (info.value("digest", "") != digest(out.data(), out.size())) throw Error("object '" + name + "': digest mismatch");
+  if (out.size() != size)
+    throw Error("object '" + name + "': " + std::to_string(out.size()) +
+                " bytes, its metadata says " + std::to_string(size));
+  if (info.value("digest", "") != digest(out.data(), out.size()))
+    throw Error("object '" + name + "': digest mismatch");
   return out;
 }
 

@@ -28,7 +28,8 @@ class ObjectStore {
   std::optional<std::vector<uint8_t>> get(const std::string& name, int64_t timeout_ms = 5000);
   void ensure_stream();
 
-  static std::string base64url(const uint8_t* data, size_t n);  // with '=' padding, as Go's URLEncoding
+  static std::string base64url(const uint8_t* data,
+                               size_t n);  // with '=' padding, as Go's URLEncoding
 
  private:
   jsCtx* js_;

@@ -9,11 +9,12 @@
 namespace headcast::service {
 
 struct PublishConfig {
-  fleet::NatsOptions nats;                          // nats.url empty: no publishing
-  std::string kiosk;                                // subject token: letters, digits, - and _
-  std::string glb_bucket = fleet::kDefaultGlbBucket;  // object store bucket for finished GLBs ("": none)
-  int64_t glb_ttl_s = 7 * 24 * 3600;                // how long finished GLBs are kept
-  int64_t state_max_age_s = 24 * 3600;              // how long a session's state stays in the stream
+  fleet::NatsOptions nats;  // nats.url empty: no publishing
+  std::string kiosk;        // subject token: letters, digits, - and _
+  std::string glb_bucket =
+      fleet::kDefaultGlbBucket;         // object store bucket for finished GLBs ("": none)
+  int64_t glb_ttl_s = 7 * 24 * 3600;    // how long finished GLBs are kept
+  int64_t state_max_age_s = 24 * 3600;  // how long a session's state stays in the stream
 
   bool enabled() const { return !nats.url.empty(); }
   // Throws headcast::Error naming the problem (no kiosk name, a name unfit for a subject).

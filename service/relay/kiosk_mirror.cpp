@@ -14,17 +14,22 @@ namespace {
 
 wire::Encoding to_wire(v1::PositionEncoding e) {
   switch (e) {
-    case v1::FLOAT32: return wire::Encoding::kFloat32;
-    case v1::INT16: return wire::Encoding::kInt16;
-    default: return wire::Encoding::kInt16Delta;
+    case v1::FLOAT32:
+      return wire::Encoding::kFloat32;
+    case v1::INT16:
+      return wire::Encoding::kInt16;
+    default:
+      return wire::Encoding::kInt16Delta;
   }
 }
 
 std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out(1);
   for (char c : s) {
-    if (c == '.') out.emplace_back();
-    else out.back() += c;
+    if (c == '.')
+      out.emplace_back();
+    else
+      out.back() += c;
   }
   return out;
 }
@@ -32,26 +37,29 @@ std::vector<std::string> split(const std::string& s) {
 }  // namespace
 
 std::vector<float> RelayMesh::positions(const AvatarTopology& topology) const {
-  return wire::decode_positions(wire::positions_from_proto(delta_), topology.base_positions_m, topology.num_positions());
+  return wire::decode_positions(wire::positions_from_proto(delta_), topology.base_positions_m,
+                                topology.num_positions());
 }
 
 std::shared_ptr<const v1::MeshUpdate> RelayMesh::in(v1::PositionEncoding encoding,
                                                     const AvatarTopology& topology) const {
   const wire::Encoding want = to_wire(encoding);
-  if (want == wire::Encoding::kInt16Delta) return {std::shared_ptr<const v1::MeshUpdate>{}, &delta_};  // aliasing: no copy
+  if (want == wire::Encoding::kInt16Delta)
+    return {std::shared_ptr<const v1::MeshUpdate>{}, &delta_};  // aliasing: no copy
   std::lock_guard<std::mutex> lock(mutex_);
   auto& slot = others_[static_cast<int>(want)];
   if (!slot) {
     auto m = std::make_shared<v1::MeshUpdate>();
-    wire::fill_mesh(wire::encode_positions(positions(topology), topology.base_positions_m, want), delta_.version(),
-                    delta_.ready_unix_us(), m.get());
+    wire::fill_mesh(wire::encode_positions(positions(topology), topology.base_positions_m, want),
+                    delta_.version(), delta_.ready_unix_us(), m.get());
     slot = std::move(m);
   }
   return slot;
 }
 
 bool started_before(const RelaySession& a, const RelaySession& b) {
-  if (a.info.started_unix_ms() != b.info.started_unix_ms()) return a.info.started_unix_ms() < b.info.started_unix_ms();
+  if (a.info.started_unix_ms() != b.info.started_unix_ms())
+    return a.info.started_unix_ms() < b.info.started_unix_ms();
   return a.id < b.id;
 }
 
@@ -92,8 +100,8 @@ void KioskMirror::subscribe_stream() {
   so.Ordered = true;  // the library recreates it at the right sequence after a gap
   so.Config.DeliverPolicy = js_DeliverLastPerSubject;
   natsSubscription* sub = nullptr;
-  s = js_Subscribe(&sub, js_, fleet::kiosk_subjects(kiosk_).c_str(), &KioskMirror::on_message, this, nullptr, &so,
-                   &jerr);
+  s = js_Subscribe(&sub, js_, fleet::kiosk_subjects(kiosk_).c_str(), &KioskMirror::on_message, this,
+                   nullptr, &so, &jerr);
   if (s != NATS_OK) throw Error(fleet::nats_error(s, ("following stream " + stream).c_str()));
   // The backlog of a busy kiosk is tens of MB (topology and textures of every kept
   // session): room for it, so the library never drops messages as a slow consumer.
@@ -185,8 +193,10 @@ void KioskMirror::handle(natsMsg* msg) {
       topology_decoded = last_topology_decoded_;
     }
     if (!topology) {
-      auto decoded = std::make_shared<const AvatarTopology>(wire::topology_from_proto(u.topology()));
-      topology = last_topology_ = std::make_shared<const v1::Topology>(std::move(*u.mutable_topology()));
+      auto decoded =
+          std::make_shared<const AvatarTopology>(wire::topology_from_proto(u.topology()));
+      topology = last_topology_ =
+          std::make_shared<const v1::Topology>(std::move(*u.mutable_topology()));
       topology_decoded = last_topology_decoded_ = decoded;
       last_topology_bytes_ = std::move(bytes);
     }
@@ -205,7 +215,8 @@ void KioskMirror::handle(natsMsg* msg) {
     s->topology = topology;
     s->topology_decoded = topology_decoded;
   } else if (what == "mesh") {
-    if (s->mesh && s->mesh->version() >= u.mesh().version()) return;  // a repeat (republished after an outage)
+    if (s->mesh && s->mesh->version() >= u.mesh().version())
+      return;  // a repeat (republished after an outage)
     s->mesh = std::make_shared<const RelayMesh>(std::move(*u.mutable_mesh()));
   } else if (what == "texture" && t.size() == 5) {
     auto& cur = s->textures[t[4]];
@@ -220,7 +231,9 @@ void KioskMirror::handle(natsMsg* msg) {
   while (sessions_.size() > keep_ + 1) {
     auto oldest = sessions_.end();
     for (auto i = sessions_.begin(); i != sessions_.end(); ++i)
-      if (!i->second->live() && (oldest == sessions_.end() || started_before(*i->second, *oldest->second))) oldest = i;
+      if (!i->second->live() &&
+          (oldest == sessions_.end() || started_before(*i->second, *oldest->second)))
+        oldest = i;
     if (oldest == sessions_.end() || oldest->first == id) break;
     sessions_.erase(oldest);
   }
@@ -287,7 +300,9 @@ std::vector<RelaySessionPtr> KioskMirror::sessions() const {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& [id, v] : sessions_) out.push_back(v);
   }
-  std::sort(out.begin(), out.end(), [](const RelaySessionPtr& a, const RelaySessionPtr& b) { return started_before(*a, *b); });
+  std::sort(out.begin(), out.end(), [](const RelaySessionPtr& a, const RelaySessionPtr& b) {
+    return started_before(*a, *b);
+  });
   return out;
 }
 

@@ -30,7 +30,8 @@ class RelayMesh {
   int64_t ready_unix_us() const { return delta_.ready_unix_us(); }
   const v1::MeshUpdate& delta() const { return delta_; }
   // The mesh in `encoding` (decoded and re-encoded once, then shared).
-  std::shared_ptr<const v1::MeshUpdate> in(v1::PositionEncoding encoding, const AvatarTopology& topology) const;
+  std::shared_ptr<const v1::MeshUpdate> in(v1::PositionEncoding encoding,
+                                           const AvatarTopology& topology) const;
   std::vector<float> positions(const AvatarTopology& topology) const;
 
  private:
@@ -41,12 +42,13 @@ class RelayMesh {
 
 struct RelaySession {
   std::string id;
-  v1::SessionInfo info;                               // state, times, versions
-  std::shared_ptr<const v1::SessionStatus> status;    // null until the first status came
-  std::shared_ptr<const v1::Topology> topology;       // shared between sessions with equal topology
+  v1::SessionInfo info;                             // state, times, versions
+  std::shared_ptr<const v1::SessionStatus> status;  // null until the first status came
+  std::shared_ptr<const v1::Topology> topology;     // shared between sessions with equal topology
   std::shared_ptr<const AvatarTopology> topology_decoded;
-  std::shared_ptr<const RelayMesh> mesh;              // null before the first mesh
-  std::map<std::string, std::shared_ptr<const v1::TextureChunk>> textures;  // whole textures, by material
+  std::shared_ptr<const RelayMesh> mesh;  // null before the first mesh
+  std::map<std::string, std::shared_ptr<const v1::TextureChunk>>
+      textures;  // whole textures, by material
   bool live() const { return info.state() == v1::LIVE || (status && status->state() == v1::LIVE); }
   bool finished() const { return status && status->state() != v1::LIVE; }
 };
@@ -73,7 +75,7 @@ class KioskMirror {
   Subscriber subscribe();
   void unsubscribe(const Subscriber& s);
   RelaySessionPtr find(const std::string& id) const;
-  RelaySessionPtr latest() const;               // by start time
+  RelaySessionPtr latest() const;                 // by start time
   std::vector<RelaySessionPtr> sessions() const;  // oldest first
   size_t subscribers() const;
   uint64_t versions_skipped() const { return skipped_.load(); }

@@ -25,7 +25,8 @@ std::string read_text(const std::string& path) {
 }  // namespace
 
 Relay::Relay(const RelayConfig& c) {
-  if (c.tls_cert.empty() != c.tls_key.empty()) throw Error("give both --tls-cert and --tls-key, or neither");
+  if (c.tls_cert.empty() != c.tls_key.empty())
+    throw Error("give both --tls-cert and --tls-key, or neither");
   nats_ = std::make_unique<fleet::NatsConnection>(c.nats, [this](bool up) {
     if (up) reconnected_ = true;
   });
@@ -50,7 +51,8 @@ Relay::Relay(const RelayConfig& c) {
   server_->GetHealthCheckService()->SetServingStatus("headcast.v1.Headcast", up);
   watcher_ = std::thread([this] { watch_nats(); });
   HC_LOG_INFO("relay listening on %s (port %d)%s; NATS %s (%s)", c.listen.c_str(), port_,
-              c.tls_cert.empty() ? "" : ", TLS", c.nats.url.c_str(), up ? "connected" : "not reachable yet");
+              c.tls_cert.empty() ? "" : ", TLS", c.nats.url.c_str(),
+              up ? "connected" : "not reachable yet");
 }
 
 Relay::~Relay() { shutdown(); }

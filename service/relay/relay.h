@@ -21,8 +21,8 @@ class RelayService;
 struct RelayConfig {
   fleet::NatsOptions nats;
   std::string listen = "127.0.0.1:50061";
-  std::string tls_cert, tls_key;                    // gRPC TLS (both or neither)
-  std::string glb_bucket = "headcast-glb";          // where the kiosks store finished GLBs
+  std::string tls_cert, tls_key;            // gRPC TLS (both or neither)
+  std::string glb_bucket = "headcast-glb";  // where the kiosks store finished GLBs
 };
 
 class Relay {

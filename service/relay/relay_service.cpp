@@ -17,13 +17,16 @@
 namespace headcast::relay {
 namespace {
 
-constexpr std::chrono::milliseconds kWake{200};  // how often a waiting stream checks for cancellation
-constexpr size_t kChunkBytes = 1 << 20;          // as the daemon: gRPC's limit is 4 MiB
+constexpr std::chrono::milliseconds kWake{
+    200};                                // how often a waiting stream checks for cancellation
+constexpr size_t kChunkBytes = 1 << 20;  // as the daemon: gRPC's limit is 4 MiB
 constexpr size_t kKeepGlbs = 8;
-constexpr std::chrono::seconds kFinishWait{10};  // longest wait for a session's final version before the next
+constexpr std::chrono::seconds kFinishWait{
+    10};  // longest wait for a session's final version before the next
 
 int64_t unix_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
@@ -50,8 +53,13 @@ grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "relay is 
 // always comes after the final mesh and textures).
 class RelayStream {
  public:
-  RelayStream(grpc::ServerWriter<v1::AvatarUpdate>* w, v1::PositionEncoding e, bool skip_texture, RelayCounters& c)
-      : writer_(w), encoding_(e), skip_texture_(skip_texture), counters_(c), subscribed_us_(unix_us()) {}
+  RelayStream(grpc::ServerWriter<v1::AvatarUpdate>* w, v1::PositionEncoding e, bool skip_texture,
+              RelayCounters& c)
+      : writer_(w),
+        encoding_(e),
+        skip_texture_(skip_texture),
+        counters_(c),
+        subscribed_us_(unix_us()) {}
 
   const std::string& session() const { return session_; }
   const RelaySession& current() const { return current_; }  // id and info of the session being sent
@@ -83,7 +91,8 @@ class RelayStream {
       u.set_session_id(v.id);
       *u.mutable_mesh() = *v.mesh->in(encoding_, *v.topology_decoded);
       if (!write(u)) return false;
-      if (v.mesh->ready_unix_us() >= subscribed_us_) counters_.latency_ms.add((unix_us() - v.mesh->ready_unix_us()) / 1e3);
+      if (v.mesh->ready_unix_us() >= subscribed_us_)
+        counters_.latency_ms.add((unix_us() - v.mesh->ready_unix_us()) / 1e3);
       mesh_version_ = v.mesh->version();
     }
     if (!skip_texture_ && mesh_version_ > 0)
@@ -157,16 +166,19 @@ grpc::Status RelayService::open(const grpc::ServerContext* ctx, const std::strin
   if (shut_down_) return shutting_down();
   if (kiosk.empty())
     return {grpc::StatusCode::INVALID_ARGUMENT,
-            "a relay serves many kiosks: name one in the request's kiosk field (headcast watch --kiosk NAME)"};
+            "a relay serves many kiosks: name one in the request's kiosk field (headcast watch "
+            "--kiosk NAME)"};
   if (!fleet::is_subject_token(kiosk))
-    return {grpc::StatusCode::INVALID_ARGUMENT, "kiosk name '" + kiosk + "': letters, digits, - and _ only"};
+    return {grpc::StatusCode::INVALID_ARGUMENT,
+            "kiosk name '" + kiosk + "': letters, digits, - and _ only"};
   if (!nats_.connected()) return {grpc::StatusCode::UNAVAILABLE, "relay: not connected to NATS"};
   {
     std::lock_guard<std::mutex> lock(mirrors_mutex_);
     auto it = mirrors_.find(kiosk);
     if (it == mirrors_.end()) {
       try {
-        it = mirrors_.emplace(kiosk, std::make_shared<KioskMirror>(nats_.get(), nats_.js(), kiosk)).first;
+        it = mirrors_.emplace(kiosk, std::make_shared<KioskMirror>(nats_.get(), nats_.js(), kiosk))
+                 .first;
         HC_LOG_INFO("relay: following kiosk '%s'", kiosk.c_str());
       } catch (const Error& e) {
         return {grpc::StatusCode::NOT_FOUND, e.what()};
@@ -180,11 +192,13 @@ grpc::Status RelayService::open(const grpc::ServerContext* ctx, const std::strin
   const std::string policy = out->auth();
   if (policy == "none") return grpc::Status::OK;
   if (policy.rfind("sha256:", 0) != 0)
-    return {grpc::StatusCode::PERMISSION_DENIED, "kiosk '" + kiosk + "' has not announced its token policy"};
+    return {grpc::StatusCode::PERMISSION_DENIED,
+            "kiosk '" + kiosk + "' has not announced its token policy"};
   const auto& md = ctx->client_metadata();
   auto it = md.find("authorization");
   if (it == md.end())
-    return {grpc::StatusCode::UNAUTHENTICATED, "kiosk '" + kiosk + "' needs 'authorization: Bearer <token>' metadata"};
+    return {grpc::StatusCode::UNAUTHENTICATED,
+            "kiosk '" + kiosk + "' needs 'authorization: Bearer <token>' metadata"};
   const std::string value(it->second.data(), it->second.size());
   if (value.rfind("Bearer ", 0) != 0 || !same_secret(sha256_hex(value.substr(7)), policy.substr(7)))
     return {grpc::StatusCode::UNAUTHENTICATED, "wrong token for kiosk '" + kiosk + "'"};
@@ -199,12 +213,15 @@ grpc::Status RelayService::Subscribe(grpc::ServerContext* ctx, const v1::Subscri
     case v1::POSITION_ENCODING_UNSPECIFIED:
     case v1::FLOAT32:
     case v1::INT16:
-    case v1::INT16_DELTA: break;
-    default: return {grpc::StatusCode::INVALID_ARGUMENT, "unknown position encoding"};
+    case v1::INT16_DELTA:
+      break;
+    default:
+      return {grpc::StatusCode::INVALID_ARGUMENT, "unknown position encoding"};
   }
   const std::string& wanted = req->session_id();
   if (!wanted.empty() && !mirror->find(wanted))
-    return {grpc::StatusCode::NOT_FOUND, "kiosk '" + req->kiosk() + "' has no session '" + wanted + "'"};
+    return {grpc::StatusCode::NOT_FOUND,
+            "kiosk '" + req->kiosk() + "' has no session '" + wanted + "'"};
   KioskMirror::Subscriber slot = mirror->subscribe();
   ++counters_.subscribers;
   struct Leave {
@@ -270,8 +287,10 @@ grpc::Status RelayService::Subscribe(grpc::ServerContext* ctx, const v1::Subscri
       newer_waiting = false;
       continue;
     }
-    if (!newer_waiting) newer_waiting = true, newer_waiting_since = std::chrono::steady_clock::now();
-    const bool waited_enough = std::chrono::steady_clock::now() - newer_waiting_since >= kFinishWait;
+    if (!newer_waiting)
+      newer_waiting = true, newer_waiting_since = std::chrono::steady_clock::now();
+    const bool waited_enough =
+        std::chrono::steady_clock::now() - newer_waiting_since >= kFinishWait;
     if (!current || current->finished() || waited_enough) {
       newer_waiting = false;
       if (!stream.send(*next)) return {grpc::StatusCode::CANCELLED, "client went away"};
@@ -281,9 +300,10 @@ grpc::Status RelayService::Subscribe(grpc::ServerContext* ctx, const v1::Subscri
 }
 
 std::shared_ptr<const std::vector<uint8_t>> RelayService::finished_glb(const std::string& kiosk,
-                                                                      const std::string& session) {
+                                                                       const std::string& session) {
   const std::string name = fleet::glb_object_name(kiosk, session);
-  std::lock_guard<std::mutex> lock(glb_mutex_);  // one fetch at a time: the others then find it here
+  std::lock_guard<std::mutex> lock(
+      glb_mutex_);  // one fetch at a time: the others then find it here
   if (auto it = glbs_.find(name); it != glbs_.end()) return it->second;
   if (glb_bucket_.empty()) return nullptr;
   fleet::ObjectStore store(nats_.js(), glb_bucket_, 1);
@@ -306,10 +326,12 @@ grpc::Status RelayService::GetAvatar(grpc::ServerContext* ctx, const v1::GetAvat
   } else {
     view = mirror->find(req->session_id());
   }
-  if (!view || !view->mesh || !view->topology_decoded) return {grpc::StatusCode::NOT_FOUND, "no avatar yet"};
+  if (!view || !view->mesh || !view->topology_decoded)
+    return {grpc::StatusCode::NOT_FOUND, "no avatar yet"};
   std::shared_ptr<const std::vector<uint8_t>> glb;
   uint64_t texture_version = 0;
-  for (const auto& [m, t] : view->textures) texture_version = std::max<uint64_t>(texture_version, t->version());
+  for (const auto& [m, t] : view->textures)
+    texture_version = std::max<uint64_t>(texture_version, t->version());
   if (view->finished()) {
     // The full rig (53 morph targets) from the object store; the kiosk stores it before
     // it announces FINISHED, so it is there (a few tries cover a store still in flight).
@@ -321,14 +343,17 @@ grpc::Status RelayService::GetAvatar(grpc::ServerContext* ctx, const v1::GetAvat
     } catch (const Error& e) {
       return {grpc::StatusCode::UNAVAILABLE, e.what()};
     }
-    if (!glb) return {grpc::StatusCode::NOT_FOUND, "the finished avatar of '" + view->id + "' is not in the object store"};
+    if (!glb)
+      return {grpc::StatusCode::NOT_FOUND,
+              "the finished avatar of '" + view->id + "' is not in the object store"};
   } else {
     // Live: the newest shape and textures as the stream carries them (no morph targets yet).
     AvatarTextures textures;
     for (const auto& [m, t] : view->textures)
-      textures.push_back(MaterialTexture{m, ExportTexture{t->mime(), {t->data().begin(), t->data().end()}}});
-    glb = std::make_shared<const std::vector<uint8_t>>(encode_glb(
-        wire::export_mesh_from_wire(*view->topology_decoded, view->mesh->positions(*view->topology_decoded), textures)));
+      textures.push_back(
+          MaterialTexture{m, ExportTexture{t->mime(), {t->data().begin(), t->data().end()}}});
+    glb = std::make_shared<const std::vector<uint8_t>>(encode_glb(wire::export_mesh_from_wire(
+        *view->topology_decoded, view->mesh->positions(*view->topology_decoded), textures)));
   }
   for (size_t off = 0; off < glb->size(); off += kChunkBytes) {
     v1::AvatarChunk c;
@@ -343,7 +368,8 @@ grpc::Status RelayService::GetAvatar(grpc::ServerContext* ctx, const v1::GetAvat
   return grpc::Status::OK;
 }
 
-grpc::Status RelayService::ListSessions(grpc::ServerContext* ctx, const v1::ListSessionsRequest* req,
+grpc::Status RelayService::ListSessions(grpc::ServerContext* ctx,
+                                        const v1::ListSessionsRequest* req,
                                         v1::ListSessionsResponse* resp) {
   std::shared_ptr<KioskMirror> mirror;
   if (grpc::Status s = open(ctx, req->kiosk(), mirror); !s.ok()) return s;
@@ -351,7 +377,8 @@ grpc::Status RelayService::ListSessions(grpc::ServerContext* ctx, const v1::List
   return grpc::Status::OK;
 }
 
-grpc::Status RelayService::GetStats(grpc::ServerContext*, const v1::GetStatsRequest*, v1::Stats* r) {
+grpc::Status RelayService::GetStats(grpc::ServerContext*, const v1::GetStatsRequest*,
+                                    v1::Stats* r) {
   // The relay's own counters (no kiosk's data: no token needed).
   uint64_t skipped = 0;
   size_t kiosks = 0;

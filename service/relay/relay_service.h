@@ -33,7 +33,8 @@ class RelayService final : public v1::Headcast::Service {
                          grpc::ServerWriter<v1::AvatarChunk>* writer) override;
   grpc::Status ListSessions(grpc::ServerContext* ctx, const v1::ListSessionsRequest* req,
                             v1::ListSessionsResponse* resp) override;
-  grpc::Status GetStats(grpc::ServerContext* ctx, const v1::GetStatsRequest* req, v1::Stats* resp) override;
+  grpc::Status GetStats(grpc::ServerContext* ctx, const v1::GetStatsRequest* req,
+                        v1::Stats* resp) override;
 
   void resubscribe_all();  // NATS came back
   void shutdown();         // ends every stream with UNAVAILABLE
@@ -42,8 +43,10 @@ class RelayService final : public v1::Headcast::Service {
  private:
   // The kiosk's mirror, made on first use; an error status if the kiosk is unknown, NATS
   // is down or the caller's token is not the kiosk's.
-  grpc::Status open(const grpc::ServerContext* ctx, const std::string& kiosk, std::shared_ptr<KioskMirror>& out);
-  std::shared_ptr<const std::vector<uint8_t>> finished_glb(const std::string& kiosk, const std::string& session);
+  grpc::Status open(const grpc::ServerContext* ctx, const std::string& kiosk,
+                    std::shared_ptr<KioskMirror>& out);
+  std::shared_ptr<const std::vector<uint8_t>> finished_glb(const std::string& kiosk,
+                                                           const std::string& session);
 
   fleet::NatsConnection& nats_;
   const std::string glb_bucket_;

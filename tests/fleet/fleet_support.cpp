@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "tests/e2e/e2e_support.h"
@@ -56,7 +56,8 @@ int free_port() {
 }
 
 bool nats_server_installed() {
-  for (const char* p : {"/usr/sbin/nats-server", "/usr/bin/nats-server", "/usr/local/bin/nats-server"})
+  for (const char* p :
+       {"/usr/sbin/nats-server", "/usr/bin/nats-server", "/usr/local/bin/nats-server"})
     if (access(p, X_OK) == 0) return true;
   return false;
 }
@@ -125,8 +126,9 @@ NatsServer::~NatsServer() {
 }
 
 void NatsServer::start() {
-  std::vector<std::string> argv = {"nats-server", "-js", "-a", "127.0.0.1", "-p", std::to_string(port_), "-sd",
-                                   dir_ + "/store", "-c", dir_ + "/nats.conf"};
+  std::vector<std::string> argv = {
+      "nats-server", "-js",           "-a", "127.0.0.1",        "-p", std::to_string(port_),
+      "-sd",         dir_ + "/store", "-c", dir_ + "/nats.conf"};
   if (!user_.empty()) argv.insert(argv.end(), {"--user", user_, "--pass", password_});
   child_ = std::make_unique<Child>(argv, dir_ + "/server");
   wait_ready(std::chrono::seconds(20));
@@ -144,18 +146,20 @@ service::DaemonConfig kiosk_config(const std::string& nats_url, const std::strin
   c.publish.kiosk = kiosk;
   // For the kiosks without a camera of their own (images:<scratch>/no_camera: a wall).
   std::filesystem::create_directories(e2e::scratch_dir() + "/no_camera");
-  cv::imwrite(e2e::scratch_dir() + "/no_camera/wall.png", cv::Mat(480, 640, CV_8UC3, cv::Scalar(120, 110, 90)));
+  cv::imwrite(e2e::scratch_dir() + "/no_camera/wall.png",
+              cv::Mat(480, 640, CV_8UC3, cv::Scalar(120, 110, 90)));
   return c;
 }
 
 std::unique_ptr<v1::Headcast::Stub> stub_at(const std::string& address) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(16 << 20);
-  return v1::Headcast::NewStub(grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
+  return v1::Headcast::NewStub(
+      grpc::CreateCustomChannel(address, grpc::InsecureChannelCredentials(), args));
 }
 
-FleetSubscriber::FleetSubscriber(const std::string& address, const std::string& kiosk, const std::string& token,
-                                 const std::string& session)
+FleetSubscriber::FleetSubscriber(const std::string& address, const std::string& kiosk,
+                                 const std::string& token, const std::string& session)
     : stub_(stub_at(address)), subscribed_us_(now_us()) {
   req_.set_kiosk(kiosk);
   req_.set_session_id(session);
@@ -177,11 +181,14 @@ void FleetSubscriber::run() {
     std::lock_guard<std::mutex> lock(mutex_);
     Session& s = sessions_[u.session_id()];
     switch (u.kind_case()) {
-      case v1::AvatarUpdate::kTopology: s.topology = true; break;
+      case v1::AvatarUpdate::kTopology:
+        s.topology = true;
+        break;
       case v1::AvatarUpdate::kMesh:
         s.mesh_version = u.mesh().version();
         s.mesh_versions.push_back(u.mesh().version());
-        if (u.mesh().ready_unix_us() >= subscribed_us_) latencies_.push_back((t - u.mesh().ready_unix_us()) / 1e3);
+        if (u.mesh().ready_unix_us() >= subscribed_us_)
+          latencies_.push_back((t - u.mesh().ready_unix_us()) / 1e3);
         break;
       case v1::AvatarUpdate::kTexture:
         if (u.texture().offset() == 0) parts.clear();
@@ -192,10 +199,13 @@ void FleetSubscriber::run() {
       case v1::AvatarUpdate::kStatus:
         s.status_mesh_version = u.status().mesh_version();
         s.status_texture_version = u.status().texture_version();
-        if (u.status().state() == v1::LIVE) s.live_seen = true;
-        else s.finished = true;
+        if (u.status().state() == v1::LIVE)
+          s.live_seen = true;
+        else
+          s.finished = true;
         break;
-      default: break;
+      default:
+        break;
     }
   }
   grpc::Status st = reader->Finish();

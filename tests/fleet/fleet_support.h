@@ -26,11 +26,11 @@ class Child {
  public:
   Child(const std::vector<std::string>& argv, const std::string& log_prefix);
   ~Child();
-  void kill_now();                 // SIGKILL, as a crash would
-  int stop();                      // SIGTERM, wait; the exit status
+  void kill_now();                         // SIGKILL, as a crash would
+  int stop();                              // SIGTERM, wait; the exit status
   int wait(std::chrono::seconds timeout);  // -1 on timeout (the child is then killed)
   bool running();
-  std::string out() const;         // stdout so far
+  std::string out() const;  // stdout so far
   std::string err() const;
   pid_t pid() const { return pid_; }
 
@@ -74,8 +74,8 @@ class FleetSubscriber {
     std::map<std::string, uint64_t> texture_versions;  // complete textures, by material
     std::vector<uint64_t> mesh_versions;               // every mesh received, in order
   };
-  FleetSubscriber(const std::string& address, const std::string& kiosk, const std::string& token = "",
-                  const std::string& session = "");
+  FleetSubscriber(const std::string& address, const std::string& kiosk,
+                  const std::string& token = "", const std::string& session = "");
   ~FleetSubscriber();
   std::map<std::string, Session> sessions() const;
   std::vector<double> latencies_ms() const;  // ready -> received, meshes made after subscribing

@@ -5,10 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
-#include <nlohmann/json.hpp>
 
 #include "core/common/error.h"
 #include "service/daemon.h"
@@ -21,11 +21,13 @@ namespace {
 
 using namespace std::chrono_literals;
 
-#define REQUIRE_NATS()                                                                              \
+#define REQUIRE_NATS() \
   if (!nats_server_installed()) GTEST_SKIP() << "nats-server is not installed (scripts/setup.sh)"
 
-std::vector<v1::SessionInfo> list_sessions(const std::string& address, const std::string& kiosk = "",
-                                           const std::string& token = "", grpc::Status* status = nullptr) {
+std::vector<v1::SessionInfo> list_sessions(const std::string& address,
+                                           const std::string& kiosk = "",
+                                           const std::string& token = "",
+                                           grpc::Status* status = nullptr) {
   grpc::ClientContext ctx;
   if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
   v1::ListSessionsRequest req;
@@ -43,7 +45,8 @@ v1::Stats stats(int port) {
   return s;
 }
 
-std::string get_avatar(const std::string& address, const std::string& session, const std::string& kiosk = "") {
+std::string get_avatar(const std::string& address, const std::string& session,
+                       const std::string& kiosk = "") {
   grpc::ClientContext ctx;
   v1::GetAvatarRequest req;
   req.set_session_id(session);
@@ -68,14 +71,17 @@ bool has_final(const FleetSubscriber& sub, const v1::SessionInfo& final) {
   auto it = sessions.find(final.session_id());
   if (it == sessions.end()) return false;
   const FleetSubscriber::Session& s = it->second;
-  if (!s.topology || !s.finished || s.mesh_version != final.mesh_version() || s.texture_versions.empty()) return false;
+  if (!s.topology || !s.finished || s.mesh_version != final.mesh_version() ||
+      s.texture_versions.empty())
+    return false;
   for (const auto& [m, v] : s.texture_versions)
     if (v != final.texture_version()) return false;
   return true;
 }
 
 // Until the relay knows the kiosk (its stream exists: the kiosk has connected to NATS).
-bool kiosk_known(const std::string& relay, const std::string& kiosk, const std::string& token = "") {
+bool kiosk_known(const std::string& relay, const std::string& kiosk,
+                 const std::string& token = "") {
   return wait_until(
       [&] {
         grpc::Status s;
@@ -92,10 +98,11 @@ std::optional<v1::SessionInfo> push_until_finished(int kiosk_port) {
   std::optional<v1::SessionInfo> final;
   for (int pass = 0; pass < 3 && !final; ++pass) {
     std::string out;
-    EXPECT_EQ(e2e::run_command("timeout 60 '" + headcast_binary() + "' push '" + e2e::head_turn_clip() + "' --to " +
-                                   e2e::address(kiosk_port) + " 2>&1",
-                               out),
-              0)
+    EXPECT_EQ(
+        e2e::run_command("timeout 60 '" + headcast_binary() + "' push '" + e2e::head_turn_clip() +
+                             "' --to " + e2e::address(kiosk_port) + " 2>&1",
+                         out),
+        0)
         << out;
     wait_until([&] { return (final = finished_session(kiosk_port)).has_value(); }, 20s);
   }
@@ -144,7 +151,9 @@ TEST(Fleet, TwoKiosksTwoRelaysTwoHundredSubscribersAllEndWithTheFinalVersions) {
   {
     grpc::ClientContext ctx;
     v1::SessionInfo info;
-    ASSERT_TRUE(stub_at(e2e::address(a.port()))->FinaliseSession(&ctx, v1::FinaliseSessionRequest{}, &info).ok());
+    ASSERT_TRUE(stub_at(e2e::address(a.port()))
+                    ->FinaliseSession(&ctx, v1::FinaliseSessionRequest{}, &info)
+                    .ok());
   }
   std::optional<v1::SessionInfo> final_a;
   ASSERT_TRUE(wait_until([&] { return (final_a = finished_session(a.port())).has_value(); }, 60s));
@@ -186,9 +195,14 @@ TEST(Fleet, ClientsOfAKilledRelayFailOverAndMissNoFinalVersion) {
   service::Daemon kiosk(c);
   const int p1 = free_port(), p2 = free_port();
   const std::string log = e2e::scratch_dir() + "/relay";
-  Child r1({headcast_binary(), "relay", "--nats", nats.url(), "--listen", "127.0.0.1:" + std::to_string(p1)}, log + "1");
-  Child r2({headcast_binary(), "relay", "--nats", nats.url(), "--listen", "127.0.0.1:" + std::to_string(p2)}, log + "2");
-  ASSERT_TRUE(wait_until([&] { return e2e::health_status(p1, "") == 1 && e2e::health_status(p2, "") == 1; }, 30s))
+  Child r1({headcast_binary(), "relay", "--nats", nats.url(), "--listen",
+            "127.0.0.1:" + std::to_string(p1)},
+           log + "1");
+  Child r2({headcast_binary(), "relay", "--nats", nats.url(), "--listen",
+            "127.0.0.1:" + std::to_string(p2)},
+           log + "2");
+  ASSERT_TRUE(wait_until(
+      [&] { return e2e::health_status(p1, "") == 1 && e2e::health_status(p2, "") == 1; }, 30s))
       << r1.err() << r2.err();
   ASSERT_TRUE(kiosk_known("127.0.0.1:" + std::to_string(p1), "k"));
   std::vector<std::unique_ptr<Child>> watchers;
@@ -197,8 +211,9 @@ TEST(Fleet, ClientsOfAKilledRelayFailOverAndMissNoFinalVersion) {
     outs.push_back(e2e::scratch_dir() + "/failover_" + std::to_string(i));
     watchers.push_back(std::make_unique<Child>(
         std::vector<std::string>{headcast_binary(), "watch", "127.0.0.1:" + std::to_string(p1),
-                                 "127.0.0.1:" + std::to_string(p2), "--kiosk", "k", "--out", outs.back(), "--json",
-                                 "--exit-when-finished", "--reconnect-for", "30"},
+                                 "127.0.0.1:" + std::to_string(p2), "--kiosk", "k", "--out",
+                                 outs.back(), "--json", "--exit-when-finished", "--reconnect-for",
+                                 "30"},
         outs.back()));
   }
   // Mid-session: every watcher has a first mesh of a session it saw live.
@@ -222,7 +237,9 @@ TEST(Fleet, ClientsOfAKilledRelayFailOverAndMissNoFinalVersion) {
   {
     grpc::ClientContext ctx;
     v1::SessionInfo info;
-    ASSERT_TRUE(stub_at(e2e::address(kiosk.port()))->FinaliseSession(&ctx, v1::FinaliseSessionRequest{}, &info).ok());
+    ASSERT_TRUE(stub_at(e2e::address(kiosk.port()))
+                    ->FinaliseSession(&ctx, v1::FinaliseSessionRequest{}, &info)
+                    .ok());
   }
   for (size_t i = 0; i < watchers.size(); ++i) {
     ASSERT_EQ(watchers[i]->wait(60s), 0) << watchers[i]->out() << watchers[i]->err();
@@ -236,12 +253,14 @@ TEST(Fleet, ClientsOfAKilledRelayFailOverAndMissNoFinalVersion) {
       if (e["event"] == "avatar") session = e["session"];
       if (e["event"] == "mesh") {
         uint64_t& last = last_mesh[e["session"]];
-        EXPECT_GT(e["version"].get<uint64_t>(), last) << "the GLB went back to an older version: " << watchers[i]->out();
+        EXPECT_GT(e["version"].get<uint64_t>(), last)
+            << "the GLB went back to an older version: " << watchers[i]->out();
         last = e["version"];
       }
       if (e["event"] == "texture") {
         uint64_t& last = last_texture[e["session"]];
-        EXPECT_GE(e["version"].get<uint64_t>(), last) << "an older texture replaced a newer one: " << watchers[i]->out();
+        EXPECT_GE(e["version"].get<uint64_t>(), last)
+            << "an older texture replaced a newer one: " << watchers[i]->out();
         last = e["version"];
       }
     }
@@ -255,7 +274,8 @@ TEST(Fleet, ClientsOfAKilledRelayFailOverAndMissNoFinalVersion) {
     // The rig it kept is the kiosk's own, byte for byte (from the object store, via relay 2).
     std::ifstream in(outs[i] + "/" + session + ".glb", std::ios::binary);
     const std::string kept((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    EXPECT_EQ(kept, get_avatar(e2e::address(kiosk.port()), session)) << "the kept GLB is not the kiosk's final rig";
+    EXPECT_EQ(kept, get_avatar(e2e::address(kiosk.port()), session))
+        << "the kept GLB is not the kiosk's final rig";
   }
 }
 
@@ -264,7 +284,8 @@ TEST(Fleet, NatsDiesAndComesBackKiosksKeepReconstructingRelaysResume) {
   NatsServer nats;
   service::Daemon a(kiosk_config(nats.url(), "a")), b(kiosk_config(nats.url(), "b"));
   relay::Relay relay(relay_config(nats));
-  ASSERT_TRUE(kiosk_known(e2e::address(relay.port()), "a") && kiosk_known(e2e::address(relay.port()), "b"));
+  ASSERT_TRUE(kiosk_known(e2e::address(relay.port()), "a") &&
+              kiosk_known(e2e::address(relay.port()), "b"));
   FleetSubscriber sa(e2e::address(relay.port()), "a"), sb(e2e::address(relay.port()), "b");
   const auto meshes = [](const FleetSubscriber& s) {
     std::set<std::pair<std::string, uint64_t>> out;
@@ -280,20 +301,25 @@ TEST(Fleet, NatsDiesAndComesBackKiosksKeepReconstructingRelaysResume) {
   EXPECT_TRUE(wait_until(
       [&] {
         const v1::Stats x = stats(a.port()), y = stats(b.port());
-        return x.reconstructions() >= ra + 2 && y.reconstructions() >= rb + 2 && !x.nats_connected() &&
-               !y.nats_connected() && x.nats_outages() >= 1 && y.nats_outages() >= 1;
+        return x.reconstructions() >= ra + 2 && y.reconstructions() >= rb + 2 &&
+               !x.nats_connected() && !y.nats_connected() && x.nats_outages() >= 1 &&
+               y.nats_outages() >= 1;
       },
       60s))
       << "the kiosks stopped reconstructing or did not notice the outage";
-  EXPECT_TRUE(wait_until([&] { return e2e::health_status(relay.port(), "") == 2; }, 20s)) << "relay still SERVING";
+  EXPECT_TRUE(wait_until([&] { return e2e::health_status(relay.port(), "") == 2; }, 20s))
+      << "relay still SERVING";
   const auto before_a = meshes(sa), before_b = meshes(sb);
 
   nats.start();
   ASSERT_TRUE(nats.wait_ready(20s));
-  EXPECT_TRUE(wait_until([&] { return e2e::health_status(relay.port(), "") == 1; }, 30s)) << "relay not SERVING again";
-  EXPECT_TRUE(wait_until([&] { return stats(a.port()).nats_connected() && stats(b.port()).nats_connected(); }, 30s));
+  EXPECT_TRUE(wait_until([&] { return e2e::health_status(relay.port(), "") == 1; }, 30s))
+      << "relay not SERVING again";
+  EXPECT_TRUE(wait_until(
+      [&] { return stats(a.port()).nats_connected() && stats(b.port()).nats_connected(); }, 30s));
   // The relay's streams resume: meshes they had not had before the outage arrive.
-  const auto newer = [&](const FleetSubscriber& s, const std::set<std::pair<std::string, uint64_t>>& before) {
+  const auto newer = [&](const FleetSubscriber& s,
+                         const std::set<std::pair<std::string, uint64_t>>& before) {
     for (const auto& m : meshes(s))
       if (!before.count(m)) return true;
     return false;
@@ -320,9 +346,11 @@ TEST(Fleet, ALateJoinerThroughARelayGetsTopologyLatestMeshAndTextures) {
       },
       30s));
   FleetSubscriber late(addr, "late", "", final->session_id());
-  EXPECT_TRUE(wait_until([&] { return late.done(); }, 30s)) << "the stream of a finished session did not end";
+  EXPECT_TRUE(wait_until([&] { return late.done(); }, 30s))
+      << "the stream of a finished session did not end";
   EXPECT_TRUE(late.finish().ok());
-  EXPECT_TRUE(has_final(late, *final)) << "mesh " << final->mesh_version() << ", texture " << final->texture_version();
+  EXPECT_TRUE(has_final(late, *final))
+      << "mesh " << final->mesh_version() << ", texture " << final->texture_version();
   const auto got = late.sessions()[final->session_id()];
   EXPECT_EQ(got.texture_versions.size(), 3u) << "skin, head and eyes";
   // The relay's GetAvatar is the kiosk's final rig, byte for byte.
@@ -334,7 +362,8 @@ TEST(Fleet, ALateJoinerThroughARelayGetsTopologyLatestMeshAndTextures) {
 TEST(Fleet, WrongCredentialsOrAWrongTokenAreRefusedWithAClearError) {
   REQUIRE_NATS();
   NatsServer nats("hc", "s3cret");
-  const std::string pw = e2e::scratch_dir() + "/nats-password", bad = e2e::scratch_dir() + "/nats-bad-password";
+  const std::string pw = e2e::scratch_dir() + "/nats-password",
+                    bad = e2e::scratch_dir() + "/nats-bad-password";
   std::ofstream(pw) << "s3cret\n";
   std::ofstream(bad) << "guess\n";
   // A kiosk with the wrong password does not start: NATS said no, and retrying cannot help.
@@ -376,7 +405,8 @@ TEST(Fleet, WrongCredentialsOrAWrongTokenAreRefusedWithAClearError) {
       },
       30s))
       << s.error_message();
-  EXPECT_NE(s.error_message().find("needs 'authorization: Bearer"), std::string::npos) << s.error_message();
+  EXPECT_NE(s.error_message().find("needs 'authorization: Bearer"), std::string::npos)
+      << s.error_message();
   list_sessions(addr, "sec", "kiosk-token-41", &s);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(s.error_message(), "wrong token for kiosk 'sec'");
@@ -397,8 +427,9 @@ TEST(Fleet, WrongCredentialsOrAWrongTokenAreRefusedWithAClearError) {
       60s));
   // `headcast watch` says so in one line and does not retry a refusal.
   std::string out;
-  EXPECT_NE(e2e::run_command("HEADCAST_TOKEN=nope timeout 20 '" + headcast_binary() + "' watch " + addr + " " + addr +
-                                 " --kiosk sec --out '" + e2e::scratch_dir() + "/refused' 2>&1",
+  EXPECT_NE(e2e::run_command("HEADCAST_TOKEN=nope timeout 20 '" + headcast_binary() + "' watch " +
+                                 addr + " " + addr + " --kiosk sec --out '" + e2e::scratch_dir() +
+                                 "/refused' 2>&1",
                              out),
             0);
   EXPECT_NE(out.find("UNAUTHENTICATED: wrong token for kiosk 'sec'"), std::string::npos) << out;

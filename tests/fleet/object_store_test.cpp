@@ -46,8 +46,11 @@ TEST(ObjectStore, StoresAndReadsBackInTheNatsObjectStoreLayout) {
   // The metadata as the Go client reads it, on $O.<bucket>.M.<base64url(name)>.
   natsMsg* m = nullptr;
   jsErrCode jerr{};
-  ASSERT_EQ(js_GetLastMsg(&m, c.js(), "OBJ_glbs", ("$O.glbs.M." + b64("k/s.glb")).c_str(), nullptr, &jerr), NATS_OK);
-  const auto info = nlohmann::json::parse(std::string(natsMsg_GetData(m), natsMsg_GetDataLength(m)));
+  ASSERT_EQ(js_GetLastMsg(&m, c.js(), "OBJ_glbs", ("$O.glbs.M." + b64("k/s.glb")).c_str(), nullptr,
+                          &jerr),
+            NATS_OK);
+  const auto info =
+      nlohmann::json::parse(std::string(natsMsg_GetData(m), natsMsg_GetDataLength(m)));
   natsMsg_Destroy(m);
   EXPECT_EQ(info["name"], "k/s.glb");
   EXPECT_EQ(info["bucket"], "glbs");
@@ -59,7 +62,9 @@ TEST(ObjectStore, StoresAndReadsBackInTheNatsObjectStoreLayout) {
   // A digest of a known input: SHA-256("abc") in base64url.
   fleet::ObjectStore abc_store(c.js(), "glbs", 60);
   abc_store.put("abc", {'a', 'b', 'c'});
-  ASSERT_EQ(js_GetLastMsg(&m, c.js(), "OBJ_glbs", ("$O.glbs.M." + b64("abc")).c_str(), nullptr, &jerr), NATS_OK);
+  ASSERT_EQ(
+      js_GetLastMsg(&m, c.js(), "OBJ_glbs", ("$O.glbs.M." + b64("abc")).c_str(), nullptr, &jerr),
+      NATS_OK);
   const auto abc = nlohmann::json::parse(std::string(natsMsg_GetData(m), natsMsg_GetDataLength(m)));
   natsMsg_Destroy(m);
   EXPECT_EQ(abc["digest"], "SHA-256=ungWv48Bz-pBQUDeXa4iI7ADYaOWF3qctBD_YfIAFa0=");
