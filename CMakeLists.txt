@@ -30,7 +30,7 @@ set(HEADCAST_DATA_DIR "${CMAKE_SOURCE_DIR}/data" CACHE PATH "headcast data direc
 # float32 model use it; the product never reads it).
 set(HEADCAST_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "shared/ folder beside the repository")
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio objdetect)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio objdetect dnn)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(dlib REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -74,3 +74,10 @@ target_link_libraries(method_eval PRIVATE headcast_eval)
 # (see the tool's header).
 add_executable(make_head_turn_video tools/make_head_turn_video.cpp)
 target_link_libraries(make_head_turn_video PRIVATE headcast_core)
+
+# The input images of the MediaPipe parity fixture tests/data/mediapipe/
+# (tools/mediapipe/make_parity_fixture.sh).
+if(TARGET headcast_dlib)
+  add_executable(make_parity_inputs tools/mediapipe/make_parity_inputs.cpp)
+  target_link_libraries(make_parity_inputs PRIVATE headcast_dlib)
+endif()
