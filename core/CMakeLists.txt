@@ -2,6 +2,8 @@
 # (headcast_dlib), so that dlib's heavy headers compile once.
 file(GLOB_RECURSE HEADCAST_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER HEADCAST_CORE_SOURCES EXCLUDE REGEX ".*/dlib_.*\\.cpp$")
+# The landmarker choice constructs the dlib detector, so it lives with it.
+list(FILTER HEADCAST_CORE_SOURCES EXCLUDE REGEX ".*/landmarks/landmarker\\.cpp$")
 add_library(headcast_core STATIC ${HEADCAST_CORE_SOURCES})
 target_include_directories(headcast_core PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(headcast_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -12,6 +14,7 @@ set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/shape/landmark_morph.cpp
 target_compile_definitions(headcast_core PRIVATE HEADCAST_DEFAULT_DATA_DIR="${HEADCAST_DATA_DIR}")
 
 file(GLOB HEADCAST_DLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/dlib_*.cpp)
+list(APPEND HEADCAST_DLIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/landmarker.cpp)
 if(HEADCAST_DLIB_SOURCES)
   add_library(headcast_dlib STATIC ${HEADCAST_DLIB_SOURCES})
   target_link_libraries(headcast_dlib PUBLIC headcast_core PRIVATE dlib::dlib)

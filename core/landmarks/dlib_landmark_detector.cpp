@@ -106,7 +106,11 @@ class DlibLandmarkDetector final : public LandmarkDetector {
     // The points are fitted in the original image: no interpolated pixels, same scale.
     std::vector<FaceLandmarks> faces;
     faces.reserve(dets.size());
-    for (const auto& d : dets) faces.push_back(fit_in(img, d.rect, d.detection_confidence));
+    for (const auto& d : dets) {
+      faces.push_back(fit_in(img, d.rect, d.detection_confidence));
+      // HOG's SVM margin: 0 at dlib's threshold, about 1 to 3 for clear faces.
+      faces.back().confidence = 1 / (1 + std::exp(-d.detection_confidence));
+    }
     std::stable_sort(faces.begin(), faces.end(), [](const FaceLandmarks& a, const FaceLandmarks& b) {
       return a.box.area() > b.box.area();
     });

@@ -20,6 +20,13 @@ struct FaceLandmarks {
   cv::Rect2f box;                        // the face box the points were fitted in
   std::array<cv::Point2f, 68> points;    // iBUG / Multi-PIE order: index i = landmark i+1
   double detector_score = 0;             // detector confidence; 0 when fitted to a given box
+  // Whether this is a face, in [0, 1]: dlib: the HOG detection score through a logistic
+  // (0.5 at dlib's threshold), 0 (unknown) when fitted to a given box; mesh: the landmark
+  // network's own face-presence probability.
+  double confidence = 0;
+  // The mesh landmarker's 468 points (x, y image pixels; z relative depth at the scale of
+  // x, larger = further away; see face_mesh.h); empty for dlib.
+  std::vector<cv::Point3f> mesh468;
 };
 
 // Implementations are not thread-safe: use one instance per thread (or one thread at a
@@ -32,6 +39,14 @@ class LandmarkDetector {
   virtual std::vector<FaceLandmarks> detect(const cv::Mat& image) = 0;
   // The 68 points inside a given face box (the shape predictor only), for tracking.
   virtual FaceLandmarks fit(const cv::Mat& image, const cv::Rect2f& box) = 0;
+  // Whether follow() tracks from the previous points themselves (the mesh landmarker:
+  // MediaPipe's region of interest from the last frame's 468 points); otherwise a tracker
+  // predicts a box and calls fit().
+  virtual bool follows_own_roi() const { return false; }
+  // The face in this frame, from the previous frame's result of this detector.
+  virtual FaceLandmarks follow(const cv::Mat& image, const FaceLandmarks& previous) {
+    return fit(image, previous.box);
+  }
 };
 
 // dlib HOG frontal detector + 68-point shape predictor. model_path empty ->

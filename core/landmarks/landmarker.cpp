@@ -1,0 +1,23 @@
+// Built into headcast_dlib (core/CMakeLists.txt), beside the dlib detector it constructs;
+// it includes no dlib header itself.
+#include "core/landmarks/landmarker.h"
+
+#include "core/common/error.h"
+
+namespace headcast {
+
+Landmarker parse_landmarker(const std::string& name) {
+  if (name == "dlib") return Landmarker::kDlib;
+  if (name == "mesh") return Landmarker::kMesh;
+  throw Error("unknown landmarker '" + name + "' (expected dlib or mesh)");
+}
+
+const char* landmarker_name(Landmarker l) { return l == Landmarker::kMesh ? "mesh" : "dlib"; }
+
+std::unique_ptr<LandmarkDetector> make_landmark_detector(Landmarker l,
+                                                         const std::string& dlib_model_path) {
+  if (l == Landmarker::kMesh) return make_mesh_landmark_detector();
+  return make_dlib_landmark_detector(dlib_model_path);
+}
+
+}  // namespace headcast
