@@ -7,6 +7,7 @@ function(headcast_benchmark name)
 endfunction()
 
 headcast_benchmark(shape_bench headcast_core)
+headcast_benchmark(mesh_bench headcast_core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/export_bench.cpp)
   headcast_benchmark(export_bench headcast_core)
 endif()

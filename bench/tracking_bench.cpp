@@ -25,6 +25,7 @@
 #include "capture/frame_decode.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
+#include "core/landmarks/landmarker.h"
 #include "core/model/face_model.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
@@ -75,11 +76,11 @@ const Clip& clip(int width, int height) {
   return c;
 }
 
-void track_frames(benchmark::State& state, bool select) {
+void track_frames(benchmark::State& state, bool select, Landmarker landmarker = Landmarker::kDlib) {
   cv::setNumThreads(1);
   const int w = int(state.range(0)), h = int(state.range(1));
   const Clip& c = clip(w, h);
-  FaceTracker tracker(make_dlib_landmark_detector(), model_points());
+  FaceTracker tracker(make_landmark_detector(landmarker), model_points());
   FrameSelector selector;
   capture::JpegDecoder decoder;
   cv::Mat bgr;
@@ -104,6 +105,9 @@ void track_frames(benchmark::State& state, bool select) {
 
 void BM_DecodeAndTrack(benchmark::State& state) { track_frames(state, false); }
 void BM_DecodeTrackAndSelect(benchmark::State& state) { track_frames(state, true); }
+// The mesh landmarker: BlazeFace when the face is lost, else the 468-point network from
+// the previous frame's ROI.
+void BM_DecodeAndTrackMesh(benchmark::State& state) { track_frames(state, false, Landmarker::kMesh); }
 
 void BM_DecodeOnly(benchmark::State& state) {
   cv::setNumThreads(1);
@@ -154,6 +158,7 @@ void BM_FitAndPose(benchmark::State& state) {
 
 BENCHMARK(BM_DecodeAndTrack)->Args({640, 480})->Args({1280, 720})->Iterations(kFramesPerRun)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecodeTrackAndSelect)->Args({640, 480})->Args({1280, 720})->Iterations(kFramesPerRun)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeAndTrackMesh)->Args({640, 480})->Args({1280, 720})->Iterations(kFramesPerRun)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecodeOnly)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectorOnly)->Args({640, 480, 0})->Args({640, 480, 1})->Args({1280, 720, 0})->Args({1280, 720, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitAndPose)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);

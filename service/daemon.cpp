@@ -14,6 +14,7 @@
 #include "core/database/database_cache.h"
 #include "core/model/face_model.h"
 #include "core/fitting/landmark_fit.h"
+#include "core/landmarks/landmarker.h"
 #include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
 #include "service/avatar_texturer.h"
@@ -55,7 +56,7 @@ struct Daemon::Parts {
         shape(regions ? ShapeMethods(*regions, fitter) : ShapeMethods(fitter)),
         topology(AvatarTopology::build(model)),
         hub(stats),
-        pipeline(model, shape, topology, make_dlib_landmark_detector(c.landmark_model),
+        pipeline(model, shape, topology, make_landmark_detector(parse_landmarker(c.landmarker), c.landmark_model),
                  capture::open_frame_source(c.source.empty() ? default_source() : c.source), hub, stats,
                  PipelineConfig{c.gone_timeout_s, c.out_dir, {}, {}, std::move(texture), parse_shape_method(c.method)}),
         service(model, topology, hub, pipeline, stats, c.token_file.empty() ? "" : read_token_file(c.token_file),

@@ -6,6 +6,7 @@
 
 #include "core/common/error.h"
 #include "core/common/paths.h"
+#include "core/landmarks/landmarker.h"
 #include "core/shape/shape_methods.h"
 
 namespace headcast::service {
@@ -42,6 +43,7 @@ void DaemonConfig::merge_json_file(const std::string& path) {
     else if (key == "tls_cert") take(j, "tls_cert", tls_cert, path);
     else if (key == "tls_key") take(j, "tls_key", tls_key, path);
     else if (key == "landmark_model") take(j, "landmark_model", landmark_model, path);
+    else if (key == "landmarker") take(j, "landmarker", landmarker, path);
     else if (key == "gone_timeout_s") take(j, "gone_timeout_s", gone_timeout_s, path);
     else if (key == "max_push_frame_bytes") take(j, "max_push_frame_bytes", max_push_frame_bytes, path);
     else if (key == "max_push_fps") take(j, "max_push_fps", max_push_fps, path);
@@ -58,6 +60,7 @@ void DaemonConfig::check() const {
   if (max_push_frame_bytes == 0) throw Error("max_push_frame_bytes must be positive");
   if (texture_size < 0 || (texture_size > 0 && texture_size < 64)) throw Error("texture_size must be 0 or at least 64");
   parse_shape_method(method);  // throws naming the valid ones
+  parse_landmarker(landmarker);
 }
 
 std::string default_source() { return "file:" + data_path("samples/head_turn.avi") + "?realtime=1&loop=1"; }

@@ -15,6 +15,7 @@ struct DaemonConfig {
   std::string token_file;               // empty: no authentication
   std::string tls_cert, tls_key;        // both or neither
   std::string landmark_model;           // empty: dlib's default model
+  std::string landmarker = "dlib";      // dlib or mesh (core/landmarks/landmarker.h)
   double gone_timeout_s = 2.0;          // a face absent this long ends the session
   size_t max_push_frame_bytes = 2 << 20;
   double max_push_fps = 60;

@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--tls-cert", c.tls_cert, "PEM certificate chain (with --tls-key)");
   app.add_option("--tls-key", c.tls_key, "PEM private key");
   app.add_option("--landmark-model", c.landmark_model, "dlib 68-point shape predictor file");
+  app.add_option("--landmarker", c.landmarker,
+                 "Landmarker: dlib (default) or mesh (MediaPipe BlazeFace + 468-point network)");
   app.add_option("--gone-timeout", c.gone_timeout_s, "Seconds without a face that end a session");
   app.add_option("--max-push-frame-bytes", c.max_push_frame_bytes, "Largest JPEG PushFrames accepts");
   app.add_option("--max-push-fps", c.max_push_fps, "Highest PushFrames frame rate");

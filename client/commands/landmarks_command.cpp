@@ -1,4 +1,4 @@
-// `headcast landmarks IMAGE... [--json] [--model PATH]`: faces, their 68 landmarks and
+// `headcast landmarks IMAGE... [--json [--mesh468]] [--landmarker dlib|mesh] [--model PATH]`: faces, their 68 landmarks and
 // head pose in each image. A bad image is reported on stderr and skipped, so one broken
 // file in a batch does not hide the results of the others; the exit code is still 1.
 #include <CLI/CLI.hpp>
@@ -15,6 +15,7 @@
 #include "core/io/image_input.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
+#include "core/landmarks/landmarker.h"
 #include "core/model/face_model.h"
 
 namespace headcast::cli {
@@ -23,7 +24,9 @@ namespace {
 struct Options {
   std::vector<std::string> images;
   std::string model_path;
+  std::string landmarker = landmarker_name(kDefaultLandmarker);
   bool json = false;
+  bool mesh468 = false;
 };
 
 struct Face {
@@ -34,7 +37,7 @@ struct Face {
 // Rounded so that the output is readable; landmarks are whole pixels + 0.5 anyway.
 double rounded(double v, double unit) { return std::round(v / unit) * unit; }
 
-nlohmann::ordered_json face_json(const Face& f) {
+nlohmann::ordered_json face_json(const Face& f, bool mesh468) {
   nlohmann::ordered_json j;
   const cv::Rect2f& b = f.landmarks.box;
   j["box"] = {b.x, b.y, b.width, b.height};
@@ -44,6 +47,13 @@ nlohmann::ordered_json face_json(const Face& f) {
   j["yaw"] = rounded(f.pose.yaw_deg, 0.01);
   j["pitch"] = rounded(f.pose.pitch_deg, 0.01);
   j["roll"] = rounded(f.pose.roll_deg, 0.01);
+  j["confidence"] = rounded(f.landmarks.confidence, 0.001);
+  if (mesh468) {
+    nlohmann::ordered_json mesh = nlohmann::ordered_json::array();
+    for (const cv::Point3f& p : f.landmarks.mesh468)
+      mesh.push_back({rounded(p.x, 0.01), rounded(p.y, 0.01), rounded(p.z, 0.01)});
+    j["mesh468"] = std::move(mesh);  // empty for the dlib landmarker
+  }
   return j;
 }
 
@@ -54,15 +64,16 @@ void print_text(const std::string& path, const std::vector<Face>& faces) {
     const HeadPose& p = faces[i].pose;
     std::printf(
         "  face %zu: box %.0f,%.0f %.0fx%.0f  yaw %.1f  pitch %.1f  roll %.1f deg"
-        "  (detector score %.2f, pose fit %.1f px rms)\n",
+        "  (confidence %.2f, pose fit %.1f px rms)\n",
         i + 1, b.x, b.y, b.width, b.height, p.yaw_deg, p.pitch_deg, p.roll_deg,
-        faces[i].landmarks.detector_score, p.rms_reprojection_px);
+        faces[i].landmarks.confidence, p.rms_reprojection_px);
   }
 }
 
 void run(const Options& opt) {
   // Loaded once for all images; a missing model is fatal for the whole command.
-  const std::unique_ptr<LandmarkDetector> detector = make_dlib_landmark_detector(opt.model_path);
+  const std::unique_ptr<LandmarkDetector> detector =
+      make_landmark_detector(parse_landmarker(opt.landmarker), opt.model_path);
   const LandmarkModelPoints model = LandmarkModelPoints::from_model(FaceModel::load_default());
 
   nlohmann::ordered_json images = nlohmann::ordered_json::array();
@@ -84,7 +95,7 @@ void run(const Options& opt) {
       nlohmann::ordered_json entry;
       entry["image"] = path;
       entry["faces"] = nlohmann::ordered_json::array();
-      for (const Face& f : faces) entry["faces"].push_back(face_json(f));
+      for (const Face& f : faces) entry["faces"].push_back(face_json(f, opt.mesh468));
       images.push_back(std::move(entry));
     } else {
       print_text(path, faces);
@@ -109,9 +120,15 @@ const CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("images", opt->images, "Image files (JPEG, PNG, ...)")->required();
   cmd->add_flag("--json", opt->json,
                 "Print {\"images\":[{\"image\",\"faces\":[{\"box\",\"landmarks\",\"yaw\","
-                "\"pitch\",\"roll\"}]}]} on stdout");
+                "\"pitch\",\"roll\",\"confidence\"}]}]} on stdout");
+  cmd->add_flag("--mesh468", opt->mesh468,
+                "With --json: add \"mesh468\", the mesh landmarker's 468 points [x,y,z] "
+                "(z: relative depth in pixels, larger = further away)");
+  cmd->add_option("--landmarker", opt->landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
+      ->check(CLI::IsMember({"dlib", "mesh"}))
+      ->capture_default_str();
   cmd->add_option("--model", opt->model_path,
-                  "dlib 68-point shape predictor (default: $HEADCAST_LANDMARK_MODEL or "
+                  "dlib 68-point shape predictor for --landmarker dlib (default: $HEADCAST_LANDMARK_MODEL or "
                   "/usr/share/dlib/shape_predictor_68_face_landmarks.dat)");
   cmd->footer(
       "Pixels have their origin at the image's top-left corner. Angles in degrees: yaw > 0 "

@@ -154,6 +154,9 @@ CommandRegistrar registrar([](CLI::App& app) {
                   "Head database cache for the methods that use it (mean, regions, regions-fit; default: "
                   "$HEADCAST_DB or data/cache/heads-217.hcdb, built if missing)");
   cmd->add_option("--landmark-model", o->views.landmark_model, "dlib 68-point shape predictor file");
+  cmd->add_option("--landmarker", o->views.landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
+      ->check(CLI::IsMember({"dlib", "mesh"}))
+      ->capture_default_str();
   cmd->add_option("--focal", o->focal_px, "Camera focal length in pixels (default: the image width)");
   cmd->add_option("--min-face", o->views.min_face_px, "Smallest usable face width in pixels")->capture_default_str();
   cmd->add_option("--texture-size", o->texture_size, "Face texture size in texels")

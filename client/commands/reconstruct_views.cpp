@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "capture/frame_source.h"
+#include "core/landmarks/landmarker.h"
 #include "core/common/error.h"
 #include "core/io/image_input.h"
 #include "core/model/face_model.h"
@@ -44,7 +45,7 @@ InputView from_selected(const SelectedFrame& f, const std::string& video) {
 
 InputViews views_from_video(const ViewOptions& o, const LandmarkModelPoints& points) {
   auto source = capture::open_frame_source("file:" + o.video + "?realtime=0");
-  FaceTracker tracker(make_dlib_landmark_detector(o.landmark_model), points);
+  FaceTracker tracker(make_landmark_detector(parse_landmarker(o.landmarker), o.landmark_model), points);
   FrameSelector selector;
   capture::Frame frame;
   int frames = 0;
@@ -75,7 +76,7 @@ InputViews load_views(const ViewOptions& o) {
     return views_from_video(o, points);
   }
   if (o.frontal.empty()) throw Error("give --frontal IMAGE (or --video VIDEO)");
-  auto detector = make_dlib_landmark_detector(o.landmark_model);
+  auto detector = make_landmark_detector(parse_landmarker(o.landmarker), o.landmark_model);
   InputViews views;
   views.frontal = detect_view(*detector, points, o.frontal, o.min_face_px);
   if (std::abs(views.frontal.pose.yaw_deg) > 15)

@@ -28,6 +28,7 @@ struct InputViews {
 
 struct ViewOptions {
   std::string frontal, left, right, video, landmark_model;
+  std::string landmarker = "dlib";  // dlib or mesh (core/landmarks/landmarker.h)
   int min_face_px = 80;
   double side_yaw_deg = 30, side_tolerance_deg = 15;  // side views outside this are dropped
 };

@@ -22,6 +22,7 @@
 #include "core/common/error.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
+#include "core/landmarks/landmarker.h"
 #include "core/model/face_model.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
@@ -32,6 +33,7 @@ namespace {
 struct Options {
   std::string source;
   std::string model_path;
+  std::string landmarker = landmarker_name(kDefaultLandmarker);
   bool json_lines = false;
   bool landmarks = false;
   long frames = 0;  // 0: no limit
@@ -99,7 +101,7 @@ void print_frame_text(const TrackedFace& t) {
 void run(const Options& opt) {
   const std::unique_ptr<capture::FrameSource> source = capture::open_frame_source(opt.source);
   const FaceModel model = FaceModel::load_default();
-  FaceTracker tracker(make_dlib_landmark_detector(opt.model_path),
+  FaceTracker tracker(make_landmark_detector(parse_landmarker(opt.landmarker), opt.model_path),
                       LandmarkModelPoints::from_model(model));
   FrameSelector selector;
   if (!opt.json_lines) std::printf("source: %s\n", source->describe().c_str());
@@ -164,6 +166,9 @@ const CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("--frames", opt->frames, "Stop after N frames (default: the source's end)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--landmarks", opt->landmarks, "Include the 68 landmarks in --json-lines output");
+  cmd->add_option("--landmarker", opt->landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
+      ->check(CLI::IsMember({"dlib", "mesh"}))
+      ->capture_default_str();
   cmd->add_option("--model", opt->model_path,
                   "dlib 68-point shape predictor (default: $HEADCAST_LANDMARK_MODEL or "
                   "/usr/share/dlib/shape_predictor_68_face_landmarks.dat)");

@@ -85,7 +85,15 @@ FaceTracker::Fit FaceTracker::fit(const cv::Mat& image, const cv::Rect2f& box) c
   const cv::Rect2f frame(0, 0, float(image.cols), float(image.rows));
   // A box that shrank to nothing or left the frame holds no face to fit.
   if (!(box.width >= kMinBoxPx && box.height >= kMinBoxPx) || (box & frame).area() <= 0) return f;
-  f.landmarks = detector_->fit(image, box);
+  return fitted(image, detector_->fit(image, box), box);
+}
+
+FaceTracker::Fit FaceTracker::fitted(const cv::Mat& image, FaceLandmarks landmarks,
+                                     const cv::Rect2f& box) const {
+  Fit f;
+  f.box = box;
+  f.implied_box = box;
+  f.landmarks = std::move(landmarks);
   try {
     f.pose = estimate_head_pose(f.landmarks.points, model_, intrinsics_, params_.jaw);
     f.pose_ok = true;
@@ -98,6 +106,9 @@ FaceTracker::Fit FaceTracker::fit(const cv::Mat& image, const cv::Rect2f& box) c
 }
 
 FaceTracker::Fit FaceTracker::follow(const cv::Mat& image) {
+  // The mesh landmarker follows from its own region of interest (the previous points).
+  if (detector_->follows_own_roi() && !last_.landmarks.mesh468.empty())
+    return fitted(image, detector_->follow(image, last_.landmarks), last_.implied_box);
   Fit f = fit(image, last_.implied_box);
   // The face moved further than the predictor can follow from one box: once more from
   // where the points say it is now.
@@ -122,7 +133,10 @@ FaceTracker::Fit FaceTracker::from_detection(const cv::Mat& image, const FaceLan
 double FaceTracker::quality(const Fit& f, bool confirmed) const {
   if (!f.pose_ok) return 0;
   const double rms = f.pose.rms_reprojection_px / std::max(1.f, f.box.width);
-  const double q_pose = 1 - ramp(rms, params_.good_rms, params_.max_rms);
+  double q_pose = 1 - ramp(rms, params_.good_rms, params_.max_rms);
+  // A landmarker that says whether it sees a face (the mesh network's presence) is heard.
+  if (detector_->follows_own_roi())
+    q_pose = std::min(q_pose, ramp(f.landmarks.confidence, params_.min_presence, params_.good_presence));
   if (confirmed) return q_pose;
   const double similarity = patch_similarity(f.patch, last_.patch);
   return std::min(q_pose, ramp(similarity, params_.min_similarity, params_.good_similarity));
@@ -191,7 +205,11 @@ TrackedFace FaceTracker::track(const cv::Mat& frame, int64_t timestamp_us, uint6
   Fit f = follow(image);
   double q = quality(f, false);
   ++frames_since_detection_;
-  if (q < params_.min_fit_quality || frames_since_detection_ >= params_.redetect_interval) {
+  // The safety net is for box-predicted fits that drift; a landmarker following its own
+  // ROI re-detects only when the face is lost.
+  const bool safety_net =
+      !detector_->follows_own_roi() && frames_since_detection_ >= params_.redetect_interval;
+  if (q < params_.min_fit_quality || safety_net) {
     const std::vector<FaceLandmarks> faces = detect(image);
     out.detected = true;
     if (const FaceLandmarks* same = match(faces, f.implied_box)) {

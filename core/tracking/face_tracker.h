@@ -21,6 +21,10 @@
 //      ignored while the tracked one is good (the tracker stays with its subject). If the
 //      fit is bad and no detection overlaps, the face is lost: the tracker starts over with
 //      the best face of this frame (a cut) or searches.
+// With a landmarker that follows its own region of interest (LandmarkDetector::
+// follows_own_roi(): the mesh landmarker), step 1 is its follow() from the previous frame's
+// points, the fit quality also takes its face presence, and there is no safety-net
+// detection: BlazeFace runs only when the face is lost.
 // While searching, every frame is a detection; of several faces the one with the largest
 // sqrt(area) * (1 - 0.5 * distance from the image centre / half diagonal) wins.
 //
@@ -53,6 +57,10 @@ struct TrackerParams {
   // pitch +-5).
   JawHandling jaw = JawHandling::kAllPoints;
   int redetect_interval = 30;    // frames between safety-net detections while tracking
+                                 // (not for a landmarker that follows its own ROI)
+  // A landmarker that reports face presence (mesh): mapped from [min, good] to [0, 1] and
+  // part of fit_quality.
+  double min_presence = 0.5, good_presence = 0.9;
   double min_fit_quality = 0.3;  // below: re-detect
   double match_iou = 0.3;        // a detection this close to the tracked box is the same face
   double refit_iou = 0.8;        // the fitted points' box this far from the fit box: fit again
@@ -101,6 +109,7 @@ class FaceTracker {
   cv::Mat checked(const cv::Mat& image);
   std::vector<FaceLandmarks> detect(const cv::Mat& image);
   Fit fit(const cv::Mat& image, const cv::Rect2f& box) const;
+  Fit fitted(const cv::Mat& image, FaceLandmarks landmarks, const cv::Rect2f& box) const;
   Fit follow(const cv::Mat& image);
   Fit from_detection(const cv::Mat& image, const FaceLandmarks& detection);
   // confirmed: a detection just found the face, so its appearance needs no check.

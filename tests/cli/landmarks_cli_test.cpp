@@ -77,7 +77,7 @@ TEST_F(LandmarksCli, JsonHasExactlyTheDocumentedShape) {
   ASSERT_EQ(image["faces"].size(), 6u);
   double last_area = 1e18;
   for (const auto& face : image["faces"]) {
-    EXPECT_EQ(keys(face), (std::vector<std::string>{"box", "landmarks", "yaw", "pitch", "roll"}));
+    EXPECT_EQ(keys(face), (std::vector<std::string>{"box", "landmarks", "yaw", "pitch", "roll", "confidence"}));
     ASSERT_EQ(face["box"].size(), 4u);
     for (const auto& v : face["box"]) EXPECT_TRUE(v.is_number());
     const double area = face["box"][2].get<double>() * face["box"][3].get<double>();
