@@ -81,3 +81,7 @@ if(TARGET headcast_dlib)
   add_executable(make_parity_inputs tools/mediapipe/make_parity_inputs.cpp)
   target_link_libraries(make_parity_inputs PRIVATE headcast_dlib)
 endif()
+
+# The 468-point -> ICT surface table data/mediapipe/ict_correspondence.txt (see the tool).
+add_executable(make_ict_correspondence tools/mediapipe/make_ict_correspondence.cpp)
+target_link_libraries(make_ict_correspondence PRIVATE headcast_eval)
