@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
       else if (a == "--stills") o.stills_dir = value();
       else if (a == "--quiet") o.verbose = false;
       else if (a == "--exact-landmarks") o.exact_landmarks = true;
+      else if (a == "--landmarker") o.landmarker = parse_landmarker(value());
       else if (a == "--sigma-px") o.fit.fit.sigma_px = std::stod(value());
       else if (a == "--prior-sd") o.fit.fit.prior_sd = o.fit.robust.prior_sd = std::stod(value());
       else if (a == "--robust-sigma-px") o.fit.robust.sigma_px = std::stod(value());
@@ -97,9 +98,9 @@ int main(int argc, char** argv) {
     }
     const FaceModel model = FaceModel::load_default();
     const HeadDatabase db = load_or_build_database(model, default_database_path(), true);
-    const auto detector = make_dlib_landmark_detector();
-    std::printf("# headcast evaluation: %d in-model + %d out-of-model subjects, default method %s\n\n", in_model,
-                out_of_model, shape_method_name(kDefaultShapeMethod));
+    const auto detector = make_landmark_detector(o.landmarker);
+    std::printf("# headcast evaluation: %d in-model + %d out-of-model subjects, default method %s, landmarker %s\n\n", in_model,
+                out_of_model, shape_method_name(kDefaultShapeMethod), landmarker_name(o.landmarker));
     if (in_model > 0) {
       const auto subjects = eval::in_model_subjects(model, *detector, in_model, in_model_seed);
       const eval::SetReport r = eval::evaluate_set("in-model", subjects, model, db, *detector, o);

@@ -83,10 +83,11 @@ struct SelectionResult {
 };
 
 // The tracker and the frame selector on a rendered head-turn video of the subject.
-SelectionResult selection_on_video(const EvalSubject& subject, const FaceModel& model) {
+SelectionResult selection_on_video(const EvalSubject& subject, const FaceModel& model,
+                                   Landmarker landmarker) {
   const HeadTurnScript script;
   const std::vector<HeadTurnFrame> frames = head_turn_frames(script);
-  FaceTracker tracker(make_dlib_landmark_detector(), LandmarkModelPoints::from_model(model));
+  FaceTracker tracker(make_landmark_detector(landmarker), LandmarkModelPoints::from_model(model));
   FrameSelector selector;
   const EvalLighting lighting = varied_lighting(subject.seed + 99);
   for (const HeadTurnFrame& f : frames) {
@@ -203,7 +204,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
     }
     if (o.verbose) std::fprintf(stderr, " (mean mm)\n");
     if (static_cast<int>(k) < o.selection_subjects) {
-      const SelectionResult s = selection_on_video(subject, model);
+      const SelectionResult s = selection_on_video(subject, model, o.landmarker);
       ++report.selection_videos;
       report.selection_missing += s.missing;
       for (int i = 0; i < 3; ++i) {

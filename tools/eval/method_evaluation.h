@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/landmarks/landmarker.h"
 #include "core/shape/shape_methods.h"
 #include "tools/eval/eval_scenes.h"
 
@@ -38,6 +39,7 @@ struct EvaluationOptions {
   // Diagnostics: the exact landmark projections instead of dlib's (views where a landmark
   // is undefined, i.e. Surrey heads, keep dlib's), to separate landmark from method error.
   bool exact_landmarks = false;
+  Landmarker landmarker = Landmarker::kDlib;  // the tracker's on the head-turn videos
   ShapeParams shape;            // the methods' parameters (defaults: the product's)
   ShapeMethodParams fit;
 };

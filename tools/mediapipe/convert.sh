@@ -63,7 +63,7 @@ data_sha="$(sha "$pkg/face_mesh_solution_packed_assets.data")"
   echo "independent NumPy execution of the original .tflite graphs (fixture:"
   echo "\`tests/data/mediapipe/\`)."
   echo
-  echo "\`ict_correspondence.txt\` (not made by this script; headcast derived it from the canonical geometry above and the ICT model, MIT, both of which allow that;"
+  echo "\`ict_correspondence.txt\` (not made by this script; headcast derived it from the canonical geometry above and the ICT model, MIT, both of which allow that);"
   echo "it places the 468 points on the ICT face model as barycentric weights of ICT triangles;"
   echo "it is made by \`build/make_ict_correspondence data/mediapipe/ict_correspondence.txt\`"
   echo "(tools/mediapipe/make_ict_correspondence.cpp) and checked by tests/landmarks/mesh_ict_test.cpp."
