@@ -15,7 +15,8 @@ namespace {
 using namespace headcast;
 
 const cv::Mat& photo() {
-  static const cv::Mat m = cv::imread(std::string(HEADCAST_BENCH_DATA_DIR) + "/samples/frontal.jpg");
+  static const cv::Mat m =
+      cv::imread(std::string(HEADCAST_BENCH_DATA_DIR) + "/samples/frontal.jpg");
   return m;
 }
 

@@ -134,7 +134,8 @@ const CommandRegistrar registrar([](CLI::App& app) {
       "Pixels have their origin at the image's top-left corner. Angles in degrees: yaw > 0 "
       "turns the head to the subject's left (nose to image right), pitch > 0 tilts it up, "
       "roll > 0 turns the face counter-clockwise in the image. The default landmark model "
-      "(dlib, trained on iBUG 300-W) is not licensed for commercial use.");
+      "(dlib, trained on iBUG 300-W) is not licensed for commercial use; --landmarker mesh "
+      "(MediaPipe's models, Apache-2.0) is.");
   cmd->callback([opt] { run(*opt); });
 });
 

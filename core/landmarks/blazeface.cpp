@@ -23,9 +23,9 @@ float iou(const cv::Rect2f& a, const cv::Rect2f& b) {
 }  // namespace
 
 BlazeFace::BlazeFace(const std::string& model_path)
-    : net_(load_onnx_net(model_path.empty() ? data_path("mediapipe/face_detection_short_range.onnx")
-                                            : model_path,
-                         "BlazeFace face detector")) {}
+    : net_(load_onnx_net(
+          model_path.empty() ? data_path("mediapipe/face_detection_short_range.onnx") : model_path,
+          "BlazeFace face detector")) {}
 
 const std::vector<cv::Point2f>& BlazeFace::anchors() {
   // MediaPipe's SsdAnchorsCalculator for this model: 4 layers with strides 8, 16, 16, 16,
@@ -85,8 +85,8 @@ std::vector<FaceDetection> BlazeFace::detect(const cv::Mat& bgr, float min_score
     const cv::Point2f tl = to_image(cx - w / 2, cy - h / 2);
     d.box = {tl.x, tl.y, w * side, h * side};
     for (int k = 0; k < 6; ++k)
-      d.keypoints[k] = to_image(r[4 + 2 * k] / kInputSize + anc[i].x,
-                                r[5 + 2 * k] / kInputSize + anc[i].y);
+      d.keypoints[k] =
+          to_image(r[4 + 2 * k] / kInputSize + anc[i].x, r[5 + 2 * k] / kInputSize + anc[i].y);
     d.score = 1 / (1 + std::exp(-std::clamp(logit, -100.f, 100.f)));
     cands.push_back(d);
   }

@@ -18,8 +18,9 @@ constexpr float kRoiScale = 1.5f;
 }  // namespace
 
 FaceMeshNetwork::FaceMeshNetwork(const std::string& model_path)
-    : net_(load_onnx_net(model_path.empty() ? data_path("mediapipe/face_landmark.onnx") : model_path,
-                         "face landmark")) {}
+    : net_(
+          load_onnx_net(model_path.empty() ? data_path("mediapipe/face_landmark.onnx") : model_path,
+                        "face landmark")) {}
 
 void FaceMeshNetwork::run_crop(const cv::Mat& bgr192, cv::Mat& points1404, float& presence_logit) {
   if (bgr192.size() != cv::Size(kInputSize, kInputSize) || bgr192.type() != CV_8UC3)

@@ -24,7 +24,7 @@ struct FaceMesh {
 };
 
 // MediaPipe's landmark indices used below.
-constexpr int kMeshRightEyeOuter = 33;   // subject's right eye, outer corner (image left)
+constexpr int kMeshRightEyeOuter = 33;  // subject's right eye, outer corner (image left)
 constexpr int kMeshLeftEyeOuter = 263;
 
 class FaceMeshNetwork {

@@ -7,10 +7,10 @@
 namespace headcast {
 
 struct FaceRoi {
-  cv::Point2f centre;   // image pixels
-  float size = 0;       // side of the square, image pixels
-  float rotation = 0;   // radians; the face's "up" is rotated by this from the image's -y
-                        // (positive: counter-clockwise in the image)
+  cv::Point2f centre;  // image pixels
+  float size = 0;      // side of the square, image pixels
+  float rotation = 0;  // radians; the face's "up" is rotated by this from the image's -y
+                       // (positive: counter-clockwise in the image)
 
   // 2x3 map from image pixels to the input pixels of a side x side crop (the ROI's top
   // left corner to (0, 0), its right edge along +x).

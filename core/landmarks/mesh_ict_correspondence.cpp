@@ -10,7 +10,8 @@
 namespace headcast {
 
 MeshIctCorrespondence MeshIctCorrespondence::load(const std::string& path_in) {
-  const std::string path = path_in.empty() ? data_path("mediapipe/ict_correspondence.txt") : path_in;
+  const std::string path =
+      path_in.empty() ? data_path("mediapipe/ict_correspondence.txt") : path_in;
   std::ifstream in(path);
   if (!in) throw Error("468-point ICT correspondence not found: " + path);
   MeshIctCorrespondence c;

@@ -24,8 +24,7 @@ constexpr float kMinPresence = 0.5f;
 class MeshLandmarkDetector final : public LandmarkDetector {
  public:
   explicit MeshLandmarkDetector(const std::string& dir)
-      : detector_(dir + "/face_detection_short_range.onnx"),
-        mesh_(dir + "/face_landmark.onnx") {}
+      : detector_(dir + "/face_detection_short_range.onnx"), mesh_(dir + "/face_landmark.onnx") {}
 
   std::vector<FaceLandmarks> detect(const cv::Mat& image) override {
     const cv::Mat bgr = checked(image);
@@ -37,9 +36,9 @@ class MeshLandmarkDetector final : public LandmarkDetector {
       f.detector_score = d.score;
       faces.push_back(std::move(f));
     }
-    std::stable_sort(faces.begin(), faces.end(), [](const FaceLandmarks& a, const FaceLandmarks& b) {
-      return a.box.area() > b.box.area();
-    });
+    std::stable_sort(
+        faces.begin(), faces.end(),
+        [](const FaceLandmarks& a, const FaceLandmarks& b) { return a.box.area() > b.box.area(); });
     return faces;
   }
 

@@ -36,7 +36,8 @@ TEST_F(LandmarkerCli, MeshGivesTheSampleFaceWith468PointsOnRequest) {
 }
 
 TEST_F(LandmarkerCli, Mesh468OnlyOnRequest) {
-  const auto r = run("landmarks --landmarker mesh --json " + headcast::testing::shell_quoted(kPhoto));
+  const auto r =
+      run("landmarks --landmarker mesh --json " + headcast::testing::shell_quoted(kPhoto));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_FALSE(j["images"][0]["faces"][0].contains("mesh468"));
@@ -44,7 +45,8 @@ TEST_F(LandmarkerCli, Mesh468OnlyOnRequest) {
 
 TEST_F(LandmarkerCli, AnUnknownLandmarkerIsRejectedByName) {
   for (const char* cmd : {"landmarks", "track"}) {
-    const auto r = run(std::string(cmd) + " --landmarker hog " + headcast::testing::shell_quoted(kPhoto));
+    const auto r =
+        run(std::string(cmd) + " --landmarker hog " + headcast::testing::shell_quoted(kPhoto));
     EXPECT_NE(r.exit_code, 0) << cmd;
     EXPECT_NE(r.err.find("hog"), std::string::npos) << cmd << ": " << r.err;
   }

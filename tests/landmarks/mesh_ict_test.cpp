@@ -59,7 +59,8 @@ TEST(MeshIctCorrespondence, TheNeutralsPointsReproduceTheCanonicalLayout) {
   const Eigen::Matrix4d t = Eigen::umeyama(from, to, true);
   double sq = 0;
   for (int i = 0; i < 468; ++i)
-    sq += ((t.topLeftCorner<3, 3>() * from.col(i) + t.topRightCorner<3, 1>()) - to.col(i)).squaredNorm();
+    sq += ((t.topLeftCorner<3, 3>() * from.col(i) + t.topRightCorner<3, 1>()) - to.col(i))
+              .squaredNorm();
   const double rms_mm = 10 * std::sqrt(sq / 468);
   std::printf("468 points on the ICT neutral vs the canonical face: RMS %.2f mm\n", rms_mm);
   EXPECT_LT(rms_mm, 1.7);  // measured 1.42 mm
@@ -71,7 +72,8 @@ TEST(MeshIctCorrespondence, TheSixtyEightSubsetSitsOnTheIctLandmarkVertices) {
   double sum = 0;
   for (int i = 17; i < 68; ++i) {
     const int v = model().landmark_vertices()[i];
-    sum += (on_ict[kMeshToIbug68[i]] - Eigen::Vector3d(n[3 * v], n[3 * v + 1], n[3 * v + 2])).norm();
+    sum +=
+        (on_ict[kMeshToIbug68[i]] - Eigen::Vector3d(n[3 * v], n[3 * v + 1], n[3 * v + 2])).norm();
   }
   const double mean_mm = 10 * sum / 51;
   std::printf("iBUG 18-68 through the table vs the ICT landmark vertices: mean %.2f mm\n", mean_mm);
@@ -137,8 +139,10 @@ TEST(DenseHeadPose, OnTheHeadTurnRendersAgainstTheSubjectsShape) {
   const uint64_t seed = nlohmann::json::parse(f)["subject"]["identity_seed"];
   const PoseErrors own = dense_pose_errors(sample_database_heads(model(), 1, seed)[0].vertices);
   const PoseErrors neutral = dense_pose_errors(model().neutral());
-  std::printf("dense pose, %d frames: subject's shape yaw MAE %.2f pitch MAE %.2f; neutral "
-              "yaw %.2f pitch %.2f\n", own.frames, own.yaw, own.pitch, neutral.yaw, neutral.pitch);
+  std::printf(
+      "dense pose, %d frames: subject's shape yaw MAE %.2f pitch MAE %.2f; neutral "
+      "yaw %.2f pitch %.2f\n",
+      own.frames, own.yaw, own.pitch, neutral.yaw, neutral.pitch);
   EXPECT_EQ(own.frames, 150);
   EXPECT_LE(own.yaw, 2.0);
   EXPECT_LE(own.pitch, 3.0);

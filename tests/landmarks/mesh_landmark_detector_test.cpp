@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "core/common/error.h"
@@ -134,8 +135,9 @@ TEST(MeshLandmarker, Ibug68NmeOnTheHeadTurnRenders) {
               found, frames.size(), median(all), median(inner),
               all_dlib.empty() ? -1.0 : median(all_dlib), all_dlib.size());
   EXPECT_EQ(found, int(frames.size())) << "BlazeFace finds the face at every yaw up to 40";
-  EXPECT_LT(median(all), 0.08);
-  EXPECT_LT(median(inner), 0.06);
+  // Measured 5.5 % and 3.3 %; the commonly circulated 468->68 table gives 6.8 % and 3.9 %.
+  EXPECT_LT(median(all), 0.062);
+  EXPECT_LT(median(inner), 0.037);
 }
 
 TEST(MeshLandmarker, FollowsTheVideoFromItsOwnRoi) {
@@ -154,9 +156,33 @@ TEST(MeshLandmarker, FollowsTheVideoFromItsOwnRoi) {
   }
   std::printf("follow: NME 18-68 median %.4f, max %.4f, lowest confidence %.3f\n", median(err),
               *std::max_element(err.begin(), err.end()), worst_confidence);
-  EXPECT_LT(median(err), 0.06);
-  EXPECT_LT(*std::max_element(err.begin(), err.end()), 0.12) << "never loses the face";
+  EXPECT_LT(median(err), 0.04);  // measured 3.3 %
+  EXPECT_LT(*std::max_element(err.begin(), err.end()), 0.06) << "never loses the face";
   EXPECT_GT(worst_confidence, 0.9);
+}
+
+// A rolled face: the ROI turns with it (BlazeFace's eye keypoints, then the points' own
+// eye corners), so the points stay as good as upright.
+TEST(MeshLandmarker, FollowsTheRollOfATiltedHead) {
+  const auto frames = head_turn_frames(50);
+  if (frames.empty()) GTEST_SKIP() << "no data/samples/head_turn.{avi,json}";
+  for (double roll : {-25.0, 25.0}) {
+    SCOPED_TRACE(roll);
+    const Frame& fr = frames[0];
+    const cv::Point2f centre(fr.image.cols / 2.f, fr.image.rows / 2.f);
+    const cv::Mat m = cv::getRotationMatrix2D(centre, roll, 1.0);  // counter-clockwise
+    cv::Mat rolled;
+    cv::warpAffine(fr.image, rolled, m, fr.image.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    std::array<cv::Point2f, 68> truth;
+    for (int k = 0; k < 68; ++k) {
+      const cv::Point2f p = fr.truth[k];
+      truth[k] = {float(m.at<double>(0, 0) * p.x + m.at<double>(0, 1) * p.y + m.at<double>(0, 2)),
+                  float(m.at<double>(1, 0) * p.x + m.at<double>(1, 1) * p.y + m.at<double>(1, 2))};
+    }
+    const auto faces = mesh().detect(rolled);
+    ASSERT_EQ(faces.size(), 1u);
+    EXPECT_LT(nme(faces[0].points, truth, 17), 0.05);
+  }
 }
 
 TEST(MeshLandmarker, NoFaceInABlankImage) {

@@ -39,7 +39,8 @@ Video bundled_video() {
 
 FaceTracker mesh_tracker() {
   static const FaceModel model = FaceModel::load_default();
-  return FaceTracker(make_landmark_detector(Landmarker::kMesh), LandmarkModelPoints::from_model(model));
+  return FaceTracker(make_landmark_detector(Landmarker::kMesh),
+                     LandmarkModelPoints::from_model(model));
 }
 
 TEST(MeshTracking, FollowsTheWholeHeadTurnWithOneDetection) {
@@ -68,7 +69,8 @@ TEST(MeshTracking, ALostFaceIsFoundAgainByTheDetector) {
   FaceTracker tracker = mesh_tracker();
   const cv::Mat wall(v.frames[0].size(), CV_8UC3, cv::Scalar(90, 110, 120));
   uint64_t seq = 0;
-  for (int i = 0; i < 5; ++i, ++seq) ASSERT_TRUE(tracker.track(v.frames[i], int64_t(seq) * 66'667, seq).found);
+  for (int i = 0; i < 5; ++i, ++seq)
+    ASSERT_TRUE(tracker.track(v.frames[i], int64_t(seq) * 66'667, seq).found);
   const TrackedFace gone = tracker.track(wall, int64_t(seq) * 66'667, seq);
   ++seq;
   EXPECT_FALSE(gone.found) << "the network's face presence drops on a bare wall";

@@ -74,7 +74,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const FaceModel model = FaceModel::load_default();
-  const std::vector<Eigen::Vector3d> canon = read_obj_vertices(data_path("mediapipe/canonical_face.obj"));
+  const std::vector<Eigen::Vector3d> canon =
+      read_obj_vertices(data_path("mediapipe/canonical_face.obj"));
   if (canon.size() != 468) {
     std::fprintf(stderr, "canonical_face.obj: %zu vertices, expected 468\n", canon.size());
     return 1;
@@ -128,11 +129,11 @@ int main(int argc, char** argv) {
     const Eigen::Vector3d p = aligned(canon[i]);
     const eval::ClosestHit hit = tree.closest(p);
     const auto& tri = skin.triangles[hit.triangle];
-    const Eigen::Vector3d w = barycentric(hit.point, skin.vertices[tri[0]], skin.vertices[tri[1]],
-                                          skin.vertices[tri[2]]);
+    const Eigen::Vector3d w =
+        barycentric(hit.point, skin.vertices[tri[0]], skin.vertices[tri[1]], skin.vertices[tri[2]]);
     char line[200];
-    std::snprintf(line, sizeof line, "%d %d %d %.6f %.6f %.6f %.3f\n", tri[0], tri[1], tri[2],
-                  w[0], w[1], w[2], 10 * std::sqrt(hit.distance_sq));
+    std::snprintf(line, sizeof line, "%d %d %d %.6f %.6f %.6f %.3f\n", tri[0], tri[1], tri[2], w[0],
+                  w[1], w[2], 10 * std::sqrt(hit.distance_sq));
     out << line;
     snaps.push_back(10 * std::sqrt(hit.distance_sq));
   }
