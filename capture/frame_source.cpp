@@ -16,6 +16,8 @@ std::unique_ptr<FrameSource> open_frame_source(const std::string& text) {
     UriParams p(uri);
     PlaybackOptions o;
     o.loop = p.get_bool("loop", false);
+    // Seconds of empty (black) frames after each pass of a loop (see PlaybackOptions).
+    o.loop_gap_s = p.get_int("loop_gap", 0, 0, 3600);
     std::unique_ptr<FrameReader> reader;
     if (uri.scheme == "file") {
       o.realtime = p.get_bool("realtime", true);

@@ -6,7 +6,8 @@ namespace headcast::capture {
 
 PlaybackSource::PlaybackSource(std::unique_ptr<FrameReader> reader, PlaybackOptions options)
     : reader_(std::move(reader)), options_(options), fps_(reader_->fps()),
-      period_(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / fps_))) {}
+      period_(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / fps_))),
+      gap_frames_(options.loop ? static_cast<uint64_t>(options.loop_gap_s * fps_ + 0.5) : 0) {}
 
 bool PlaybackSource::finished() const {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -17,6 +18,7 @@ std::string PlaybackSource::describe() const {
   std::string s = reader_->describe();
   s += options_.realtime ? ", real time" : ", as fast as read";
   if (options_.loop) s += ", looping";
+  if (gap_frames_ > 0) s += " with " + std::to_string(gap_frames_) + " empty frames between passes";
   if (finished()) s += ", finished";
   return s;
 }
@@ -26,9 +28,23 @@ PlaybackSource::Clock::time_point PlaybackSource::due(uint64_t index) const {
 }
 
 bool PlaybackSource::advance() {
-  if (reader_->grab()) return true;
+  current_is_gap_ = false;
+  if (gap_left_ > 0) {
+    --gap_left_;
+    current_is_gap_ = true;
+    return true;
+  }
+  if (!rewind_pending_ && reader_->grab()) return true;
   // A clip that yields nothing after a rewind would otherwise loop forever.
-  if (!options_.loop || index_ == clip_start_ || !reader_->rewind()) return false;
+  if (!options_.loop || index_ == clip_start_) return false;
+  if (gap_frames_ > 0 && !rewind_pending_) {
+    gap_left_ = gap_frames_ - 1;
+    current_is_gap_ = true;
+    rewind_pending_ = true;
+    return true;
+  }
+  rewind_pending_ = false;
+  if (!reader_->rewind()) return false;
   clip_start_ = index_;
   return reader_->grab();
 }
@@ -42,9 +58,14 @@ bool PlaybackSource::decode_next(bool skip_only) {
   const uint64_t index = index_++;
   if (skip_only) return true;
   cv::Mat bgr;
-  if (!reader_->retrieve(bgr) || bgr.empty()) {
+  if (current_is_gap_) {
+    if (frame_size_.empty()) return false;  // nothing was decoded yet to match
+    bgr = cv::Mat(frame_size_, CV_8UC3, cv::Scalar(0, 0, 0));  // fresh: consumers may keep frames
+  } else if (!reader_->retrieve(bgr) || bgr.empty()) {
     stats_.corrupt++;
     return false;
+  } else {
+    frame_size_ = bgr.size();
   }
   pending_ = bgr;
   pending_index_ = index;

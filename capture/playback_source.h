@@ -3,7 +3,9 @@
 // (images:). The reader supplies frames in order; PlaybackSource adds the camera-like
 // behaviour: pacing against a steady clock at the media's frame rate, skipping frames the
 // consumer was too slow for (so read() returns the newest, like a live camera), looping,
-// and media-time timestamps that keep increasing across loops.
+// and media-time timestamps that keep increasing across loops. With a loop gap, each loop
+// is followed by that many seconds of black frames (an empty room): a face tracker sees the
+// person leave between passes, as a kiosk camera would.
 #include <chrono>
 #include <memory>
 #include <mutex>
@@ -31,6 +33,7 @@ class FrameReader {
 struct PlaybackOptions {
   bool realtime = true;  // pace at fps; false: every frame, as fast as read() is called
   bool loop = false;
+  double loop_gap_s = 0;  // with loop: black frames for this long after each pass
 };
 
 class PlaybackSource : public FrameSource {
@@ -45,7 +48,7 @@ class PlaybackSource : public FrameSource {
  private:
   using Clock = std::chrono::steady_clock;
   bool decode_next(bool skip_only);  // advances index_; fills pending_ unless skip_only
-  bool advance();                    // grab() with looping; false at the final end
+  bool advance();                    // grab() with looping and gaps; false at the final end
   Clock::time_point due(uint64_t index) const;
 
   std::unique_ptr<FrameReader> reader_;
@@ -59,6 +62,11 @@ class PlaybackSource : public FrameSource {
   bool has_pending_ = false;  // a decoded frame waiting for its presentation time
   uint64_t pending_index_ = 0;
   cv::Mat pending_;
+  uint64_t gap_frames_ = 0;      // frames of black after each pass
+  uint64_t gap_left_ = 0;        // of the current gap, after the current frame
+  bool current_is_gap_ = false;  // advance() moved to a gap frame
+  bool rewind_pending_ = false;  // the gap ends with a rewind
+  cv::Size frame_size_;          // of the clip's frames: the gap's frames match it
   bool finished_ = false;
   StatsCounter stats_;
   mutable std::mutex mutex_;  // finished()/describe() may be called from other threads

@@ -14,6 +14,7 @@ PACKAGES=(
   nlohmann-json3-dev       # JSON output and glTF JSON chunk
   libcli11-dev             # subcommand CLI parsing with --help per command
   libturbojpeg0-dev        # fast MJPEG decode / JPEG encode
+  libavutil-dev            # av_log_set_callback: FFmpeg's messages through our log
   libtinygltf-dev          # GLB reader for the export round-trip tests only
   openssl                  # the daemon test's self-signed TLS certificate
 )
