@@ -4,7 +4,14 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <optional>
@@ -29,6 +36,64 @@ std::string read_text(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+// gRPC says only that it could not bind; binding a socket the same way says why
+// ("Address already in use", "Cannot assign requested address", ...).
+std::string why_cannot_listen(const std::string& listen) {
+  const size_t colon = listen.rfind(':');
+  if (colon == std::string::npos) return "expected host:port";
+  std::string host = listen.substr(0, colon);
+  const std::string port = listen.substr(colon + 1);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE;
+  addrinfo* found = nullptr;
+  if (const int rc = getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found); rc != 0)
+    return gai_strerror(rc);
+  std::string why = "gRPC refused it";
+  for (addrinfo* a = found; a != nullptr; a = a->ai_next) {
+    const int fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+    if (fd < 0) continue;
+    const int one = 1;
+    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);  // as gRPC does
+    if (bind(fd, a->ai_addr, a->ai_addrlen) != 0) why = std::strerror(errno);
+    close(fd);
+  }
+  freeaddrinfo(found);
+  if (why == std::strerror(EADDRINUSE)) why = "address in use (is another headcastd running?)";
+  return why;
+}
+
+// An out dir that cannot take a file would lose every avatar at its session's end: say so
+// at start instead.
+void check_out_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw Error("--out-dir '" + dir + "': cannot create it: " + ec.message());
+  if (!fs::is_directory(dir)) throw Error("--out-dir '" + dir + "' is not a folder");
+  const fs::path probe = fs::path(dir) / (".headcastd-write-test-" + std::to_string(getpid()));
+  std::ofstream(probe) << "x";
+  const bool written = fs::file_size(probe, ec) == 1 && !ec;
+  fs::remove(probe, ec);
+  if (!written) throw Error("--out-dir '" + dir + "' is not writable");
+}
+
+// The head database the method needs: an explicitly named file must exist (a typo would
+// otherwise silently build 79 MB at the wrong place) unless building was asked for; the
+// default cache is built on first use, as documented.
+std::optional<HeadDatabase> database_for(const DaemonConfig& c, const FaceModel& model) {
+  if (!shape_method_needs_database(parse_shape_method(c.method))) {
+    if (!c.db.empty()) HC_LOG_WARN("--db '%s' is not used: method %s needs no database", c.db.c_str(), c.method.c_str());
+    return std::nullopt;
+  }
+  if (!c.db.empty() && !c.build_db && !std::filesystem::exists(c.db))
+    throw Error("--db '" + c.db + "' does not exist (build it with `headcast db build -o " + c.db +
+                "`, or add --build-db to build it now)");
+  return load_or_build_database(model, c.db.empty() ? default_database_path() : c.db, /*verbose=*/true);
 }
 
 }  // namespace
@@ -64,10 +129,9 @@ struct Daemon::Parts {
 
 Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   config.check();
+  if (!config.out_dir.empty()) check_out_dir(config.out_dir);
   FaceModel model = FaceModel::load_default();
-  std::optional<HeadDatabase> db;
-  if (shape_method_needs_database(parse_shape_method(config.method)))
-    db = load_or_build_database(model, config.db.empty() ? default_database_path() : config.db, /*verbose=*/true);
+  std::optional<HeadDatabase> db = database_for(config, model);
   // The texturer keeps a reference to the model: it lives in Parts, beside it.
   const bool builtin_texture = !texture && config.texture_size > 0;
   auto texturer = std::make_shared<std::unique_ptr<AvatarTexturer>>();
@@ -89,6 +153,9 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
     creds = grpc::SslServerCredentials(ssl);
   }
   grpc::ServerBuilder builder;
+  // gRPC sets SO_REUSEPORT by default: a second daemon on the same port would then start
+  // too and the kernel would split the clients between them without a word.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(config.listen, creds, &port_);
   builder.RegisterService(&parts_->service);
   // Frames up to 4x the push limit (at least 16 MiB) still arrive whole, so the handler
@@ -97,15 +164,47 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   builder.SetMaxReceiveMessageSize(
       static_cast<int>(std::clamp<size_t>(4 * config.max_push_frame_bytes, size_t{16} << 20, size_t{1} << 30)));
   server_ = builder.BuildAndStart();
-  if (!server_ || port_ == 0) throw Error("cannot listen on '" + config.listen + "'");
+  if (!server_ || port_ == 0) throw Error("cannot listen on '" + config.listen + "': " + why_cannot_listen(config.listen));
   server_->GetHealthCheckService()->SetServingStatus("headcast.v1.Headcast", true);
   parts_->pipeline.start();
+  if (config.give_up_after_s > 0) watchdog_ = std::thread([this, s = config.give_up_after_s] { watch_for_frames(s); });
   HC_LOG_INFO("listening on %s (port %d)%s%s; source %s", config.listen.c_str(), port_,
               config.tls_cert.empty() ? "" : ", TLS", config.token_file.empty() ? "" : ", token required",
               parts_->pipeline.source_description().c_str());
 }
 
-Daemon::~Daemon() { shutdown(); }
+Daemon::~Daemon() {
+  {
+    std::lock_guard<std::mutex> lock(watchdog_mutex_);
+    watchdog_stop_ = true;
+  }
+  watchdog_cv_.notify_all();
+  if (watchdog_.joinable()) watchdog_.join();
+  shutdown();
+}
+
+// Frames pushed by a phone count as well: they replace the camera while they come.
+void Daemon::watch_for_frames(double give_up_after_s) {
+  using Clock = std::chrono::steady_clock;
+  const auto limit = std::chrono::duration<double>(give_up_after_s);
+  uint64_t last_count = parts_->stats.frames_captured;
+  Clock::time_point last_frame = Clock::now();
+  std::unique_lock<std::mutex> lock(watchdog_mutex_);
+  while (!watchdog_cv_.wait_for(lock, std::chrono::milliseconds(200), [this] { return watchdog_stop_; })) {
+    const uint64_t count = parts_->stats.frames_captured;
+    if (count != last_count) {
+      last_count = count;
+      last_frame = Clock::now();
+    } else if (Clock::now() - last_frame > limit) {
+      HC_LOG_ERROR("no frame for %.0f s (--give-up-after): giving up on %s", give_up_after_s,
+                   parts_->pipeline.source_description().c_str());
+      gave_up_ = true;
+      lock.unlock();
+      shutdown();
+      return;
+    }
+  }
+}
 
 void Daemon::wait() { server_->Wait(); }
 
@@ -115,6 +214,11 @@ void Daemon::shutdown() {
     if (parts_->shut_down) return;
     parts_->shut_down = true;
   }
+  {
+    std::lock_guard<std::mutex> lock(watchdog_mutex_);
+    watchdog_stop_ = true;
+  }
+  watchdog_cv_.notify_all();
   HC_LOG_INFO("shutting down: finishing the live session");
   server_->GetHealthCheckService()->Shutdown();
   parts_->pipeline.stop();  // the live session's avatar is written before streams close

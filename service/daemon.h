@@ -2,8 +2,12 @@
 // headcastd in one object: loads the model, database and landmark detector, opens the
 // source, starts the pipeline and the gRPC server (with the health service and
 // reflection). main() runs one; the end-to-end tests run one in-process on port 0.
+#include <atomic>
+#include <condition_variable>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "core/avatar/incremental_avatar.h"
 #include "service/daemon_config.h"
@@ -28,12 +32,22 @@ class Daemon {
   // Stops taking frames, finishes and writes the live session, then stops the server
   // (streams end with UNAVAILABLE). Idempotent.
   void shutdown();
+  // True when the daemon shut itself down because the camera delivered no frame for
+  // config.give_up_after_s (headcastd then exits 1).
+  bool gave_up() const { return gave_up_; }
 
  private:
+  void watch_for_frames(double give_up_after_s);
+
   struct Parts;
   std::unique_ptr<Parts> parts_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
+  std::mutex watchdog_mutex_;
+  std::condition_variable watchdog_cv_;
+  bool watchdog_stop_ = false;
+  std::atomic<bool> gave_up_{false};
+  std::thread watchdog_;  // only with give_up_after_s > 0
 };
 
 }  // namespace headcast::service

@@ -12,15 +12,66 @@ namespace headcast::service {
 namespace {
 
 template <typename T>
-void take(const nlohmann::json& j, const char* key, T& out, const std::string& path) {
+void take(const nlohmann::json& value, const std::string& key, T& out, const std::string& path) {
   try {
-    out = j.at(key).get<T>();
+    out = value.get<T>();
   } catch (const nlohmann::json::exception&) {
     throw Error("config '" + path + "': '" + key + "' has the wrong type");
   }
 }
 
+// Config keys of an earlier release, still read so that existing files keep working.
+const DaemonOption* renamed_key(const std::string& key) {
+  if (key != "gone_timeout_s") return nullptr;
+  for (const DaemonOption& o : daemon_options())
+    if (std::string(o.flag) == "gone-timeout") return &o;
+  return nullptr;
+}
+
+std::string valid_keys() {
+  std::string keys;
+  for (const DaemonOption& o : daemon_options()) keys += (keys.empty() ? "" : ", ") + config_key(o);
+  return keys;
+}
+
 }  // namespace
+
+const std::vector<DaemonOption>& daemon_options() {
+  using C = DaemonConfig;
+  static const std::vector<DaemonOption> options = {
+      {"source", "Camera URI: v4l2:/dev/video0, http://phone:8080/video, rtsp://..., file:clip.mp4?loop=1, "
+                 "images:DIR (default: the bundled sample as a looping virtual camera)",
+       &C::source},
+      {"listen", "gRPC address, host:port (port 0 picks one)", &C::listen},
+      {"method", "Shape method: mean, regions, fit, regions-fit or robust-fit (docs/EVALUATION.md); mean, regions "
+                 "and regions-fit load the head database (--db)",
+       &C::method},
+      {"db", "Head database cache (default: $HEADCAST_DB or data/cache/heads-217.hcdb, built there if missing); "
+             "a --db that does not exist is an error unless --build-db",
+       &C::db},
+      {"build-db", "Build the --db file if it does not exist (~5 s, 79 MB)", &C::build_db},
+      {"out-dir", "Write each finished avatar here as <session>.glb (checked for writing at start)", &C::out_dir},
+      {"token-file", "Require 'authorization: Bearer <token>' with this file's token", &C::token_file},
+      {"tls-cert", "PEM certificate chain (with --tls-key; scripts/make-cert.sh makes one)", &C::tls_cert},
+      {"tls-key", "PEM private key", &C::tls_key},
+      {"landmark-model", "dlib 68-point shape predictor file (default: $HEADCAST_LANDMARK_MODEL or Debian's)",
+       &C::landmark_model},
+      {"gone-timeout", "Seconds without a face that end a session", &C::gone_timeout_s},
+      {"give-up-after", "Exit (code 1) when the camera delivered no frame for this many seconds (0: retry forever)",
+       &C::give_up_after_s},
+      {"max-push-frame-bytes", "Largest JPEG PushFrames accepts", &C::max_push_frame_bytes},
+      {"max-push-fps", "Highest PushFrames frame rate", &C::max_push_fps},
+      {"texture-size", "Face texture size in texels (0: no textures)", &C::texture_size},
+  };
+  return options;
+}
+
+std::string config_key(const DaemonOption& option) {
+  std::string key = option.flag;
+  for (char& ch : key)
+    if (ch == '-') ch = '_';
+  return key;
+}
 
 void DaemonConfig::merge_json_file(const std::string& path) {
   std::ifstream in(path);
@@ -33,34 +84,29 @@ void DaemonConfig::merge_json_file(const std::string& path) {
   }
   if (!j.is_object()) throw Error("config '" + path + "' must be a JSON object");
   for (const auto& [key, value] : j.items()) {
-    (void)value;
-    if (key == "source") take(j, "source", source, path);
-    else if (key == "listen") take(j, "listen", listen, path);
-    else if (key == "db") take(j, "db", db, path);
-    else if (key == "out_dir") take(j, "out_dir", out_dir, path);
-    else if (key == "token_file") take(j, "token_file", token_file, path);
-    else if (key == "tls_cert") take(j, "tls_cert", tls_cert, path);
-    else if (key == "tls_key") take(j, "tls_key", tls_key, path);
-    else if (key == "landmark_model") take(j, "landmark_model", landmark_model, path);
-    else if (key == "gone_timeout_s") take(j, "gone_timeout_s", gone_timeout_s, path);
-    else if (key == "max_push_frame_bytes") take(j, "max_push_frame_bytes", max_push_frame_bytes, path);
-    else if (key == "max_push_fps") take(j, "max_push_fps", max_push_fps, path);
-    else if (key == "texture_size") take(j, "texture_size", texture_size, path);
-    else if (key == "method") take(j, "method", method, path);
-    else throw Error("config '" + path + "': unknown key '" + key + "'");
+    const DaemonOption* option = renamed_key(key);
+    for (const DaemonOption& o : daemon_options())
+      if (config_key(o) == key) option = &o;
+    if (option == nullptr)
+      throw Error("config '" + path + "': unknown key '" + key + "' (valid keys: " + valid_keys() + ")");
+    std::visit([&](auto member) { take(value, key, this->*member, path); }, option->field);
   }
 }
 
 void DaemonConfig::check() const {
   if (tls_cert.empty() != tls_key.empty()) throw Error("--tls-cert and --tls-key go together");
-  if (!(gone_timeout_s > 0)) throw Error("gone_timeout_s must be positive");
-  if (!(max_push_fps > 0)) throw Error("max_push_fps must be positive");
-  if (max_push_frame_bytes == 0) throw Error("max_push_frame_bytes must be positive");
-  if (texture_size < 0 || (texture_size > 0 && texture_size < 64)) throw Error("texture_size must be 0 or at least 64");
+  if (!(gone_timeout_s > 0)) throw Error("--gone-timeout must be positive");
+  if (!(give_up_after_s >= 0)) throw Error("--give-up-after must be 0 (never) or positive");
+  if (!(max_push_fps > 0)) throw Error("--max-push-fps must be positive");
+  if (max_push_frame_bytes == 0) throw Error("--max-push-frame-bytes must be positive");
+  if (texture_size < 0 || (texture_size > 0 && texture_size < 64))
+    throw Error("--texture-size must be 0 or at least 64");
   parse_shape_method(method);  // throws naming the valid ones
 }
 
-std::string default_source() { return "file:" + data_path("samples/head_turn.avi") + "?realtime=1&loop=1"; }
+std::string default_source() {
+  return "file:" + data_path("samples/head_turn.avi") + "?realtime=1&loop=1&loop_gap=4";
+}
 
 std::string read_token_file(const std::string& path) {
   std::ifstream in(path);

@@ -1,9 +1,12 @@
 #pragma once
 // headcastd's settings: defaults, then an optional JSON config file, then flags (each
-// later one wins). The JSON keys are the flag names without dashes, e.g.
+// later one wins). Flags and config keys come from one table (daemon_options()), so the
+// key of every flag is its name with '_' for '-', e.g.
 //   {"source": "v4l2:/dev/video0", "listen": "0.0.0.0:50051", "out_dir": "/var/lib/headcast",
-//    "token_file": "/etc/headcast/token", "gone_timeout_s": 3, "method": "robust-fit"}
+//    "token_file": "/etc/headcast/token", "gone_timeout": 3, "method": "robust-fit"}
 #include <string>
+#include <variant>
+#include <vector>
 
 namespace headcast::service {
 
@@ -11,25 +14,44 @@ struct DaemonConfig {
   std::string source;                   // empty: default_source()
   std::string listen = "127.0.0.1:50051";
   std::string db;                       // empty: default_database_path() (built on first use)
+  bool build_db = false;                // build a missing explicitly named db instead of failing
   std::string out_dir;                  // empty: finished avatars only in memory
   std::string token_file;               // empty: no authentication
   std::string tls_cert, tls_key;        // both or neither
   std::string landmark_model;           // empty: dlib's default model
   double gone_timeout_s = 2.0;          // a face absent this long ends the session
+  double give_up_after_s = 0;           // no frame for this long: exit 1 (0: retry forever)
   size_t max_push_frame_bytes = 2 << 20;
   double max_push_fps = 60;
   int texture_size = 2048;              // face texture side; 0: untextured avatars
   std::string method = "robust-fit";    // shape method (core/shape/shape_methods.h)
 
   // Merges the keys of a JSON object file over this. Throws headcast::Error naming the
-  // file and the key on a missing file, bad JSON, an unknown key or a wrongly typed value.
+  // file and the key on a missing file, bad JSON, an unknown key (listing the valid ones)
+  // or a wrongly typed value.
   void merge_json_file(const std::string& path);
   // Throws Error on inconsistent settings (one of tls_cert/tls_key, bad numbers).
   void check() const;
 };
 
+// One setting as a flag (--gone-timeout) and as a config key (gone_timeout).
+struct DaemonOption {
+  const char* flag;  // without the leading "--"
+  const char* help;
+  std::variant<std::string DaemonConfig::*, double DaemonConfig::*, size_t DaemonConfig::*, int DaemonConfig::*,
+               bool DaemonConfig::*>
+      field;
+};
+
+// Every setting, in --help order. main() makes the flags from it, merge_json_file() the keys.
+const std::vector<DaemonOption>& daemon_options();
+// The config key of an option: its flag with '_' for '-'.
+std::string config_key(const DaemonOption& option);
+
 // The bundled sample video (data/samples/head_turn.avi: a rendered person who holds
-// still, then turns to +-40 degrees) as a looping real-time virtual camera.
+// still, then turns to +-40 degrees) as a looping real-time virtual camera, with an empty
+// room between loops long enough (4 s > the default gone timeout) for each pass to end as
+// a finished session.
 std::string default_source();
 
 // The token in a token file (surrounding whitespace trimmed). Throws Error if it is

@@ -1,8 +1,14 @@
 #include "service/log.h"
 
+#include <grpc/support/log.h>
+
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <ctime>
+#include <string>
+
+#include "capture/ffmpeg_log.h"
 
 namespace headcast::service {
 namespace {
@@ -16,7 +22,29 @@ const char* name(LogLevel l) {
   }
   return "?";
 }
+// A TLS handshake that failed because one side speaks plaintext reads as OpenSSL noise.
+const char* tls_hint(const char* message) {
+  if (std::strstr(message, "Handshake failed") &&
+      (std::strstr(message, "wrong version number") || std::strstr(message, "WRONG_VERSION_NUMBER") ||
+       std::strstr(message, "http request") || std::strstr(message, "HTTP_REQUEST")))
+    return " (a plaintext client at a TLS daemon? clients need --tls-ca)";
+  return "";
+}
+
+void grpc_log_line(gpr_log_func_args* args) {
+  const LogLevel level = args->severity == GPR_LOG_SEVERITY_ERROR  ? LogLevel::kError
+                         : args->severity == GPR_LOG_SEVERITY_INFO ? LogLevel::kInfo
+                                                                   : LogLevel::kDebug;
+  log(level, "grpc: %s%s", args->message, tls_hint(args->message));
+}
+
 }  // namespace
+
+void route_grpc_log() { gpr_set_log_function(grpc_log_line); }
+
+void route_ffmpeg_log() {
+  capture::route_ffmpeg_log([](const std::string& line) { log(LogLevel::kWarn, "ffmpeg: %s", line.c_str()); });
+}
 
 void set_log_level(LogLevel level) { g_level = static_cast<int>(level); }
 

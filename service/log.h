@@ -10,6 +10,12 @@ namespace headcast::service {
 enum class LogLevel { kDebug, kInfo, kWarn, kError };
 
 void set_log_level(LogLevel level);
+// gRPC's own messages (e.g. "E1217 12:00:00.000 ... Handshake failed") as our lines, at
+// the matching level, instead of gRPC's own format on stderr.
+void route_grpc_log();
+// FFmpeg's messages (OpenCV's network and file readers), warnings and errors only, as
+// WARN lines, at most a few per minute.
+void route_ffmpeg_log();
 void log(LogLevel level, const char* format, ...) __attribute__((format(printf, 2, 3)));
 
 #define HC_LOG_INFO(...) ::headcast::service::log(::headcast::service::LogLevel::kInfo, __VA_ARGS__)

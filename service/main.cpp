@@ -17,7 +17,31 @@ void block_signals(sigset_t& set) {
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGUSR1);  // wakes the waiter when the daemon stops by itself
   pthread_sigmask(SIG_BLOCK, &set, nullptr);  // before any thread starts: all inherit it
+}
+
+// The flags, from the same table as the config file's keys (daemon_config.h), each with
+// its default in --help.
+void add_options(CLI::App& app, headcast::service::DaemonConfig& c) {
+  for (const headcast::service::DaemonOption& o : headcast::service::daemon_options()) {
+    const std::string name = std::string("--") + o.flag;
+    std::visit(
+        [&](auto member) {
+          using T = std::remove_reference_t<decltype(c.*member)>;
+          if constexpr (std::is_same_v<T, bool>) {
+            app.add_flag(name, c.*member, o.help);
+          } else {
+            CLI::Option* opt = app.add_option(name, c.*member, o.help);
+            if constexpr (std::is_same_v<T, std::string>) {
+              if (!(c.*member).empty()) opt->capture_default_str();
+            } else {
+              opt->capture_default_str();
+            }
+          }
+        },
+        o.field);
+  }
 }
 
 }  // namespace
@@ -28,23 +52,12 @@ int main(int argc, char** argv) {
   DaemonConfig c;
   std::string config_file;
   bool verbose = false;
-  app.add_option("--config", config_file, "JSON config file (keys as the flags, with '_': out_dir, ...)");
-  app.add_option("--source", c.source, "Camera URI (default: the bundled sample as a looping virtual camera)");
-  app.add_option("--listen", c.listen, "gRPC address (host:port; port 0 picks one)");
-  app.add_option("--db", c.db, "Head database cache (default: $HEADCAST_DB or data/cache/heads-217.hcdb)");
-  app.add_option("--out-dir", c.out_dir, "Write each finished avatar here as <session>.glb");
-  app.add_option("--token-file", c.token_file, "Require 'authorization: Bearer <token>' with this file's token");
-  app.add_option("--tls-cert", c.tls_cert, "PEM certificate chain (with --tls-key)");
-  app.add_option("--tls-key", c.tls_key, "PEM private key");
-  app.add_option("--landmark-model", c.landmark_model, "dlib 68-point shape predictor file");
-  app.add_option("--gone-timeout", c.gone_timeout_s, "Seconds without a face that end a session");
-  app.add_option("--max-push-frame-bytes", c.max_push_frame_bytes, "Largest JPEG PushFrames accepts");
-  app.add_option("--max-push-fps", c.max_push_fps, "Highest PushFrames frame rate");
-  app.add_option("--texture-size", c.texture_size, "Face texture size in texels (0: no textures)");
-  app.add_option("--method", c.method,
-                 "Shape method: mean, regions, fit, regions-fit or robust-fit (default; docs/EVALUATION.md). "
-                 "mean, regions and regions-fit load the head database (--db)");
+  app.add_option("--config", config_file,
+                 "JSON config file: keys are the flags with '_' for '-' (out_dir, gone_timeout, ...); flags win");
+  add_options(app, c);
   app.add_flag("-v,--verbose", verbose, "Debug logging");
+  app.footer("Logs: one line per event on stderr (UTC). Stop with SIGTERM/SIGINT: the live session is finished "
+             "and written first. API: proto/headcast/v1/headcast.proto; see service/README.md.");
   try {
     // The config file first, so that flags given as well override its values.
     for (int i = 1; i + 1 < argc; ++i)
@@ -57,9 +70,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (verbose) headcast::service::set_log_level(headcast::service::LogLevel::kDebug);
+  headcast::service::route_grpc_log();
+  headcast::service::route_ffmpeg_log();
 
   sigset_t signals;
   block_signals(signals);
+  bool gave_up = false;
   try {
     headcast::service::Daemon daemon(c);
     std::printf("headcastd listening on port %d\n", daemon.port());
@@ -67,10 +83,13 @@ int main(int argc, char** argv) {
     std::thread waiter([&] {
       int sig = 0;
       sigwait(&signals, &sig);
+      if (sig == SIGUSR1) return;  // our own wake-up after the daemon gave up on its camera
       HC_LOG_INFO("received %s", sig == SIGTERM ? "SIGTERM" : "SIGINT");
       daemon.shutdown();
     });
     daemon.wait();
+    gave_up = daemon.gave_up();
+    if (gave_up) pthread_kill(waiter.native_handle(), SIGUSR1);
     waiter.join();
   } catch (const headcast::Error& e) {
     std::fprintf(stderr, "headcastd: error: %s\n", e.what());
@@ -79,5 +98,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "headcastd: internal error: %s\n", e.what());
     return 3;
   }
-  return 0;
+  return gave_up ? 1 : 0;
 }

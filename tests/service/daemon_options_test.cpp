@@ -1,0 +1,68 @@
+// headcastd's flags and config keys come from one table: each key is its flag's name with
+// '_' for '-', and an unknown key's error lists them all.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+
+#include "core/common/error.h"
+#include "service/daemon_config.h"
+
+namespace headcast::service {
+namespace {
+
+TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
+  // The documented flags (service/README.md), in --help order.
+  const std::vector<std::string> flags = {"source",        "listen",         "method",       "db",
+                                          "build-db",      "out-dir",        "token-file",   "tls-cert",
+                                          "tls-key",       "landmark-model", "gone-timeout", "give-up-after",
+                                          "max-push-frame-bytes", "max-push-fps", "texture-size"};
+  ASSERT_EQ(daemon_options().size(), flags.size());
+  for (size_t i = 0; i < flags.size(); ++i) {
+    EXPECT_EQ(daemon_options()[i].flag, flags[i]);
+    std::string key = flags[i];
+    std::replace(key.begin(), key.end(), '-', '_');
+    EXPECT_EQ(config_key(daemon_options()[i]), key);
+  }
+}
+
+TEST(DaemonOptions, EachKeySetsItsSetting) {
+  const std::string path = ::testing::TempDir() + "/headcastd_keys.json";
+  std::ofstream(path) << R"({"gone_timeout": 4.5, "give_up_after": 30, "build_db": true, "out_dir": "/srv/a",
+                            "max_push_frame_bytes": 1000, "texture_size": 0, "tls_cert": "c.pem"})";
+  DaemonConfig c;
+  c.merge_json_file(path);
+  EXPECT_EQ(c.gone_timeout_s, 4.5);
+  EXPECT_EQ(c.give_up_after_s, 30);
+  EXPECT_TRUE(c.build_db);
+  EXPECT_EQ(c.out_dir, "/srv/a");
+  EXPECT_EQ(c.max_push_frame_bytes, 1000u);
+  EXPECT_EQ(c.texture_size, 0);
+  EXPECT_EQ(c.tls_cert, "c.pem");
+}
+
+TEST(DaemonOptions, AnUnknownKeyListsTheValidOnes) {
+  const std::string path = ::testing::TempDir() + "/headcastd_typo.json";
+  std::ofstream(path) << R"({"outdir": "/srv/a"})";
+  DaemonConfig c;
+  try {
+    c.merge_json_file(path);
+    FAIL() << "an unknown key must be an error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("unknown key 'outdir'"), std::string::npos) << m;
+    for (const DaemonOption& o : daemon_options())
+      EXPECT_NE(m.find(config_key(o)), std::string::npos) << config_key(o) << " missing in: " << m;
+  }
+}
+
+TEST(DaemonOptions, ABadGiveUpAfterIsRefused) {
+  DaemonConfig c;
+  c.give_up_after_s = -1;
+  EXPECT_THROW(c.check(), Error);
+  c.give_up_after_s = 0;
+  EXPECT_NO_THROW(c.check());
+}
+
+}  // namespace
+}  // namespace headcast::service
