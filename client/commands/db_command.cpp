@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "client/command_registry.h"
+#include "client/commands/progress.h"
 #include "core/database/database_cache.h"
 #include "core/database/head_importer.h"
 #include "core/database/head_sampler.h"
@@ -20,9 +21,16 @@ struct DbBuildOptions {
   std::string output;
 };
 
+// HeadDatabase::build takes a plain function: the bar lives here.
+Progress& progress_bar() {
+  static Progress p;
+  return p;
+}
+
 void progress(int done, int total) {
-  if (done % 20 == 0 || done == total) std::fprintf(stderr, "\rrendered %d/%d heads", done, total);
-  if (done == total) std::fprintf(stderr, "\n");
+  progress_bar().update("rendered " + std::to_string(done) + "/" + std::to_string(total) + " heads", done, total,
+                        done == total);
+  if (done == total) progress_bar().done();
 }
 
 void run_db_build(const DbBuildOptions& o) {
@@ -48,7 +56,9 @@ CommandRegistrar registrar([](CLI::App& app) {
       ->check(CLI::Range(3, 100000))
       ->capture_default_str();
   build->add_option("--seed", opts->seed, "Seed of the sampled heads")->capture_default_str();
-  build->add_option("-o,--output", opts->output, "Cache file to write")->capture_default_str();
+  build->add_option("-o,--output", opts->output, "Cache file to write (the default is where the daemon and "
+                                                  "`reconstruct` look: $HEADCAST_DB or data/cache/heads-217.hcdb)")
+      ->capture_default_str();
   build->callback([opts] { run_db_build(*opts); });
 });
 

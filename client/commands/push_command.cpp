@@ -1,60 +1,107 @@
 // headcast push VIDEO --to ADDR: plays a video (or an image folder) into a headcastd's
-// PushFrames at its own frame rate, as a phone app would, and reports the daemon's
-// per-frame answers (refused frames are listed; the stream goes on).
+// PushFrames, as a phone app would: at the video's own frame rate (an image folder at
+// --fps), never faster than --max-fps, and never faster than the daemon accepts: the
+// first frame the daemon refuses as over its rate limit tells the limit (the ack names
+// it), and from then on frames go out below it. Progress on stderr (a bar on a terminal),
+// a summary on stdout, and exit code 1 when any frame was refused.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
+#include "capture/ffmpeg_log.h"
 #include "capture/frame_source.h"
 #include "client/command_registry.h"
+#include "client/commands/grpc_client.h"
+#include "client/commands/progress.h"
 #include "core/common/error.h"
 #include "headcast/v1/headcast.grpc.pb.h"
-#include "service/wire/client_channel.h"
 
 namespace headcast::cli {
 namespace {
 
 namespace v1 = headcast::v1;
+using Clock = std::chrono::steady_clock;
+
+// Refusals printed one by one before they are only counted (the summary has them all).
+constexpr int kRefusalsShown = 3;
+// Below the daemon's limit by this factor: frames arrive with jitter.
+constexpr double kRateMargin = 0.8;
 
 struct PushOptions {
   std::string video, address;
   wire::ClientOptions client;
   int quality = 85;
+  double fps = 10;      // image folders
+  double max_fps = 0;   // 0: no cap of our own
   bool loop = false;
 };
 
 // A plain path plays as a real-time file (or image folder); a URI is used as given.
 std::string source_uri(const PushOptions& o) {
   if (o.video.find(':') != std::string::npos) return o.video;
-  const std::string q = std::string("?realtime=1") + (o.loop ? "&loop=1" : "");
-  if (std::filesystem::is_directory(o.video)) return "images:" + o.video + (o.loop ? "?loop=1" : "");
-  return "file:" + o.video + q;
+  if (std::filesystem::is_directory(o.video))
+    return "images:" + o.video + "?fps=" + std::to_string(static_cast<int>(std::max(1.0, o.fps))) +
+           (o.loop ? "&loop=1" : "");
+  return "file:" + o.video + "?realtime=1" + (o.loop ? "&loop=1" : "");
 }
 
+// "frame dropped: over the rate limit of 5.000000 fps" -> 5; 0 if the message has none.
+double rate_limit_in(const std::string& message) {
+  const std::string key = "rate limit of ";
+  const size_t at = message.find(key);
+  return at == std::string::npos ? 0 : std::atof(message.c_str() + at + key.size());
+}
+
+// What the acks said so far; written by the ack thread, read by the sender.
+struct AckTally {
+  std::atomic<uint64_t> accepted{0}, refused{0}, over_rate{0};
+  std::atomic<double> daemon_fps{0};  // learned from a rate refusal
+};
+
 void run_push(const PushOptions& o) {
+  capture::route_ffmpeg_log([](const std::string& line) { std::fprintf(stderr, "headcast: ffmpeg: %s\n", line.c_str()); });
   auto source = capture::open_frame_source(source_uri(o));
   auto stub = v1::Headcast::NewStub(wire::make_channel(o.address, o.client));
   auto ctx = wire::make_context(o.client);
   auto stream = stub->PushFrames(ctx.get());
-  std::atomic<uint64_t> ok{0}, refused{0};
+  AckTally tally;
+  std::mutex print_mutex;
+  Progress progress;
   std::thread acks([&] {
     v1::FrameAck ack;
     while (stream->Read(&ack)) {
       if (ack.code() == 0) {
-        ++ok;
-      } else {
-        ++refused;
-        std::fprintf(stderr, "headcast: frame %llu refused (code %d): %s\n",
-                     static_cast<unsigned long long>(ack.sequence()), ack.code(), ack.message().c_str());
+        ++tally.accepted;
+        continue;
+      }
+      const uint64_t n = ++tally.refused;
+      if (const double limit = rate_limit_in(ack.message()); limit > 0) {
+        ++tally.over_rate;
+        tally.daemon_fps = limit;
+      }
+      if (n <= kRefusalsShown) {
+        std::lock_guard<std::mutex> lock(print_mutex);
+        progress.done();
+        std::fprintf(stderr, "headcast: frame %llu refused (code %d): %s%s\n",
+                     static_cast<unsigned long long>(ack.sequence()), ack.code(), ack.message().c_str(),
+                     n == kRefusalsShown ? " (further refusals are only counted)" : "");
       }
     }
   });
   uint64_t sent = 0;
+  Clock::time_point last_sent{};
   capture::Frame f;
   while (!source->finished()) {
+    // The slowest of our cap and the daemon's limit; a real-time source meanwhile drops
+    // the frames we skip, like a camera.
+    double fps = o.max_fps;
+    if (const double d = tally.daemon_fps; d > 0) fps = fps > 0 ? std::min(fps, d * kRateMargin) : d * kRateMargin;
+    if (fps > 0 && sent > 0) std::this_thread::sleep_until(last_sent + std::chrono::duration<double>(1.0 / fps));
     if (!source->read(f, std::chrono::milliseconds(500))) continue;
     std::vector<uint8_t> jpeg;
     if (!cv::imencode(".jpg", f.bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, o.quality})) continue;
@@ -62,15 +109,30 @@ void run_push(const PushOptions& o) {
     msg.set_jpeg(jpeg.data(), jpeg.size());
     msg.set_sequence(f.sequence);
     msg.set_timestamp_us(f.timestamp_us);
+    last_sent = Clock::now();
     if (!stream->Write(msg)) break;  // the daemon ended the call; Finish() says why
     ++sent;
+    std::lock_guard<std::mutex> lock(print_mutex);
+    progress.update("pushed " + std::to_string(sent) + " frames: " + std::to_string(tally.accepted) + " accepted, " +
+                    std::to_string(tally.refused) + " refused");
   }
   stream->WritesDone();
   acks.join();
+  progress.done();
   const grpc::Status s = stream->Finish();
   std::printf("pushed %llu frames: %llu accepted, %llu refused\n", static_cast<unsigned long long>(sent),
-              static_cast<unsigned long long>(ok.load()), static_cast<unsigned long long>(refused.load()));
-  if (!s.ok()) throw Error("push: " + s.error_message() + " (code " + std::to_string(s.error_code()) + ")");
+              static_cast<unsigned long long>(tally.accepted.load()),
+              static_cast<unsigned long long>(tally.refused.load()));
+  if (tally.over_rate > 0)
+    std::printf("%llu over the daemon's rate limit of %.0f fps; later frames went at %.1f fps (--max-fps sets a "
+                "lower rate from the start)\n",
+                static_cast<unsigned long long>(tally.over_rate.load()), tally.daemon_fps.load(),
+                tally.daemon_fps.load() * kRateMargin);
+  std::fflush(stdout);
+  if (!s.ok()) throw Error(grpc_error("push", s, o.client));
+  if (tally.refused > 0)
+    throw Error("push: the daemon refused " + std::to_string(tally.refused) + " of " + std::to_string(sent) +
+                " frames");
 }
 
 CommandRegistrar registrar([](CLI::App& app) {
@@ -78,10 +140,15 @@ CommandRegistrar registrar([](CLI::App& app) {
   auto* cmd = app.add_subcommand("push", "Play a video into a headcastd as its camera (PushFrames), like a phone");
   cmd->add_option("video", o->video, "Video file, image folder or frame-source URI")->required();
   cmd->add_option("--to", o->address, "headcastd address, host:port")->required();
-  cmd->add_option("--token-file", o->client.token_file, "Bearer token file (default: $HEADCAST_TOKEN)");
-  cmd->add_option("--tls-ca", o->client.tls_ca, "PEM CA certificates: connect with TLS");
+  add_client_options(cmd, o->client);
   cmd->add_option("--quality", o->quality, "JPEG quality")->check(CLI::Range(10, 100))->capture_default_str();
+  cmd->add_option("--fps", o->fps, "Frame rate of an image folder")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  cmd->add_option("--max-fps", o->max_fps, "Never push faster than this (default: the video's rate, below the "
+                                           "daemon's limit once it has refused a frame for it)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--loop", o->loop, "Play the video again and again (until interrupted)");
+  cmd->footer("Exit code: 0 when every frame was accepted, 1 when the daemon refused any (the summary says why) "
+              "or the connection failed.");
   cmd->callback([o] { run_push(*o); });
 });
 

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "capture/ffmpeg_log.h"
 #include "capture/frame_source.h"
 #include "client/command_registry.h"
 #include "core/common/error.h"
@@ -35,6 +36,7 @@ struct Options {
   bool json_lines = false;
   bool landmarks = false;
   long frames = 0;  // 0: no limit
+  double give_up_after_s = 0;  // 0: wait for a live source forever
 };
 
 // A live source that delivers nothing for this long is reported (and waited for).
@@ -97,6 +99,7 @@ void print_frame_text(const TrackedFace& t) {
 }
 
 void run(const Options& opt) {
+  capture::route_ffmpeg_log([](const std::string& line) { std::fprintf(stderr, "headcast: ffmpeg: %s\n", line.c_str()); });
   const std::unique_ptr<capture::FrameSource> source = capture::open_frame_source(opt.source);
   const FaceModel model = FaceModel::load_default();
   FaceTracker tracker(make_dlib_landmark_detector(opt.model_path),
@@ -107,9 +110,16 @@ void run(const Options& opt) {
   long done = 0;
   std::string reported_error;
   capture::Frame frame;
+  auto last_frame = std::chrono::steady_clock::now();
   while (opt.frames <= 0 || done < opt.frames) {
     if (!source->read(frame, kReadTimeout)) {
       if (source->finished()) break;
+      if (opt.give_up_after_s > 0 &&
+          std::chrono::steady_clock::now() - last_frame > std::chrono::duration<double>(opt.give_up_after_s)) {
+        const std::string why = source->last_error();
+        throw Error("no frame from " + opt.source + " for " + std::to_string(static_cast<int>(opt.give_up_after_s)) +
+                    " s (--give-up-after)" + (why.empty() ? "" : ": " + why));
+      }
       // A live source that is down is retried by capture; say why once per new reason.
       const std::string why = source->last_error();
       if (!why.empty() && why != reported_error) {
@@ -119,6 +129,7 @@ void run(const Options& opt) {
       continue;
     }
     reported_error.clear();
+    last_frame = std::chrono::steady_clock::now();
     const TrackedFace t = tracker.track(frame.bgr, frame.timestamp_us, frame.sequence);
     const std::vector<SelectedFrame> events = selector.offer(frame.bgr, t);
     if (opt.json_lines) {
@@ -162,6 +173,10 @@ const CommandRegistrar registrar([](CLI::App& app) {
                 "One JSON object per line: {\"event\":\"frame\",...} per frame and "
                 "{\"event\":\"slot\",\"slot\",\"yaw\",\"score\",\"sequence\"} per slot event");
   cmd->add_option("--frames", opt->frames, "Stop after N frames (default: the source's end)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--give-up-after", opt->give_up_after_s,
+                  "Exit with an error when the source delivered no frame for this many seconds (default: wait "
+                  "for a live camera forever)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--landmarks", opt->landmarks, "Include the 68 landmarks in --json-lines output");
   cmd->add_option("--model", opt->model_path,

@@ -5,12 +5,15 @@
 // expression morph targets, which the live stream does not carry) replaces it via GetAvatar.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "client/command_registry.h"
+#include "client/commands/grpc_client.h"
 #include "core/common/binary_io.h"
 #include "core/common/error.h"
 #include "core/io/glb_writer.h"
@@ -28,15 +31,6 @@ struct WatchOptions {
   wire::ClientOptions client;
   bool skip_texture = false, json = false, exit_when_finished = false, no_rig = false;
 };
-
-std::string grpc_error(const char* what, const grpc::Status& s) {
-  static const char* names[] = {"OK", "CANCELLED", "UNKNOWN", "INVALID_ARGUMENT", "DEADLINE_EXCEEDED", "NOT_FOUND",
-                                "ALREADY_EXISTS", "PERMISSION_DENIED", "RESOURCE_EXHAUSTED", "FAILED_PRECONDITION",
-                                "ABORTED", "OUT_OF_RANGE", "UNIMPLEMENTED", "INTERNAL", "UNAVAILABLE", "DATA_LOSS",
-                                "UNAUTHENTICATED"};
-  const int c = s.error_code();
-  return std::string(what) + ": " + (c >= 0 && c <= 16 ? names[c] : "?") + ": " + s.error_message();
-}
 
 int64_t unix_us() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -72,6 +66,7 @@ class Watcher {
     else if (o_.encoding == "int16") req.set_encoding(v1::INT16);
     else req.set_encoding(v1::INT16_DELTA);
     ctx_ = wire::make_context(o_.client);
+    subscribed_us_ = unix_us();
     auto reader = stub_->Subscribe(ctx_.get(), req);
     v1::AvatarUpdate u;
     bool done = false;
@@ -81,7 +76,7 @@ class Watcher {
     }
     if (done) ctx_->TryCancel();
     const grpc::Status s = reader->Finish();
-    if (!done && !s.ok()) throw Error(grpc_error("watch", s));
+    if (!done && !s.ok()) throw Error(grpc_error("watch", s, o_.client));
     // One session: the daemon sent its final state, then ended the stream.
     if (!o_.session.empty() && m_.finished && m_.mesh_version > 0 && !o_.no_rig) fetch_rig();
   }
@@ -98,20 +93,20 @@ class Watcher {
       case v1::AvatarUpdate::kTopology:
         m_.topology = wire::topology_from_proto(u.topology());
         m_.positions = m_.topology->base_positions_m;
-        event("topology", "\"positions\":" + std::to_string(m_.topology->num_positions()) +
-                              ",\"bytes\":" + std::to_string(u.ByteSizeLong()));
+        event("topology", {{"positions", m_.topology->num_positions()}, {"bytes", u.ByteSizeLong()}});
         return false;
       case v1::AvatarUpdate::kMesh: {
         if (!m_.topology) throw Error("watch: a mesh update came before the topology");
         m_.positions = wire::decode_positions(wire::positions_from_proto(u.mesh()), m_.topology->base_positions_m,
                                               m_.topology->num_positions());
         m_.mesh_version = u.mesh().version();
-        const double latency_ms = (unix_us() - u.mesh().ready_unix_us()) / 1e3;
         write_glb_file();
-        char extra[160];
-        std::snprintf(extra, sizeof extra, "\"version\":%llu,\"bytes\":%zu,\"latency_ms\":%.2f",
-                      static_cast<unsigned long long>(m_.mesh_version), u.ByteSizeLong(), latency_ms);
-        event("mesh", extra);
+        // latency_ms: this version was made ready on the daemon -> received here. A
+        // version that was ready before we subscribed (the current state, sent first to a
+        // late subscriber) measures how old it is, not the delivery: it is age_ms instead.
+        const double ms = std::round((unix_us() - u.mesh().ready_unix_us()) / 10.0) / 100.0;
+        const bool catch_up = u.mesh().ready_unix_us() < subscribed_us_;
+        event("mesh", {{"version", m_.mesh_version}, {"bytes", u.ByteSizeLong()}, {catch_up ? "age_ms" : "latency_ms", ms}});
         return false;
       }
       case v1::AvatarUpdate::kTexture: {
@@ -124,8 +119,7 @@ class Watcher {
             MaterialTexture{c.material(), ExportTexture{c.mime(), {m_.texture_parts.begin(), m_.texture_parts.end()}}};
         m_.texture_version = c.version();
         if (m_.mesh_version > 0) write_glb_file();
-        event("texture", "\"version\":" + std::to_string(c.version()) + ",\"material\":\"" + c.material() +
-                             "\",\"bytes\":" + std::to_string(c.total_size()));
+        event("texture", {{"version", c.version()}, {"material", c.material()}, {"bytes", c.total_size()}});
         return false;
       }
       case v1::AvatarUpdate::kStatus: return on_status(u.status());
@@ -134,10 +128,9 @@ class Watcher {
   }
 
   bool on_status(const v1::SessionStatus& s) {
-    std::string slots;
-    int filled = 0;
+    nlohmann::ordered_json slots = nlohmann::ordered_json::array();
     for (const v1::SlotStatus& slot : s.slots())
-      if (slot.filled()) ++filled, slots += std::string(slots.empty() ? "" : ",") + "\"" + v1::Slot_Name(slot.slot()) + "\"";
+      if (slot.filled()) slots.push_back(v1::Slot_Name(slot.slot()));
     const bool finished = s.state() == v1::FINISHED || s.state() == v1::DISCARDED;
     if (s.state() == v1::LIVE) m_.seen_live = true;
     if (finished && !m_.seen_live && o_.session.empty()) {
@@ -146,9 +139,10 @@ class Watcher {
       return false;
     }
     m_.finished = finished;
-    event("status", "\"state\":\"" + v1::SessionState_Name(s.state()) + "\",\"slots\":[" + slots +
-                        "],\"mesh_version\":" + std::to_string(s.mesh_version()) + ",\"message\":\"" + s.message() +
-                        "\"");
+    event("status", {{"state", v1::SessionState_Name(s.state())},
+                     {"slots", slots},
+                     {"mesh_version", s.mesh_version()},
+                     {"message", s.message()}});
     if (!o_.session.empty()) return false;  // the daemon ends the stream after the final state
     if (s.state() == v1::FINISHED && s.mesh_version() > 0 && !o_.no_rig) fetch_rig();
     return finished && o_.exit_when_finished;
@@ -173,20 +167,34 @@ class Watcher {
     v1::AvatarChunk c;
     while (reader->Read(&c)) glb += c.data();
     const grpc::Status s = reader->Finish();
-    if (!s.ok()) throw Error(grpc_error("watch: GetAvatar", s));
+    if (!s.ok()) throw Error(grpc_error("watch: GetAvatar", s, o_.client));
     write_file_atomic(path(), glb.data(), glb.size());
     m_.rig = true;
-    event("avatar", "\"bytes\":" + std::to_string(glb.size()) + ",\"path\":\"" + path() + "\"");
+    event("avatar", {{"bytes", glb.size()}, {"path", path()}});
   }
 
   std::string path() const { return (std::filesystem::path(o_.out) / (m_.id + ".glb")).string(); }
 
-  void event(const char* kind, const std::string& fields) {
+  // --json: one complete JSON object per line; otherwise one readable line per event.
+  void event(const char* kind, const nlohmann::ordered_json& fields) {
     if (o_.json) {
-      std::printf("{\"event\":\"%s\",\"session\":\"%s\",%s,\"total_bytes\":%zu}\n", kind, m_.id.c_str(),
-                  fields.c_str(), bytes_);
+      nlohmann::ordered_json j = {{"event", kind}, {"session", m_.id}};
+      for (const auto& [key, value] : fields.items()) j[key] = value;
+      j["total_bytes"] = bytes_;
+      std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
     } else {
-      std::printf("[%s] %-8s %s (received %.1f KB)\n", m_.id.c_str(), kind, fields.c_str(), bytes_ / 1024.0);
+      std::string text;
+      for (const auto& [key, value] : fields.items()) {
+        std::string v = value.is_string() ? value.get<std::string>() : value.dump();
+        if (value.is_string() && v.find(' ') != std::string::npos) v = "\"" + v + "\"";
+        if (key == "slots") {
+          v.clear();
+          for (const auto& slot : value) v += (v.empty() ? "" : ",") + slot.get<std::string>();
+          if (v.empty()) v = "none";
+        }
+        text += (text.empty() ? "" : "  ") + key + " " + v;
+      }
+      std::printf("[%s] %-8s %s  (received %.1f KB)\n", m_.id.c_str(), kind, text.c_str(), bytes_ / 1024.0);
     }
     std::fflush(stdout);
   }
@@ -196,6 +204,7 @@ class Watcher {
   std::unique_ptr<grpc::ClientContext> ctx_;
   SessionMirror m_;
   size_t bytes_ = 0;
+  int64_t subscribed_us_ = 0;
 };
 
 CommandRegistrar registrar([](CLI::App& app) {
@@ -207,10 +216,14 @@ CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("--encoding", o->encoding, "Mesh positions: int16-delta (smallest), int16 or float32")
       ->check(CLI::IsMember({"int16-delta", "int16", "float32"}))
       ->capture_default_str();
-  cmd->add_option("--token-file", o->client.token_file, "Bearer token file (default: $HEADCAST_TOKEN)");
-  cmd->add_option("--tls-ca", o->client.tls_ca, "PEM CA certificates: connect with TLS");
+  add_client_options(cmd, o->client);
   cmd->add_flag("--skip-texture", o->skip_texture, "Geometry only");
-  cmd->add_flag("--json", o->json, "Progress as JSON lines");
+  cmd->add_flag("--json", o->json,
+                "One JSON object per line: {\"event\":\"topology\"|\"mesh\"|\"texture\"|\"status\"|\"avatar\","
+                "\"session\",...,\"total_bytes\"}");
+  cmd->footer("mesh events: latency_ms is the time from the version being ready on the daemon to its arrival here "
+              "(both clocks: keep them in sync across machines); the state a late subscriber is sent first carries "
+              "age_ms instead (how old that version is), as it was ready before the subscription.");
   cmd->add_flag("--exit-when-finished", o->exit_when_finished, "Exit after the first session finishes");
   cmd->add_flag("--no-rig", o->no_rig, "Do not fetch the full rig (GetAvatar) when a session finishes");
   cmd->callback([o] { Watcher(*o).run(); });

@@ -36,6 +36,7 @@ std::shared_ptr<grpc::Channel> make_channel(const std::string& address, const Cl
     grpc::SslCredentialsOptions ssl;
     ssl.pem_root_certs = read_all(o.tls_ca, "CA file");
     creds = grpc::SslCredentials(ssl);
+    if (!o.tls_server_name.empty()) args.SetSslTargetNameOverride(o.tls_server_name);
   }
   return grpc::CreateCustomChannel(address, creds, args);
 }
