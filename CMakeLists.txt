@@ -74,3 +74,8 @@ target_link_libraries(method_eval PRIVATE headcast_eval)
 # (see the tool's header).
 add_executable(make_head_turn_video tools/make_head_turn_video.cpp)
 target_link_libraries(make_head_turn_video PRIVATE headcast_core)
+
+# Cuts the bundled side stills data/samples/left.jpg and right.jpg (+ side_stills.json, their
+# true pose) out of the sample video (see the tool's header).
+add_executable(cut_side_stills tools/cut_side_stills.cpp)
+target_link_libraries(cut_side_stills PRIVATE headcast_core)
