@@ -41,12 +41,16 @@ struct PushOptions {
   bool loop = false;
 };
 
-// A plain path plays as a real-time file (or image folder); a URI is used as given.
+bool is_image_folder(const PushOptions& o) {
+  return o.video.find(':') == std::string::npos && std::filesystem::is_directory(o.video);
+}
+
+// A plain path plays as a real-time file (frames we are too slow for are skipped, as a
+// camera's would be); an image folder gives every still, paced here (--fps); a URI is used
+// as given.
 std::string source_uri(const PushOptions& o) {
   if (o.video.find(':') != std::string::npos) return o.video;
-  if (std::filesystem::is_directory(o.video))
-    return "images:" + o.video + "?fps=" + std::to_string(static_cast<int>(std::max(1.0, o.fps))) +
-           (o.loop ? "&loop=1" : "");
+  if (is_image_folder(o)) return "images:" + o.video + (o.loop ? "?loop=1" : "");
   return "file:" + o.video + "?realtime=1" + (o.loop ? "&loop=1" : "");
 }
 
@@ -95,11 +99,12 @@ void run_push(const PushOptions& o) {
   });
   uint64_t sent = 0;
   Clock::time_point last_sent{};
+  const double own_fps = is_image_folder(o) ? (o.max_fps > 0 ? std::min(o.fps, o.max_fps) : o.fps) : o.max_fps;
   capture::Frame f;
   while (!source->finished()) {
     // The slowest of our cap and the daemon's limit; a real-time source meanwhile drops
     // the frames we skip, like a camera.
-    double fps = o.max_fps;
+    double fps = own_fps;
     if (const double d = tally.daemon_fps; d > 0) fps = fps > 0 ? std::min(fps, d * kRateMargin) : d * kRateMargin;
     if (fps > 0 && sent > 0) std::this_thread::sleep_until(last_sent + std::chrono::duration<double>(1.0 / fps));
     if (!source->read(f, std::chrono::milliseconds(500))) continue;
@@ -142,7 +147,7 @@ CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("--to", o->address, "headcastd address, host:port")->required();
   add_client_options(cmd, o->client);
   cmd->add_option("--quality", o->quality, "JPEG quality")->check(CLI::Range(10, 100))->capture_default_str();
-  cmd->add_option("--fps", o->fps, "Frame rate of an image folder")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  cmd->add_option("--fps", o->fps, "Frame rate of an image folder (every still is sent)")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   cmd->add_option("--max-fps", o->max_fps, "Never push faster than this (default: the video's rate, below the "
                                            "daemon's limit once it has refused a frame for it)")
       ->check(CLI::PositiveNumber);
