@@ -11,4 +11,13 @@ BUILD_DIR=${BUILD_DIR:-build}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target headcast headcastd
 mkdir -p out/avatars
+cat >&2 <<EOF_HELP
+headcast: starting headcastd. Each pass of the sample video is one visitor; about 2 s after
+the face has gone, the finished, rigged avatar (GLB, 53 morph targets) is written to
+out/avatars/<session>.glb. In another terminal:
+  $BUILD_DIR/client/headcast sessions 127.0.0.1:50051         # sessions and their avatar files
+  $BUILD_DIR/client/headcast stats 127.0.0.1:50051            # counters
+  $BUILD_DIR/client/headcast watch 127.0.0.1:50051 --out out/live   # the avatar live
+Stop with Ctrl-C (the live session is finished and written first).
+EOF_HELP
 exec "$BUILD_DIR"/service/headcastd --out-dir out/avatars "$@"

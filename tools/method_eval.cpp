@@ -38,6 +38,18 @@ void print_landmark_stats(const eval::SetReport& r) {
   std::printf("\n");
 }
 
+void print_usage() {
+  std::printf(
+      "method_eval: every shape method on held-out in-model and out-of-model heads (docs/EVALUATION.md)\n\n"
+      "  method_eval [--in-model N] [--out-of-model N] [--videos N] [--no-texture]\n"
+      "              [--methods mean,regions,fit,regions-fit,robust-fit] [--stills DIR] [--quiet]\n"
+      "  diagnostics and tuning: [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
+      "              [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
+      "              [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats] [--in-model-seed N]\n"
+      "              [--out-of-model-seed N] [--no-morph]\n\n"
+      "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,6 +68,10 @@ int main(int argc, char** argv) {
         if (i + 1 >= argc) throw Error(a + " needs a value");
         return argv[++i];
       };
+      if (a == "--help" || a == "-h") {
+        print_usage();
+        return 0;
+      }
       if (a == "--in-model") in_model = std::stoi(value());
       else if (a == "--out-of-model") out_of_model = std::stoi(value());
       else if (a == "--videos") o.selection_subjects = std::stoi(value());
@@ -92,7 +108,7 @@ int main(int argc, char** argv) {
       } else {
         throw Error("unknown option '" + a +
                     "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --methods LIST, --stills DIR, "
-                    "--quiet)");
+                    "--quiet; --help for all)");
       }
     }
     const FaceModel model = FaceModel::load_default();
