@@ -1,6 +1,9 @@
 // `headcast landmarks IMAGE... [--json] [--model PATH]`: faces, their 68 landmarks and
-// head pose in each image. A bad image is reported on stderr and skipped, so one broken
-// file in a batch does not hide the results of the others; the exit code is still 1.
+// head pose in each image. Exit code 1 when an image cannot be read or shows no face (each
+// named on stderr). The text output goes on past a bad image, so one broken file in a batch
+// does not hide the results of the others; the JSON is all or nothing: complete (every
+// image read, those without a face with "faces":[]) or absent when an image could not be
+// read, so a consumer never parses a document that silently lacks an image.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -66,7 +69,7 @@ void run(const Options& opt) {
   const LandmarkModelPoints model = LandmarkModelPoints::from_model(FaceModel::load_default());
 
   nlohmann::ordered_json images = nlohmann::ordered_json::array();
-  int failed = 0;
+  int failed = 0, faceless = 0;
   for (const std::string& path : opt.images) {
     std::vector<Face> faces;
     try {
@@ -79,7 +82,10 @@ void run(const Options& opt) {
       ++failed;
       continue;
     }
-    if (faces.empty()) std::fprintf(stderr, "headcast: warning: no face found in %s\n", path.c_str());
+    if (faces.empty()) {
+      std::fprintf(stderr, "headcast: error: no face found in %s\n", path.c_str());
+      ++faceless;
+    }
     if (opt.json) {
       nlohmann::ordered_json entry;
       entry["image"] = path;
@@ -90,7 +96,7 @@ void run(const Options& opt) {
       print_text(path, faces);
     }
   }
-  if (opt.json) {
+  if (opt.json && failed == 0) {
     nlohmann::ordered_json out;
     out["images"] = std::move(images);
     // File names need not be UTF-8; JSON must be, so bad bytes become U+FFFD.
@@ -99,7 +105,7 @@ void run(const Options& opt) {
   }
   std::fflush(stdout);
   // Each failure was already reported; RuntimeError makes CLI11 exit(1) without more text.
-  if (failed > 0) throw CLI::RuntimeError(1);
+  if (failed > 0 || faceless > 0) throw CLI::RuntimeError(1);
 }
 
 const CommandRegistrar registrar([](CLI::App& app) {
@@ -109,7 +115,7 @@ const CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("images", opt->images, "Image files (JPEG, PNG, ...)")->required();
   cmd->add_flag("--json", opt->json,
                 "Print {\"images\":[{\"image\",\"faces\":[{\"box\",\"landmarks\",\"yaw\","
-                "\"pitch\",\"roll\"}]}]} on stdout");
+                "\"pitch\",\"roll\"}]}]} on stdout: every image, or nothing if one could not be read");
   cmd->add_option("--model", opt->model_path,
                   "dlib 68-point shape predictor (default: $HEADCAST_LANDMARK_MODEL or "
                   "/usr/share/dlib/shape_predictor_68_face_landmarks.dat)");

@@ -104,14 +104,15 @@ TEST_F(LandmarksCli, TextSummaryByDefault) {
   EXPECT_NE(r.out.find("yaw "), std::string::npos) << r.out;
 }
 
-TEST_F(LandmarksCli, NoFaceGivesAnEmptyListAndAWarning) {
+// Issue 17: "no face" is an error (README: non-zero exit); the JSON is still complete.
+TEST_F(LandmarksCli, NoFaceGivesAnEmptyListAndAnErrorExit) {
   const std::string img = no_face_image();
   const Result r = run("--json " + quoted(img));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.exit_code, 1) << r.err;
   const auto j = nlohmann::ordered_json::parse(r.out);
   EXPECT_EQ(j["images"][0]["faces"], nlohmann::ordered_json::array());
   EXPECT_EQ(r.out, "{\"images\":[{\"image\":\"" + img + "\",\"faces\":[]}]}\n");
-  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("error: no face found in"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(img), std::string::npos) << r.err;
 }
 
@@ -126,18 +127,21 @@ TEST_F(LandmarksCli, ABadFileIsOneLineNamingItAndExitsNonZero) {
   }
 }
 
-TEST_F(LandmarksCli, SeveralImagesReportEachBadOneAndPrintTheRest) {
+// Issue 17: JSON is complete or absent: with an unreadable image there is none (never a
+// document that silently lacks an image); the text output still shows the readable ones.
+TEST_F(LandmarksCli, SeveralImagesReportEachBadOneAndPrintNoPartialJson) {
   const std::string good = no_face_image();
   std::ofstream(path("notes.txt")) << "not an image\n";
   const Result r = run("--json " + quoted(path("missing.jpg")) + " " + quoted(good) + " " +
                        quoted(path("notes.txt")));
   EXPECT_EQ(r.exit_code, 1);
-  const auto j = nlohmann::ordered_json::parse(r.out);
-  ASSERT_EQ(j["images"].size(), 1u);
-  EXPECT_EQ(j["images"][0]["image"], good);
+  EXPECT_EQ(r.out, "") << "no partial JSON";
   EXPECT_NE(r.err.find("missing.jpg"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("notes.txt"), std::string::npos) << r.err;
-  EXPECT_EQ(count_lines(r.err), 3) << "two errors and the no-face warning:\n" << r.err;
+  EXPECT_EQ(count_lines(r.err), 3) << "two errors and the no-face error:\n" << r.err;
+  const Result text = run(quoted(path("missing.jpg")) + " " + quoted(kFacePhoto));
+  EXPECT_EQ(text.exit_code, 1);
+  EXPECT_NE(text.out.find(kFacePhoto + ": 6 faces"), std::string::npos) << text.out;
 }
 
 TEST_F(LandmarksCli, AMissingModelIsAClearError) {
