@@ -1,9 +1,9 @@
 #pragma once
 // FFmpeg (used through OpenCV's videoio for files, http:// and rtsp://) prints its own
-// messages on stderr: an unreachable camera gives a couple of lines per reconnect attempt,
-// forever. route_ffmpeg_log() sends them to the caller's log instead, warnings and errors
-// only, and at most kFfmpegLinesPerWindow per kFfmpegWindow (a camera that is down retries every 2 s) (the rest are counted and the
-// count is reported once the window has passed).
+// messages on stderr: an unreachable camera gives a line per reconnect attempt (every 2 s),
+// forever. route_ffmpeg_log() sends them to the caller's log instead, at the level OpenCV
+// set for FFmpeg (errors; warnings at most), and at most kFfmpegLinesPerWindow per
+// kFfmpegWindow (the rest are counted, and the count is reported when the window has passed).
 //
 // Why av_log_set_callback and not OpenCV's log level: OpenCV's level only governs its own
 // messages; FFmpeg's go through libavutil's logger, which OpenCV leaves at FFmpeg's default
