@@ -11,10 +11,12 @@ extern "C" {
 
 namespace headcast::capture {
 
-std::vector<std::string> LogRateLimiter::offer(const std::string& line, std::chrono::steady_clock::time_point now) {
+std::vector<std::string> LogRateLimiter::offer(const std::string& line,
+                                               std::chrono::steady_clock::time_point now) {
   std::vector<std::string> out;
   if (!started_ || now - window_start_ >= window_) {
-    if (suppressed_ > 0) out.push_back("(" + std::to_string(suppressed_) + " more lines suppressed)");
+    if (suppressed_ > 0)
+      out.push_back("(" + std::to_string(suppressed_) + " more lines suppressed)");
     started_ = true;
     window_start_ = now;
     in_window_ = 0;

@@ -31,7 +31,8 @@ class LogRateLimiter {
  public:
   LogRateLimiter(int lines_per_window, std::chrono::steady_clock::duration window)
       : limit_(lines_per_window), window_(window) {}
-  std::vector<std::string> offer(const std::string& line, std::chrono::steady_clock::time_point now);
+  std::vector<std::string> offer(const std::string& line,
+                                 std::chrono::steady_clock::time_point now);
 
  private:
   int limit_;

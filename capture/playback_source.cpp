@@ -5,7 +5,9 @@
 namespace headcast::capture {
 
 PlaybackSource::PlaybackSource(std::unique_ptr<FrameReader> reader, PlaybackOptions options)
-    : reader_(std::move(reader)), options_(options), fps_(reader_->fps()),
+    : reader_(std::move(reader)),
+      options_(options),
+      fps_(reader_->fps()),
       period_(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / fps_))),
       gap_frames_(options.loop ? static_cast<uint64_t>(options.loop_gap_s * fps_ + 0.5) : 0) {}
 
@@ -59,7 +61,7 @@ bool PlaybackSource::decode_next(bool skip_only) {
   if (skip_only) return true;
   cv::Mat bgr;
   if (current_is_gap_) {
-    if (frame_size_.empty()) return false;  // nothing was decoded yet to match
+    if (frame_size_.empty()) return false;                     // nothing was decoded yet to match
     bgr = cv::Mat(frame_size_, CV_8UC3, cv::Scalar(0, 0, 0));  // fresh: consumers may keep frames
   } else if (!reader_->retrieve(bgr) || bgr.empty()) {
     stats_.corrupt++;

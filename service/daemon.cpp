@@ -45,13 +45,16 @@ std::string why_cannot_listen(const std::string& listen) {
   if (colon == std::string::npos) return "expected host:port";
   std::string host = listen.substr(0, colon);
   const std::string port = listen.substr(colon + 1);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
   hints.ai_flags = AI_PASSIVE;
   addrinfo* found = nullptr;
-  if (const int rc = getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found); rc != 0)
+  if (const int rc =
+          getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found);
+      rc != 0)
     return gai_strerror(rc);
   std::string why = "gRPC refused it";
   for (addrinfo* a = found; a != nullptr; a = a->ai_next) {
@@ -87,13 +90,16 @@ void check_out_dir(const std::string& dir) {
 // default cache is built on first use, as documented.
 std::optional<HeadDatabase> database_for(const DaemonConfig& c, const FaceModel& model) {
   if (!shape_method_needs_database(parse_shape_method(c.method))) {
-    if (!c.db.empty()) HC_LOG_WARN("--db '%s' is not used: method %s needs no database", c.db.c_str(), c.method.c_str());
+    if (!c.db.empty())
+      HC_LOG_WARN("--db '%s' is not used: method %s needs no database", c.db.c_str(),
+                  c.method.c_str());
     return std::nullopt;
   }
   if (!c.db.empty() && !c.build_db && !std::filesystem::exists(c.db))
     throw Error("--db '" + c.db + "' does not exist (build it with `headcast db build -o " + c.db +
                 "`, or add --build-db to build it now)");
-  return load_or_build_database(model, c.db.empty() ? default_database_path() : c.db, /*verbose=*/true);
+  return load_or_build_database(model, c.db.empty() ? default_database_path() : c.db,
+                                /*verbose=*/true);
 }
 
 }  // namespace
@@ -164,10 +170,12 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   builder.SetMaxReceiveMessageSize(
       static_cast<int>(std::clamp<size_t>(4 * config.max_push_frame_bytes, size_t{16} << 20, size_t{1} << 30)));
   server_ = builder.BuildAndStart();
-  if (!server_ || port_ == 0) throw Error("cannot listen on '" + config.listen + "': " + why_cannot_listen(config.listen));
+  if (!server_ || port_ == 0)
+    throw Error("cannot listen on '" + config.listen + "': " + why_cannot_listen(config.listen));
   server_->GetHealthCheckService()->SetServingStatus("headcast.v1.Headcast", true);
   parts_->pipeline.start();
-  if (config.give_up_after_s > 0) watchdog_ = std::thread([this, s = config.give_up_after_s] { watch_for_frames(s); });
+  if (config.give_up_after_s > 0)
+    watchdog_ = std::thread([this, s = config.give_up_after_s] { watch_for_frames(s); });
   HC_LOG_INFO("listening on %s (port %d)%s%s; source %s", config.listen.c_str(), port_,
               config.tls_cert.empty() ? "" : ", TLS", config.token_file.empty() ? "" : ", token required",
               parts_->pipeline.source_description().c_str());
@@ -190,7 +198,8 @@ void Daemon::watch_for_frames(double give_up_after_s) {
   uint64_t last_count = parts_->stats.frames_captured;
   Clock::time_point last_frame = Clock::now();
   std::unique_lock<std::mutex> lock(watchdog_mutex_);
-  while (!watchdog_cv_.wait_for(lock, std::chrono::milliseconds(200), [this] { return watchdog_stop_; })) {
+  while (!watchdog_cv_.wait_for(lock, std::chrono::milliseconds(200),
+                                [this] { return watchdog_stop_; })) {
     const uint64_t count = parts_->stats.frames_captured;
     if (count != last_count) {
       last_count = count;

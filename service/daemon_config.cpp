@@ -39,25 +39,33 @@ std::string valid_keys() {
 const std::vector<DaemonOption>& daemon_options() {
   using C = DaemonConfig;
   static const std::vector<DaemonOption> options = {
-      {"source", "Camera URI: v4l2:/dev/video0, http://phone:8080/video, rtsp://..., file:clip.mp4?loop=1, "
-                 "images:DIR (default: the bundled sample as a looping virtual camera)",
+      {"source",
+       "Camera URI: v4l2:/dev/video0, http://phone:8080/video, rtsp://..., file:clip.mp4?loop=1, "
+       "images:DIR (default: the bundled sample as a looping virtual camera)",
        &C::source},
       {"listen", "gRPC address, host:port (port 0 picks one)", &C::listen},
-      {"method", "Shape method: mean, regions, fit, regions-fit or robust-fit (docs/EVALUATION.md); mean, regions "
-                 "and regions-fit load the head database (--db)",
+      {"method",
+       "Shape method: mean, regions, fit, regions-fit or robust-fit (docs/EVALUATION.md); mean, "
+       "regions and regions-fit load the head database (--db)",
        &C::method},
-      {"db", "Head database cache (default: $HEADCAST_DB or data/cache/heads-217.hcdb, built there if missing); "
-             "a --db that does not exist is an error unless --build-db",
+      {"db",
+       "Head database cache (default: $HEADCAST_DB or data/cache/heads-217.hcdb, built there if "
+       "missing); a --db that does not exist is an error unless --build-db",
        &C::db},
       {"build-db", "Build the --db file if it does not exist (~5 s, 79 MB)", &C::build_db},
-      {"out-dir", "Write each finished avatar here as <session>.glb (checked for writing at start)", &C::out_dir},
-      {"token-file", "Require 'authorization: Bearer <token>' with this file's token", &C::token_file},
-      {"tls-cert", "PEM certificate chain (with --tls-key; scripts/make-cert.sh makes one)", &C::tls_cert},
+      {"out-dir", "Write each finished avatar here as <session>.glb (checked for writing at start)",
+       &C::out_dir},
+      {"token-file", "Require 'authorization: Bearer <token>' with this file's token",
+       &C::token_file},
+      {"tls-cert", "PEM certificate chain (with --tls-key; scripts/make-cert.sh makes one)",
+       &C::tls_cert},
       {"tls-key", "PEM private key", &C::tls_key},
-      {"landmark-model", "dlib 68-point shape predictor file (default: $HEADCAST_LANDMARK_MODEL or Debian's)",
+      {"landmark-model",
+       "dlib 68-point shape predictor file (default: $HEADCAST_LANDMARK_MODEL or Debian's)",
        &C::landmark_model},
       {"gone-timeout", "Seconds without a face that end a session", &C::gone_timeout_s},
-      {"give-up-after", "Exit (code 1) when the camera delivered no frame for this many seconds (0: retry forever)",
+      {"give-up-after",
+       "Exit (code 1) when the camera delivered no frame for this many seconds (0: retry forever)",
        &C::give_up_after_s},
       {"max-push-frame-bytes", "Largest JPEG PushFrames accepts", &C::max_push_frame_bytes},
       {"max-push-fps", "Highest PushFrames frame rate", &C::max_push_fps},
@@ -88,7 +96,8 @@ void DaemonConfig::merge_json_file(const std::string& path) {
     for (const DaemonOption& o : daemon_options())
       if (config_key(o) == key) option = &o;
     if (option == nullptr)
-      throw Error("config '" + path + "': unknown key '" + key + "' (valid keys: " + valid_keys() + ")");
+      throw Error("config '" + path + "': unknown key '" + key + "' (valid keys: " + valid_keys() +
+                  ")");
     std::visit([&](auto member) { take(value, key, this->*member, path); }, option->field);
   }
 }

@@ -38,8 +38,8 @@ struct DaemonConfig {
 struct DaemonOption {
   const char* flag;  // without the leading "--"
   const char* help;
-  std::variant<std::string DaemonConfig::*, double DaemonConfig::*, size_t DaemonConfig::*, int DaemonConfig::*,
-               bool DaemonConfig::*>
+  std::variant<std::string DaemonConfig::*, double DaemonConfig::*, size_t DaemonConfig::*,
+               int DaemonConfig::*, bool DaemonConfig::*>
       field;
 };
 

@@ -25,8 +25,9 @@ const char* name(LogLevel l) {
 // A TLS handshake that failed because one side speaks plaintext reads as OpenSSL noise.
 const char* tls_hint(const char* message) {
   if (std::strstr(message, "Handshake failed") &&
-      (std::strstr(message, "wrong version number") || std::strstr(message, "WRONG_VERSION_NUMBER") ||
-       std::strstr(message, "http request") || std::strstr(message, "HTTP_REQUEST")))
+      (std::strstr(message, "wrong version number") ||
+       std::strstr(message, "WRONG_VERSION_NUMBER") || std::strstr(message, "http request") ||
+       std::strstr(message, "HTTP_REQUEST")))
     return " (a plaintext client at a TLS daemon? clients need --tls-ca)";
   return "";
 }
@@ -43,7 +44,8 @@ void grpc_log_line(gpr_log_func_args* args) {
 void route_grpc_log() { gpr_set_log_function(grpc_log_line); }
 
 void route_ffmpeg_log() {
-  capture::route_ffmpeg_log([](const std::string& line) { log(LogLevel::kWarn, "ffmpeg: %s", line.c_str()); });
+  capture::route_ffmpeg_log(
+      [](const std::string& line) { log(LogLevel::kWarn, "ffmpeg: %s", line.c_str()); });
 }
 
 void set_log_level(LogLevel level) { g_level = static_cast<int>(level); }

@@ -17,7 +17,7 @@ void block_signals(sigset_t& set) {
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
   sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGUSR1);  // wakes the waiter when the daemon stops by itself
+  sigaddset(&set, SIGUSR1);                   // wakes the waiter when the daemon stops by itself
   pthread_sigmask(SIG_BLOCK, &set, nullptr);  // before any thread starts: all inherit it
 }
 
@@ -53,11 +53,13 @@ int main(int argc, char** argv) {
   std::string config_file;
   bool verbose = false;
   app.add_option("--config", config_file,
-                 "JSON config file: keys are the flags with '_' for '-' (out_dir, gone_timeout, ...); flags win");
+                 "JSON config file: keys are the flags with '_' for '-' (out_dir, gone_timeout, "
+                 "...); flags win");
   add_options(app, c);
   app.add_flag("-v,--verbose", verbose, "Debug logging");
-  app.footer("Logs: one line per event on stderr (UTC). Stop with SIGTERM/SIGINT: the live session is finished "
-             "and written first. API: proto/headcast/v1/headcast.proto; see service/README.md.");
+  app.footer(
+      "Logs: one line per event on stderr (UTC). Stop with SIGTERM/SIGINT: the live session is "
+      "finished and written first. API: proto/headcast/v1/headcast.proto; see service/README.md.");
   try {
     // The config file first, so that flags given as well override its values.
     for (int i = 1; i + 1 < argc; ++i)

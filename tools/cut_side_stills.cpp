@@ -28,10 +28,12 @@ Pick nearest(const nlohmann::json& frames, double target_yaw) {
   Pick best;
   double best_cost = 1e9;
   for (const auto& f : frames) {
-    const double cost = std::abs(f["yaw"].get<double>() - target_yaw) + 0.1 * std::abs(f["pitch"].get<double>());
+    const double cost =
+        std::abs(f["yaw"].get<double>() - target_yaw) + 0.1 * std::abs(f["pitch"].get<double>());
     if (cost < best_cost) {
       best_cost = cost;
-      best = {f["index"].get<int>(), f["yaw"].get<double>(), f["pitch"].get<double>(), f["roll"].get<double>()};
+      best = {f["index"].get<int>(), f["yaw"].get<double>(), f["pitch"].get<double>(),
+              f["roll"].get<double>()};
     }
   }
   return best;
@@ -51,22 +53,24 @@ int main(int argc, char** argv) {
   std::vector<cv::Mat> frames;
   for (cv::Mat f; video.read(f);) frames.push_back(f.clone());
   if (frames.size() != meta["frames"].size()) {
-    std::fprintf(stderr, "cut_side_stills: the video has %zu frames, head_turn.json %zu\n", frames.size(),
-                 meta["frames"].size());
+    std::fprintf(stderr, "cut_side_stills: the video has %zu frames, head_turn.json %zu\n",
+                 frames.size(), meta["frames"].size());
     return 1;
   }
   nlohmann::ordered_json out;
   out["generator"] = "tools/cut_side_stills";
   out["source"] = meta["video"];
   out["conventions"] = meta["conventions"];
-  for (const auto& [name, target] : {std::pair<const char*, double>{"left", -30.0}, {"right", 30.0}}) {
+  for (const auto& [name, target] :
+       {std::pair<const char*, double>{"left", -30.0}, {"right", 30.0}}) {
     const Pick p = nearest(meta["frames"], target);
     const std::string file = std::string(name) + ".jpg";
     if (!cv::imwrite(dir + "/" + file, frames[p.index], {cv::IMWRITE_JPEG_QUALITY, 90})) {
       std::fprintf(stderr, "cut_side_stills: cannot write %s/%s\n", dir.c_str(), file.c_str());
       return 1;
     }
-    out[name] = {{"file", file}, {"frame", p.index}, {"yaw", p.yaw}, {"pitch", p.pitch}, {"roll", p.roll}};
+    out[name] = {
+        {"file", file}, {"frame", p.index}, {"yaw", p.yaw}, {"pitch", p.pitch}, {"roll", p.roll}};
     std::printf("%s: frame %d, true yaw %.2f, pitch %.2f\n", file.c_str(), p.index, p.yaw, p.pitch);
   }
   std::ofstream(dir + "/side_stills.json") << out.dump(1) << "\n";

@@ -40,13 +40,15 @@ void print_landmark_stats(const eval::SetReport& r) {
 
 void print_usage() {
   std::printf(
-      "method_eval: every shape method on held-out in-model and out-of-model heads (docs/EVALUATION.md)\n\n"
+      "method_eval: every shape method on held-out in-model and out-of-model heads\n"
+      "(docs/EVALUATION.md)\n\n"
       "  method_eval [--in-model N] [--out-of-model N] [--videos N] [--no-texture]\n"
-      "              [--methods mean,regions,fit,regions-fit,robust-fit] [--stills DIR] [--quiet]\n"
-      "  diagnostics and tuning: [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
-      "              [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
-      "              [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats] [--in-model-seed N]\n"
-      "              [--out-of-model-seed N] [--no-morph]\n\n"
+      "      [--methods mean,regions,fit,regions-fit,robust-fit] [--stills DIR] [--quiet]\n"
+      "  diagnostics and tuning:\n"
+      "      [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
+      "      [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
+      "      [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats]\n"
+      "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n\n"
       "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
 }
 
@@ -107,8 +109,8 @@ int main(int argc, char** argv) {
         for (std::string m; std::getline(list, m, ',');) o.methods.push_back(parse_shape_method(m));
       } else {
         throw Error("unknown option '" + a +
-                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --methods LIST, --stills DIR, "
-                    "--quiet; --help for all)");
+                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, "
+                    "--methods LIST, --stills DIR, --quiet; --help for all)");
       }
     }
     const FaceModel model = FaceModel::load_default();

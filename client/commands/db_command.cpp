@@ -28,8 +28,8 @@ Progress& progress_bar() {
 }
 
 void progress(int done, int total) {
-  progress_bar().update("rendered " + std::to_string(done) + "/" + std::to_string(total) + " heads", done, total,
-                        done == total);
+  progress_bar().update("rendered " + std::to_string(done) + "/" + std::to_string(total) + " heads",
+                        done, total, done == total);
   if (done == total) progress_bar().done();
 }
 
@@ -56,8 +56,10 @@ CommandRegistrar registrar([](CLI::App& app) {
       ->check(CLI::Range(3, 100000))
       ->capture_default_str();
   build->add_option("--seed", opts->seed, "Seed of the sampled heads")->capture_default_str();
-  build->add_option("-o,--output", opts->output, "Cache file to write (the default is where the daemon and "
-                                                  "`reconstruct` look: $HEADCAST_DB or data/cache/heads-217.hcdb)")
+  build
+      ->add_option("-o,--output", opts->output,
+                   "Cache file to write (the default is where the daemon and "
+                   "`reconstruct` look: $HEADCAST_DB or data/cache/heads-217.hcdb)")
       ->capture_default_str();
   build->callback([opts] { run_db_build(*opts); });
 });

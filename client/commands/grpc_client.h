@@ -19,10 +19,11 @@ namespace headcast::cli {
 void add_client_options(CLI::App* cmd, wire::ClientOptions& o);
 
 // "what: UNAVAILABLE: Socket closed (hint: ...)".
-std::string grpc_error(const std::string& what, const grpc::Status& s, const wire::ClientOptions& o);
+std::string grpc_error(const std::string& what, const grpc::Status& s,
+                       const wire::ClientOptions& o);
 
 // A context for a unary call, with the token and a deadline.
-std::unique_ptr<grpc::ClientContext> unary_context(const wire::ClientOptions& o,
-                                                   std::chrono::seconds deadline = std::chrono::seconds(10));
+std::unique_ptr<grpc::ClientContext> unary_context(
+    const wire::ClientOptions& o, std::chrono::seconds deadline = std::chrono::seconds(10));
 
 }  // namespace headcast::cli

@@ -113,9 +113,10 @@ const CommandRegistrar registrar([](CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "landmarks", "Find faces, their 68 landmarks (iBUG order) and head pose in images");
   cmd->add_option("images", opt->images, "Image files (JPEG, PNG, ...)")->required();
-  cmd->add_flag("--json", opt->json,
-                "Print {\"images\":[{\"image\",\"faces\":[{\"box\",\"landmarks\",\"yaw\","
-                "\"pitch\",\"roll\"}]}]} on stdout: every image, or nothing if one could not be read");
+  cmd->add_flag(
+      "--json", opt->json,
+      "Print {\"images\":[{\"image\",\"faces\":[{\"box\",\"landmarks\",\"yaw\","
+      "\"pitch\",\"roll\"}]}]} on stdout: every image, or nothing if one could not be read");
   cmd->add_option("--model", opt->model_path,
                   "dlib 68-point shape predictor (default: $HEADCAST_LANDMARK_MODEL or "
                   "/usr/share/dlib/shape_predictor_68_face_landmarks.dat)");

@@ -4,9 +4,9 @@
 // never fill with carriage-return fragments.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <algorithm>
 #include <string>
 
 namespace headcast::cli {
@@ -14,7 +14,8 @@ namespace headcast::cli {
 class Progress {
  public:
   // every: how often a line is printed when stderr is not a terminal.
-  explicit Progress(std::chrono::seconds every = std::chrono::seconds(5)) : tty_(isatty(STDERR_FILENO) == 1), every_(every) {}
+  explicit Progress(std::chrono::seconds every = std::chrono::seconds(5))
+      : tty_(isatty(STDERR_FILENO) == 1), every_(every) {}
   bool tty() const { return tty_; }
 
   // `text` is the whole status ("rendered 40/217 heads"); done and total draw the bar

@@ -36,8 +36,8 @@ struct PushOptions {
   std::string video, address;
   wire::ClientOptions client;
   int quality = 85;
-  double fps = 10;      // image folders
-  double max_fps = 0;   // 0: no cap of our own
+  double fps = 10;     // image folders
+  double max_fps = 0;  // 0: no cap of our own
   bool loop = false;
 };
 
@@ -68,7 +68,9 @@ struct AckTally {
 };
 
 void run_push(const PushOptions& o) {
-  capture::route_ffmpeg_log([](const std::string& line) { std::fprintf(stderr, "headcast: ffmpeg: %s\n", line.c_str()); });
+  capture::route_ffmpeg_log([](const std::string& line) {
+    std::fprintf(stderr, "headcast: ffmpeg: %s\n", line.c_str());
+  });
   auto source = capture::open_frame_source(source_uri(o));
   auto stub = v1::Headcast::NewStub(wire::make_channel(o.address, o.client));
   auto ctx = wire::make_context(o.client);
@@ -92,21 +94,25 @@ void run_push(const PushOptions& o) {
         std::lock_guard<std::mutex> lock(print_mutex);
         progress.done();
         std::fprintf(stderr, "headcast: frame %llu refused (code %d): %s%s\n",
-                     static_cast<unsigned long long>(ack.sequence()), ack.code(), ack.message().c_str(),
+                     static_cast<unsigned long long>(ack.sequence()), ack.code(),
+                     ack.message().c_str(),
                      n == kRefusalsShown ? " (further refusals are only counted)" : "");
       }
     }
   });
   uint64_t sent = 0;
   Clock::time_point last_sent{};
-  const double own_fps = is_image_folder(o) ? (o.max_fps > 0 ? std::min(o.fps, o.max_fps) : o.fps) : o.max_fps;
+  const double own_fps =
+      is_image_folder(o) ? (o.max_fps > 0 ? std::min(o.fps, o.max_fps) : o.fps) : o.max_fps;
   capture::Frame f;
   while (!source->finished()) {
     // The slowest of our cap and the daemon's limit; a real-time source meanwhile drops
     // the frames we skip, like a camera.
     double fps = own_fps;
-    if (const double d = tally.daemon_fps; d > 0) fps = fps > 0 ? std::min(fps, d * kRateMargin) : d * kRateMargin;
-    if (fps > 0 && sent > 0) std::this_thread::sleep_until(last_sent + std::chrono::duration<double>(1.0 / fps));
+    if (const double d = tally.daemon_fps; d > 0)
+      fps = fps > 0 ? std::min(fps, d * kRateMargin) : d * kRateMargin;
+    if (fps > 0 && sent > 0)
+      std::this_thread::sleep_until(last_sent + std::chrono::duration<double>(1.0 / fps));
     if (!source->read(f, std::chrono::milliseconds(500))) continue;
     std::vector<uint8_t> jpeg;
     if (!cv::imencode(".jpg", f.bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, o.quality})) continue;
@@ -118,26 +124,29 @@ void run_push(const PushOptions& o) {
     if (!stream->Write(msg)) break;  // the daemon ended the call; Finish() says why
     ++sent;
     std::lock_guard<std::mutex> lock(print_mutex);
-    progress.update("pushed " + std::to_string(sent) + " frames: " + std::to_string(tally.accepted) + " accepted, " +
+    progress.update("pushed " + std::to_string(sent) +
+                    " frames: " + std::to_string(tally.accepted) + " accepted, " +
                     std::to_string(tally.refused) + " refused");
   }
   stream->WritesDone();
   acks.join();
   progress.done();
   const grpc::Status s = stream->Finish();
-  std::printf("pushed %llu frames: %llu accepted, %llu refused\n", static_cast<unsigned long long>(sent),
+  std::printf("pushed %llu frames: %llu accepted, %llu refused\n",
+              static_cast<unsigned long long>(sent),
               static_cast<unsigned long long>(tally.accepted.load()),
               static_cast<unsigned long long>(tally.refused.load()));
   if (tally.over_rate > 0)
-    std::printf("%llu over the daemon's rate limit of %.0f fps; later frames went at %.1f fps (--max-fps sets a "
-                "lower rate from the start)\n",
-                static_cast<unsigned long long>(tally.over_rate.load()), tally.daemon_fps.load(),
-                tally.daemon_fps.load() * kRateMargin);
+    std::printf(
+        "%llu over the daemon's rate limit of %.0f fps; later frames went at %.1f fps (--max-fps "
+        "sets a lower rate from the start)\n",
+        static_cast<unsigned long long>(tally.over_rate.load()), tally.daemon_fps.load(),
+        tally.daemon_fps.load() * kRateMargin);
   std::fflush(stdout);
   if (!s.ok()) throw Error(grpc_error("push", s, o.client));
   if (tally.refused > 0)
-    throw Error("push: the daemon refused " + std::to_string(tally.refused) + " of " + std::to_string(sent) +
-                " frames");
+    throw Error("push: the daemon refused " + std::to_string(tally.refused) + " of " +
+                std::to_string(sent) + " frames");
 }
 
 CommandRegistrar registrar([](CLI::App& app) {
@@ -147,13 +156,17 @@ CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("--to", o->address, "headcastd address, host:port")->required();
   add_client_options(cmd, o->client);
   cmd->add_option("--quality", o->quality, "JPEG quality")->check(CLI::Range(10, 100))->capture_default_str();
-  cmd->add_option("--fps", o->fps, "Frame rate of an image folder (every still is sent)")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
-  cmd->add_option("--max-fps", o->max_fps, "Never push faster than this (default: the video's rate, below the "
-                                           "daemon's limit once it has refused a frame for it)")
+  cmd->add_option("--fps", o->fps, "Frame rate of an image folder (every still is sent)")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  cmd->add_option("--max-fps", o->max_fps,
+                  "Never push faster than this (default: the video's rate, below the "
+                  "daemon's limit once it has refused a frame for it)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--loop", o->loop, "Play the video again and again (until interrupted)");
-  cmd->footer("Exit code: 0 when every frame was accepted, 1 when the daemon refused any (the summary says why) "
-              "or the connection failed.");
+  cmd->footer(
+      "Exit code: 0 when every frame was accepted, 1 when the daemon refused any (the summary says "
+      "why) or the connection failed.");
   cmd->callback([o] { run_push(*o); });
 });
 

@@ -175,8 +175,9 @@ CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_flag("--no-texture", o->no_texture, "Shape only");
   cmd->add_option("--preview", o->preview, "Also write a PNG with three renders of the result (yaw -30, 0, +30)");
   cmd->add_flag("--no-morph-targets", o->no_morph_targets, "Leave out the 53 ARKit expression morph targets");
-  cmd->footer("Views: either photos, --frontal IMAGE [--left L] [--right R], or --video V (not both). Bundled "
-              "samples: data/samples/frontal.jpg, left.jpg, right.jpg, head_turn.avi.");
+  cmd->footer(
+      "Views: either photos, --frontal IMAGE [--left L] [--right R], or --video V (not both). "
+      "Bundled samples: data/samples/frontal.jpg, left.jpg, right.jpg, head_turn.avi.");
   cmd->callback([o] { run_reconstruct(*o); });
 });
 

@@ -36,25 +36,34 @@ std::string utc(int64_t unix_ms) {
 
 std::string state_name(v1::SessionState s) {
   switch (s) {
-    case v1::LIVE: return "live";
-    case v1::FINISHED: return "finished";
-    case v1::DISCARDED: return "discarded";
-    default: return "?";
+    case v1::LIVE:
+      return "live";
+    case v1::FINISHED:
+      return "finished";
+    case v1::DISCARDED:
+      return "discarded";
+    default:
+      return "?";
   }
 }
 
 nlohmann::ordered_json session_json(const v1::SessionInfo& s) {
-  return {{"session", s.session_id()},          {"state", state_name(s.state())},
-          {"started_unix_ms", s.started_unix_ms()}, {"ended_unix_ms", s.ended_unix_ms()},
-          {"mesh_version", s.mesh_version()},    {"texture_version", s.texture_version()},
-          {"slots_filled", s.slots_filled()},    {"glb_path", s.glb_path()}};
+  return {{"session", s.session_id()},
+          {"state", state_name(s.state())},
+          {"started_unix_ms", s.started_unix_ms()},
+          {"ended_unix_ms", s.ended_unix_ms()},
+          {"mesh_version", s.mesh_version()},
+          {"texture_version", s.texture_version()},
+          {"slots_filled", s.slots_filled()},
+          {"glb_path", s.glb_path()}};
 }
 
 void print_session(const v1::SessionInfo& s) {
-  std::printf("%-22s %-9s %-20s %-20s %5llu %5llu %3d/3  %s\n", s.session_id().c_str(), state_name(s.state()).c_str(),
-              utc(s.started_unix_ms()).c_str(), utc(s.ended_unix_ms()).c_str(),
-              static_cast<unsigned long long>(s.mesh_version()), static_cast<unsigned long long>(s.texture_version()),
-              s.slots_filled(), s.glb_path().empty() ? "-" : s.glb_path().c_str());
+  std::printf("%-22s %-9s %-20s %-20s %5llu %5llu %3d/3  %s\n", s.session_id().c_str(),
+              state_name(s.state()).c_str(), utc(s.started_unix_ms()).c_str(),
+              utc(s.ended_unix_ms()).c_str(), static_cast<unsigned long long>(s.mesh_version()),
+              static_cast<unsigned long long>(s.texture_version()), s.slots_filled(),
+              s.glb_path().empty() ? "-" : s.glb_path().c_str());
 }
 
 v1::ListSessionsResponse list(v1::Headcast::Stub& stub, const SessionsOptions& o) {
@@ -65,13 +74,15 @@ v1::ListSessionsResponse list(v1::Headcast::Stub& stub, const SessionsOptions& o
 }
 
 // The live session, checked against the ID the operator typed (if any).
-void check_live(v1::Headcast::Stub& stub, const SessionsOptions& o, const std::string& id, const char* what) {
+void check_live(v1::Headcast::Stub& stub, const SessionsOptions& o, const std::string& id,
+                const char* what) {
   if (id.empty()) return;
   const v1::ListSessionsResponse sessions = list(stub, o);
   for (const v1::SessionInfo& s : sessions.sessions())
     if (s.state() == v1::LIVE) {
       if (s.session_id() != id)
-        throw Error(std::string(what) + ": '" + id + "' is not the live session (that is '" + s.session_id() + "')");
+        throw Error(std::string(what) + ": '" + id + "' is not the live session (that is '" +
+                    s.session_id() + "')");
       return;
     }
   throw Error(std::string(what) + ": no live session (a finished session cannot be changed)");
@@ -89,13 +100,15 @@ void print_result(const SessionsOptions& o, const char* done, const v1::SessionI
 }
 
 void run_sessions(const SessionsOptions& o) {
-  if (o.do_reset && o.do_finalise) throw Error("sessions: --reset and --finalise exclude each other");
+  if (o.do_reset && o.do_finalise)
+    throw Error("sessions: --reset and --finalise exclude each other");
   auto stub = v1::Headcast::NewStub(wire::make_channel(o.address, o.client));
   if (o.do_finalise || o.do_reset) {
     const char* what = o.do_reset ? "reset" : "finalise";
     check_live(*stub, o, o.do_reset ? o.reset : o.finalise, what);
     v1::SessionInfo info;
-    const auto ctx = unary_context(o.client, std::chrono::seconds(30));  // finalising waits for the avatar
+    const auto ctx =
+        unary_context(o.client, std::chrono::seconds(30));  // finalising waits for the avatar
     const grpc::Status s = o.do_reset ? stub->ResetSession(ctx.get(), {}, &info)
                                       : stub->FinaliseSession(ctx.get(), {}, &info);
     if (!s.ok()) throw Error(grpc_error(what, s, o.client));
@@ -113,16 +126,19 @@ void run_sessions(const SessionsOptions& o) {
     std::printf("no sessions yet (nobody has been in front of the camera)\n");
     return;
   }
-  std::printf("%-22s %-9s %-20s %-20s %5s %5s %5s  %s\n", "session", "state", "started", "ended", "mesh", "tex",
-              "views", "avatar");
+  std::printf("%-22s %-9s %-20s %-20s %5s %5s %5s  %s\n", "session", "state", "started", "ended",
+              "mesh", "tex", "views", "avatar");
   for (const v1::SessionInfo& s : r.sessions()) print_session(s);
 }
 
 CommandRegistrar registrar([](CLI::App& app) {
   auto o = std::make_shared<SessionsOptions>();
-  auto* cmd = app.add_subcommand("sessions", "List a headcastd's sessions; end (--finalise) or discard (--reset) the live one");
+  auto* cmd = app.add_subcommand(
+      "sessions",
+      "List a headcastd's sessions; end (--finalise) or discard (--reset) the live one");
   cmd->add_option("address", o->address, "headcastd address, host:port")->required();
-  cmd->add_option("--finalise", o->finalise, "End the live session now and write its avatar (ID: only if it is that one)")
+  cmd->add_option("--finalise", o->finalise,
+                  "End the live session now and write its avatar (ID: only if it is that one)")
       ->expected(0, 1);
   cmd->add_option("--reset", o->reset, "Discard the live session (ID: only if it is that one)")
       ->expected(0, 1);

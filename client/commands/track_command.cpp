@@ -99,7 +99,9 @@ void print_frame_text(const TrackedFace& t) {
 }
 
 void run(const Options& opt) {
-  capture::route_ffmpeg_log([](const std::string& line) { std::fprintf(stderr, "headcast: ffmpeg: %s\n", line.c_str()); });
+  capture::route_ffmpeg_log([](const std::string& line) {
+    std::fprintf(stderr, "headcast: ffmpeg: %s\n", line.c_str());
+  });
   const std::unique_ptr<capture::FrameSource> source = capture::open_frame_source(opt.source);
   const FaceModel model = FaceModel::load_default();
   FaceTracker tracker(make_dlib_landmark_detector(opt.model_path),
@@ -114,11 +116,12 @@ void run(const Options& opt) {
   while (opt.frames <= 0 || done < opt.frames) {
     if (!source->read(frame, kReadTimeout)) {
       if (source->finished()) break;
-      if (opt.give_up_after_s > 0 &&
-          std::chrono::steady_clock::now() - last_frame > std::chrono::duration<double>(opt.give_up_after_s)) {
+      if (opt.give_up_after_s > 0 && std::chrono::steady_clock::now() - last_frame >
+                                         std::chrono::duration<double>(opt.give_up_after_s)) {
         const std::string why = source->last_error();
-        throw Error("no frame from " + opt.source + " for " + std::to_string(static_cast<int>(opt.give_up_after_s)) +
-                    " s (--give-up-after)" + (why.empty() ? "" : ": " + why));
+        throw Error("no frame from " + opt.source + " for " +
+                    std::to_string(static_cast<int>(opt.give_up_after_s)) + " s (--give-up-after)" +
+                    (why.empty() ? "" : ": " + why));
       }
       // A live source that is down is retried by capture; say why once per new reason.
       const std::string why = source->last_error();
@@ -175,8 +178,8 @@ const CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("--frames", opt->frames, "Stop after N frames (default: the source's end)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--give-up-after", opt->give_up_after_s,
-                  "Exit with an error when the source delivered no frame for this many seconds (default: wait "
-                  "for a live camera forever)")
+                  "Exit with an error when the source delivered no frame for this many seconds "
+                  "(default: wait for a live camera forever)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--landmarks", opt->landmarks, "Include the 68 landmarks in --json-lines output");
   cmd->add_option("--model", opt->model_path,

@@ -93,7 +93,8 @@ class Watcher {
       case v1::AvatarUpdate::kTopology:
         m_.topology = wire::topology_from_proto(u.topology());
         m_.positions = m_.topology->base_positions_m;
-        event("topology", {{"positions", m_.topology->num_positions()}, {"bytes", u.ByteSizeLong()}});
+        event("topology",
+              {{"positions", m_.topology->num_positions()}, {"bytes", u.ByteSizeLong()}});
         return false;
       case v1::AvatarUpdate::kMesh: {
         if (!m_.topology) throw Error("watch: a mesh update came before the topology");
@@ -106,7 +107,9 @@ class Watcher {
         // late subscriber) measures how old it is, not the delivery: it is age_ms instead.
         const double ms = std::round((unix_us() - u.mesh().ready_unix_us()) / 10.0) / 100.0;
         const bool catch_up = u.mesh().ready_unix_us() < subscribed_us_;
-        event("mesh", {{"version", m_.mesh_version}, {"bytes", u.ByteSizeLong()}, {catch_up ? "age_ms" : "latency_ms", ms}});
+        event("mesh", {{"version", m_.mesh_version},
+                       {"bytes", u.ByteSizeLong()},
+                       {catch_up ? "age_ms" : "latency_ms", ms}});
         return false;
       }
       case v1::AvatarUpdate::kTexture: {
@@ -119,7 +122,8 @@ class Watcher {
             MaterialTexture{c.material(), ExportTexture{c.mime(), {m_.texture_parts.begin(), m_.texture_parts.end()}}};
         m_.texture_version = c.version();
         if (m_.mesh_version > 0) write_glb_file();
-        event("texture", {{"version", c.version()}, {"material", c.material()}, {"bytes", c.total_size()}});
+        event("texture",
+              {{"version", c.version()}, {"material", c.material()}, {"bytes", c.total_size()}});
         return false;
       }
       case v1::AvatarUpdate::kStatus: return on_status(u.status());
@@ -181,7 +185,8 @@ class Watcher {
       nlohmann::ordered_json j = {{"event", kind}, {"session", m_.id}};
       for (const auto& [key, value] : fields.items()) j[key] = value;
       j["total_bytes"] = bytes_;
-      std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
+      std::printf("%s\n",
+                  j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
     } else {
       std::string text;
       for (const auto& [key, value] : fields.items()) {
@@ -194,7 +199,8 @@ class Watcher {
         }
         text += (text.empty() ? "" : "  ") + key + " " + v;
       }
-      std::printf("[%s] %-8s %s  (received %.1f KB)\n", m_.id.c_str(), kind, text.c_str(), bytes_ / 1024.0);
+      std::printf("[%s] %-8s %s  (received %.1f KB)\n", m_.id.c_str(), kind, text.c_str(),
+                  bytes_ / 1024.0);
     }
     std::fflush(stdout);
   }
@@ -219,11 +225,14 @@ CommandRegistrar registrar([](CLI::App& app) {
   add_client_options(cmd, o->client);
   cmd->add_flag("--skip-texture", o->skip_texture, "Geometry only");
   cmd->add_flag("--json", o->json,
-                "One JSON object per line: {\"event\":\"topology\"|\"mesh\"|\"texture\"|\"status\"|\"avatar\","
+                "One JSON object per line: "
+                "{\"event\":\"topology\"|\"mesh\"|\"texture\"|\"status\"|\"avatar\","
                 "\"session\",...,\"total_bytes\"}");
-  cmd->footer("mesh events: latency_ms is the time from the version being ready on the daemon to its arrival here "
-              "(both clocks: keep them in sync across machines); the state a late subscriber is sent first carries "
-              "age_ms instead (how old that version is), as it was ready before the subscription.");
+  cmd->footer(
+      "mesh events: latency_ms is the time from the version being ready on the daemon to its "
+      "arrival here (both clocks: keep them in sync across machines); the state a late subscriber "
+      "is sent first carries age_ms instead (how old that version is), as it was ready before the "
+      "subscription.");
   cmd->add_flag("--exit-when-finished", o->exit_when_finished, "Exit after the first session finishes");
   cmd->add_flag("--no-rig", o->no_rig, "Do not fetch the full rig (GetAvatar) when a session finishes");
   cmd->callback([o] { Watcher(*o).run(); });

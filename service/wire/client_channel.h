@@ -11,7 +11,8 @@ namespace headcast::wire {
 struct ClientOptions {
   std::string token_file;  // empty: $HEADCAST_TOKEN if set, else no token
   std::string tls_ca;      // PEM roots: connect with TLS
-  std::string tls_server_name;  // with tls_ca: the name the certificate must carry (default: the host)
+  std::string
+      tls_server_name;  // with tls_ca: the name the certificate must carry (default: the host)
 };
 
 std::shared_ptr<grpc::Channel> make_channel(const std::string& address, const ClientOptions& o);

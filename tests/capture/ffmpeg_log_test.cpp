@@ -15,11 +15,13 @@ TEST(FfmpegLog, AtMostAFewLinesPerWindowThenTheCountOfTheRest) {
   const Clock::time_point t0{};
   std::vector<std::string> out;
   for (int i = 0; i < 10; ++i)
-    for (const std::string& line : limiter.offer("line " + std::to_string(i), t0 + std::chrono::seconds(2 * i)))
+    for (const std::string& line :
+         limiter.offer("line " + std::to_string(i), t0 + std::chrono::seconds(2 * i)))
       out.push_back(line);
   EXPECT_EQ(out, (std::vector<std::string>{"line 0", "line 1", "line 2"}));
   // The next window: the count of the suppressed ones first, then the line.
-  EXPECT_EQ(limiter.offer("late", t0 + 61s), (std::vector<std::string>{"(7 more lines suppressed)", "late"}));
+  EXPECT_EQ(limiter.offer("late", t0 + 61s),
+            (std::vector<std::string>{"(7 more lines suppressed)", "late"}));
   EXPECT_EQ(limiter.offer("again", t0 + 62s), (std::vector<std::string>{"again"}));
 }
 

@@ -32,8 +32,8 @@ TEST(BundledStills, TheirRecordedPoseIsTheVideosTruePoseNearThirtyDegrees) {
 
 TEST(BundledStills, TheDetectorSeesThemTurnedTheWayTheySay) {
   const std::filesystem::path dir = make_test_dir("bundled_stills");
-  const CliResult r = run_headcast("landmarks --json " + shell_quoted(kSamples + "/left.jpg") + " " +
-                                       shell_quoted(kSamples + "/right.jpg"),
+  const CliResult r = run_headcast("landmarks --json " + shell_quoted(kSamples + "/left.jpg") +
+                                       " " + shell_quoted(kSamples + "/right.jpg"),
                                    (dir / "err").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -43,7 +43,8 @@ TEST(BundledStills, TheDetectorSeesThemTurnedTheWayTheySay) {
   for (int i = 0; i < 2; ++i) {
     ASSERT_EQ(j["images"][i]["faces"].size(), 1u) << sides[i];
     // dlib's landmarks on a side view: within 8 degrees of the true yaw (docs/EVALUATION.md).
-    EXPECT_NEAR(j["images"][i]["faces"][0]["yaw"].get<double>(), stills[sides[i]]["yaw"].get<double>(), 8.0)
+    EXPECT_NEAR(j["images"][i]["faces"][0]["yaw"].get<double>(),
+                stills[sides[i]]["yaw"].get<double>(), 8.0)
         << sides[i];
   }
 }
@@ -51,11 +52,12 @@ TEST(BundledStills, TheDetectorSeesThemTurnedTheWayTheySay) {
 TEST(BundledStills, TheThreePhotoQuickStartCommandWorks) {
   const std::filesystem::path dir = make_test_dir("bundled_stills_reconstruct");
   const std::string glb = (dir / "head3.glb").string();
-  const CliResult r = run_headcast("reconstruct --frontal " + shell_quoted(kSamples + "/frontal.jpg") + " --left " +
-                                       shell_quoted(kSamples + "/left.jpg") + " --right " +
-                                       shell_quoted(kSamples + "/right.jpg") + " -o " + shell_quoted(glb) +
-                                       " --texture-size 512",
-                                   (dir / "err").string());
+  const CliResult r =
+      run_headcast("reconstruct --frontal " + shell_quoted(kSamples + "/frontal.jpg") + " --left " +
+                       shell_quoted(kSamples + "/left.jpg") + " --right " +
+                       shell_quoted(kSamples + "/right.jpg") + " -o " + shell_quoted(glb) +
+                       " --texture-size 512",
+                   (dir / "err").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << "both side views are used: " << r.err;
   const nlohmann::json gltf = glb_json(glb);

@@ -10,7 +10,8 @@ namespace {
 TEST(DbBuildCli, ProgressOffATerminalIsPlainLines) {
   const std::filesystem::path dir = make_test_dir("db_build_progress");
   const std::string out = (dir / "three.hcdb").string();
-  const CliResult r = run_headcast("db build --count 3 -o " + shell_quoted(out), (dir / "err").string());
+  const CliResult r =
+      run_headcast("db build --count 3 -o " + shell_quoted(out), (dir / "err").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("\033["), std::string::npos) << "no terminal escapes: " << r.err;

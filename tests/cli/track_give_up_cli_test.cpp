@@ -13,9 +13,11 @@ namespace {
 TEST(TrackGiveUp, AnUnreachableCameraEndsWithAnErrorAfterTheGivenTime) {
   const std::filesystem::path dir = make_test_dir("track_give_up");
   // Port 9 on loopback: nothing listens, every connect is refused at once.
-  const CliResult r = run_headcast("track http://127.0.0.1:9/video --give-up-after 2", (dir / "err").string());
+  const CliResult r =
+      run_headcast("track http://127.0.0.1:9/video --give-up-after 2", (dir / "err").string());
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_NE(r.err.find("error: no frame from http://127.0.0.1:9/video for 2 s (--give-up-after)"), std::string::npos)
+  EXPECT_NE(r.err.find("error: no frame from http://127.0.0.1:9/video for 2 s (--give-up-after)"),
+            std::string::npos)
       << r.err;
   std::istringstream in(r.err);
   int ffmpeg = 0;

@@ -52,7 +52,8 @@ bool DaemonProcess::wait_listening(std::chrono::seconds timeout) {
   const std::string key = "listening on port ";
   while (std::chrono::steady_clock::now() < deadline) {
     const std::string text = out();
-    if (const size_t at = text.find(key); at != std::string::npos && text.find('\n', at) != std::string::npos) {
+    if (const size_t at = text.find(key);
+        at != std::string::npos && text.find('\n', at) != std::string::npos) {
       port_ = std::stoi(text.substr(at + key.size()));
       return true;
     }
@@ -93,10 +94,11 @@ std::string DaemonProcess::out() const { return read_text(out_path_); }
 
 CommandResult run_headcast(const std::string& args) {
   static int counter = 0;
-  const std::string err_path = scratch_dir() + "/headcast_cmd_" + std::to_string(++counter) + ".err";
+  const std::string err_path =
+      scratch_dir() + "/headcast_cmd_" + std::to_string(++counter) + ".err";
   CommandResult r;
-  r.exit_code = run_command("'" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' " + args + " 2>'" +
-                                err_path + "'",
+  r.exit_code = run_command("'" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' " +
+                                args + " 2>'" + err_path + "'",
                             r.out);
   r.err = read_text(err_path);
   return r;

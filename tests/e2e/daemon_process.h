@@ -12,7 +12,8 @@ namespace headcast::e2e {
 class DaemonProcess {
  public:
   // Starts build/service/headcastd with these arguments (no shell, no quoting needed).
-  explicit DaemonProcess(const std::vector<std::string>& args, const std::string& name = "headcastd");
+  explicit DaemonProcess(const std::vector<std::string>& args,
+                         const std::string& name = "headcastd");
   ~DaemonProcess();  // SIGTERM and wait, if still running
 
   // Waits until the daemon printed its port (true) or exited / timed out (false).

@@ -25,7 +25,10 @@ std::string shq(const std::string& s) { return "'" + s + "'"; }
 TEST(OperatorCli, MixingTlsAndPlaintextGivesAHint) {
   const std::string dir = scratch_dir() + "/operator_tls";
   std::string out;
-  ASSERT_EQ(run_command("bash '" HEADCAST_TEST_SOURCE_DIR "/scripts/make-cert.sh' --out '" + dir + "' 2>&1", out), 0)
+  ASSERT_EQ(
+      run_command(
+          "bash '" HEADCAST_TEST_SOURCE_DIR "/scripts/make-cert.sh' --out '" + dir + "' 2>&1", out),
+      0)
       << out;
   service::DaemonConfig c = test_config();
   c.tls_cert = dir + "/cert.pem";
@@ -38,13 +41,14 @@ TEST(OperatorCli, MixingTlsAndPlaintextGivesAHint) {
   EXPECT_NE(plain.err.find("TLS"), std::string::npos) << plain.err;
   // The certificate from make-cert.sh names 127.0.0.1 and localhost: both work.
   for (const std::string& host : {std::string("127.0.0.1:"), std::string("localhost:")}) {
-    const CommandResult ok = run_headcast("stats " + host + std::to_string(tls.port()) + " --tls-ca " +
-                                          shq(c.tls_cert));
+    const CommandResult ok =
+        run_headcast("stats " + host + std::to_string(tls.port()) + " --tls-ca " + shq(c.tls_cert));
     EXPECT_EQ(ok.exit_code, 0) << host << ": " << ok.err;
   }
   // TLS client, plaintext daemon.
   service::Daemon plaintext(test_config());
-  const CommandResult mixed = run_headcast("stats " + address(plaintext.port()) + " --tls-ca " + shq(c.tls_cert));
+  const CommandResult mixed =
+      run_headcast("stats " + address(plaintext.port()) + " --tls-ca " + shq(c.tls_cert));
   EXPECT_EQ(mixed.exit_code, 1);
   EXPECT_NE(mixed.err.find("leave out --tls-ca"), std::string::npos) << mixed.err;
   EXPECT_EQ(mixed.err.find("E1217"), std::string::npos) << "no raw gRPC log lines: " << mixed.err;
@@ -54,7 +58,9 @@ TEST(OperatorCli, MixingTlsAndPlaintextGivesAHint) {
 // "pushed N frames: A accepted, R refused"
 std::array<int, 3> push_summary(const std::string& out) {
   std::smatch m;
-  if (!std::regex_search(out, m, std::regex("pushed (\\d+) frames: (\\d+) accepted, (\\d+) refused"))) return {-1, -1, -1};
+  if (!std::regex_search(out, m,
+                         std::regex("pushed (\\d+) frames: (\\d+) accepted, (\\d+) refused")))
+    return {-1, -1, -1};
   return {std::stoi(m[1]), std::stoi(m[2]), std::stoi(m[3])};
 }
 
@@ -79,7 +85,8 @@ TEST(OperatorCli, PushPacesItselfToTheDaemonsRateLimitAndExitsNonZeroOnRefusals)
   c.max_push_fps = 5;
   service::Daemon d(c);
 
-  const CommandResult learned = run_headcast("push " + shq(stills) + " --to " + address(d.port()) + " --fps 10");
+  const CommandResult learned =
+      run_headcast("push " + shq(stills) + " --to " + address(d.port()) + " --fps 10");
   const auto [sent, accepted, refused] = push_summary(learned.out);
   ASSERT_EQ(sent, 30) << learned.out << learned.err;
   EXPECT_EQ(accepted + refused, 30);
@@ -90,12 +97,14 @@ TEST(OperatorCli, PushPacesItselfToTheDaemonsRateLimitAndExitsNonZeroOnRefusals)
   EXPECT_NE(learned.out.find("rate limit of 5 fps"), std::string::npos) << learned.out;
   EXPECT_EQ(learned.exit_code, 1) << "refused frames make the exit code non-zero";
   EXPECT_NE(learned.err.find("refused"), std::string::npos) << learned.err;
-  EXPECT_LE(std::count(learned.err.begin(), learned.err.end(), '\n'), 12) << "no line per refused frame:\n"
-                                                                          << learned.err;
+  EXPECT_LE(std::count(learned.err.begin(), learned.err.end(), '\n'), 12)
+      << "no line per refused frame:\n"
+      << learned.err;
   EXPECT_EQ(learned.err.find('\r'), std::string::npos) << "no progress bar off a terminal";
 
   // Below the limit from the start: everything accepted, exit 0.
-  const CommandResult slow = run_headcast("push " + shq(stills) + " --to " + address(d.port()) + " --max-fps 3");
+  const CommandResult slow =
+      run_headcast("push " + shq(stills) + " --to " + address(d.port()) + " --max-fps 3");
   const auto [sent2, accepted2, refused2] = push_summary(slow.out);
   EXPECT_EQ(sent2, 30) << slow.out << slow.err;
   EXPECT_EQ(accepted2, 30) << slow.out << slow.err;
@@ -126,7 +135,8 @@ TEST(OperatorCli, SessionsFinaliseAndResetTheLiveSession) {
   const CommandResult fin = run_headcast("sessions " + address(d.port()) + " --finalise " + live);
   ASSERT_EQ(fin.exit_code, 0) << fin.err;
   EXPECT_NE(fin.out.find("finalised " + live), std::string::npos) << fin.out;
-  for (int i = 0; i < 200 && !fs::exists(c.out_dir + "/" + live + ".glb"); ++i) std::this_thread::sleep_for(50ms);
+  for (int i = 0; i < 200 && !fs::exists(c.out_dir + "/" + live + ".glb"); ++i)
+    std::this_thread::sleep_for(50ms);
   EXPECT_TRUE(fs::exists(c.out_dir + "/" + live + ".glb"));
   // The face is still there: a new session starts; --reset (no ID: the live one) discards it.
   std::string next;
@@ -146,8 +156,9 @@ TEST(OperatorCli, SessionsFinaliseAndResetTheLiveSession) {
 TEST(OperatorCli, WatchPrintsReadableLinesOrCompleteJson) {
   service::Daemon d(test_config());
   std::string text;
-  ASSERT_EQ(run_command("timeout 60 '" HEADCAST_TEST_BINARY_DIR "/client/headcast' watch " + address(d.port()) +
-                            " --out '" + scratch_dir() + "/operator_watch' --exit-when-finished --no-rig",
+  ASSERT_EQ(run_command("timeout 60 '" HEADCAST_TEST_BINARY_DIR "/client/headcast' watch " +
+                            address(d.port()) + " --out '" + scratch_dir() +
+                            "/operator_watch' --exit-when-finished --no-rig",
                         text),
             0)
       << text;
@@ -177,8 +188,9 @@ TEST(OperatorCli, ALateSubscribersFirstMeshIsNotCountedAsLatency) {
   }
   ASSERT_TRUE(meshed);  // so the version we are sent first was ready before we joined
   std::string text;
-  run_command("timeout 3 '" HEADCAST_TEST_BINARY_DIR "/client/headcast' watch " + address(d.port()) + " --out '" +
-                  scratch_dir() + "/operator_late' --json --skip-texture",
+  run_command("timeout 3 '" HEADCAST_TEST_BINARY_DIR "/client/headcast' watch " +
+                  address(d.port()) + " --out '" + scratch_dir() +
+                  "/operator_late' --json --skip-texture",
               text);
   std::istringstream in(text);
   nlohmann::json first_mesh;

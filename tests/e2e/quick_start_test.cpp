@@ -34,7 +34,8 @@ TEST(QuickStart, TheDefaultDaemonWritesFinishedRiggedAvatarsWhileItRuns) {
   // The clip is 10 s, then 4 s of empty room: the session ends --gone-timeout (2 s) into
   // it. A generous deadline for 2 shared cores; the condition is what is waited for.
   const auto deadline = std::chrono::steady_clock::now() + 60s;
-  while (glbs_in(out).empty() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(200ms);
+  while (glbs_in(out).empty() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(200ms);
   const std::vector<fs::path> glbs = glbs_in(out);
   ASSERT_FALSE(glbs.empty()) << "no finished avatar in " << out << " within 60 s:\n" << d.err();
 
@@ -42,7 +43,8 @@ TEST(QuickStart, TheDefaultDaemonWritesFinishedRiggedAvatarsWhileItRuns) {
   ASSERT_TRUE(gltf.is_object()) << glbs[0] << " is not a GLB";
   ASSERT_FALSE(gltf["meshes"].empty());
   const nlohmann::json& mesh = gltf["meshes"][0];
-  EXPECT_EQ(mesh["primitives"][0]["targets"].size(), 53u) << "the rig: 53 ARKit expression morph targets";
+  EXPECT_EQ(mesh["primitives"][0]["targets"].size(), 53u)
+      << "the rig: 53 ARKit expression morph targets";
   EXPECT_EQ(mesh["extras"]["targetNames"].size(), 53u);
 
   // The operator's view: the finished session with its avatar file.
@@ -59,7 +61,8 @@ TEST(QuickStart, TheDefaultDaemonWritesFinishedRiggedAvatarsWhileItRuns) {
   bool listed = false;
   const nlohmann::json parsed = nlohmann::json::parse(json.out);
   for (const auto& s : parsed["sessions"])
-    listed = listed || (s["session"] == id && s["state"] == "finished" && s["glb_path"] == glbs[0].string());
+    listed = listed ||
+             (s["session"] == id && s["state"] == "finished" && s["glb_path"] == glbs[0].string());
   EXPECT_TRUE(listed) << json.out;
 
   // The counters: frames went through, a session started and finished.

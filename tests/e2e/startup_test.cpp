@@ -30,9 +30,11 @@ void expect_only_our_log_lines(const std::string& err) {
 }
 
 TEST(Startup, ASecondDaemonOnTheSamePortFailsWithAddressInUse) {
-  DaemonProcess first({"--source", sample_source(), "--listen", "127.0.0.1:0", "--texture-size", "0"}, "first");
+  DaemonProcess first(
+      {"--source", sample_source(), "--listen", "127.0.0.1:0", "--texture-size", "0"}, "first");
   ASSERT_TRUE(first.wait_listening(60s)) << first.err();
-  DaemonProcess second({"--source", sample_source(), "--listen", first.address(), "--texture-size", "0"}, "second");
+  DaemonProcess second(
+      {"--source", sample_source(), "--listen", first.address(), "--texture-size", "0"}, "second");
   EXPECT_EQ(second.wait_exit(60s), 1) << "the second daemon must not start:\n" << second.err();
   EXPECT_NE(second.err().find("address in use"), std::string::npos) << second.err();
   EXPECT_EQ(second.out().find("listening"), std::string::npos) << second.out();
@@ -66,7 +68,8 @@ TEST(Startup, AnOutDirThatCannotBeWrittenIsRefused) {
 
 TEST(Startup, AMistypedDatabasePathIsAnErrorNotANewDatabase) {
   const std::string typo = scratch_dir() + "/caches/heads-271.hcdb";
-  DaemonProcess d({"--source", sample_source(), "--listen", "127.0.0.1:0", "--method", "regions", "--db", typo});
+  DaemonProcess d({"--source", sample_source(), "--listen", "127.0.0.1:0", "--method", "regions",
+                   "--db", typo});
   EXPECT_EQ(d.wait_exit(60s), 1) << d.err();
   EXPECT_NE(d.err().find("--db '" + typo + "' does not exist"), std::string::npos) << d.err();
   EXPECT_NE(d.err().find("--build-db"), std::string::npos) << "says how to build it: " << d.err();
@@ -80,32 +83,39 @@ TEST(Startup, ConfigKeysAreTheFlagNamesAndAnUnknownKeyListsThem) {
   EXPECT_EQ(bad.wait_exit(60s), 1) << bad.err();
   const std::string err = bad.err();
   EXPECT_NE(err.find("unknown key 'gone_timout'"), std::string::npos) << err;
-  for (const char* key : {"gone_timeout", "out_dir", "max_push_fps", "give_up_after", "build_db", "tls_cert"})
-    EXPECT_NE(err.find(key), std::string::npos) << "the valid keys are listed: " << key << "\n" << err;
+  for (const char* key :
+       {"gone_timeout", "out_dir", "max_push_fps", "give_up_after", "build_db", "tls_cert"})
+    EXPECT_NE(err.find(key), std::string::npos) << "the valid keys are listed: " << key << "\n"
+                                                << err;
   // The key of --gone-timeout is gone_timeout; a bad value of it names the flag.
   std::ofstream(config) << R"({"gone_timeout": -1, "texture_size": 0})";
-  DaemonProcess negative({"--config", config, "--source", sample_source(), "--listen", "127.0.0.1:0"});
+  DaemonProcess negative(
+      {"--config", config, "--source", sample_source(), "--listen", "127.0.0.1:0"});
   EXPECT_EQ(negative.wait_exit(60s), 1) << negative.err();
-  EXPECT_NE(negative.err().find("--gone-timeout must be positive"), std::string::npos) << negative.err();
+  EXPECT_NE(negative.err().find("--gone-timeout must be positive"), std::string::npos)
+      << negative.err();
 }
 
 TEST(Startup, HelpShowsTheDefaults) {
   DaemonProcess help({"--help"});
   EXPECT_EQ(help.wait_exit(30s), 0);
   const std::string text = help.out();
-  for (const char* shown : {"127.0.0.1:50051", "robust-fit", "--gone-timeout FLOAT=2", "2048", "--give-up-after"})
+  for (const char* shown :
+       {"127.0.0.1:50051", "robust-fit", "--gone-timeout FLOAT=2", "2048", "--give-up-after"})
     EXPECT_NE(text.find(shown), std::string::npos) << shown << " in:\n" << text;
 }
 
 TEST(Startup, GivesUpOnACameraThatNeverDeliversWhenAsked) {
   // Port 9 (discard) on loopback: nothing listens, every connect is refused at once.
-  DaemonProcess d({"--source", "http://127.0.0.1:9/video", "--listen", "127.0.0.1:0", "--give-up-after", "2"});
+  DaemonProcess d(
+      {"--source", "http://127.0.0.1:9/video", "--listen", "127.0.0.1:0", "--give-up-after", "2"});
   EXPECT_EQ(d.wait_exit(60s), 1) << d.err();
   const std::string err = d.err();
   EXPECT_NE(err.find("giving up on http://127.0.0.1:9/video"), std::string::npos) << err;
   // FFmpeg's complaints came through our log, rate-limited: a handful, not one per retry.
   size_t ffmpeg_lines = 0;
-  for (size_t at = err.find("ffmpeg: "); at != std::string::npos; at = err.find("ffmpeg: ", at + 1)) ++ffmpeg_lines;
+  for (size_t at = err.find("ffmpeg: "); at != std::string::npos; at = err.find("ffmpeg: ", at + 1))
+    ++ffmpeg_lines;
   EXPECT_LE(ffmpeg_lines, 4u) << err;
   expect_only_our_log_lines(err);
 }

@@ -13,10 +13,21 @@ namespace {
 
 TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
   // The documented flags (service/README.md), in --help order.
-  const std::vector<std::string> flags = {"source",        "listen",         "method",       "db",
-                                          "build-db",      "out-dir",        "token-file",   "tls-cert",
-                                          "tls-key",       "landmark-model", "gone-timeout", "give-up-after",
-                                          "max-push-frame-bytes", "max-push-fps", "texture-size"};
+  const std::vector<std::string> flags = {"source",
+                                          "listen",
+                                          "method",
+                                          "db",
+                                          "build-db",
+                                          "out-dir",
+                                          "token-file",
+                                          "tls-cert",
+                                          "tls-key",
+                                          "landmark-model",
+                                          "gone-timeout",
+                                          "give-up-after",
+                                          "max-push-frame-bytes",
+                                          "max-push-fps",
+                                          "texture-size"};
   ASSERT_EQ(daemon_options().size(), flags.size());
   for (size_t i = 0; i < flags.size(); ++i) {
     EXPECT_EQ(daemon_options()[i].flag, flags[i]);
@@ -28,7 +39,8 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
 
 TEST(DaemonOptions, EachKeySetsItsSetting) {
   const std::string path = ::testing::TempDir() + "/headcastd_keys.json";
-  std::ofstream(path) << R"({"gone_timeout": 4.5, "give_up_after": 30, "build_db": true, "out_dir": "/srv/a",
+  std::ofstream(path)
+      << R"({"gone_timeout": 4.5, "give_up_after": 30, "build_db": true, "out_dir": "/srv/a",
                             "max_push_frame_bytes": 1000, "texture_size": 0, "tls_cert": "c.pem"})";
   DaemonConfig c;
   c.merge_json_file(path);
