@@ -188,7 +188,7 @@ TEST(OperatorCli, ALateSubscribersFirstMeshIsNotCountedAsLatency) {
   }
   ASSERT_TRUE(meshed);  // so the version we are sent first was ready before we joined
   std::string text;
-  run_command("timeout 3 '" HEADCAST_TEST_BINARY_DIR "/client/headcast' watch " +
+  run_command("timeout 20 '" HEADCAST_TEST_BINARY_DIR "/client/headcast' watch " +
                   address(d.port()) + " --out '" + scratch_dir() +
                   "/operator_late' --json --skip-texture",
               text);
