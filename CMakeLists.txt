@@ -85,3 +85,8 @@ endif()
 # The 468-point -> ICT surface table data/mediapipe/ict_correspondence.txt (see the tool).
 add_executable(make_ict_correspondence tools/mediapipe/make_ict_correspondence.cpp)
 target_link_libraries(make_ict_correspondence PRIVATE headcast_eval)
+
+# Cuts the bundled side stills data/samples/left.jpg and right.jpg (+ side_stills.json, their
+# true pose) out of the sample video (see the tool's header).
+add_executable(cut_side_stills tools/cut_side_stills.cpp)
+target_link_libraries(cut_side_stills PRIVATE headcast_core)
