@@ -9,9 +9,10 @@ find_package(gRPC CONFIG REQUIRED)
 add_library(headcast_wire STATIC wire/position_codec.cpp wire/avatar_messages.cpp wire/client_channel.cpp)
 target_link_libraries(headcast_wire PUBLIC headcast_proto headcast_core gRPC::grpc++ PRIVATE ZLIB::ZLIB)
 
-# One log line format for the daemon and the relay.
+# One log line format for the daemon and the relay (gRPC's and FFmpeg's own lines included).
 add_library(headcast_log STATIC log.cpp)
 target_include_directories(headcast_log PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(headcast_log PUBLIC headcast_capture gRPC::grpc++)
 
 # headcast_service: the daemon without main(), so the end-to-end tests can run it in-process.
 add_library(headcast_service STATIC
