@@ -3,9 +3,24 @@
 #include <thread>
 
 namespace headcast::capture {
+namespace {
 
-PlaybackSource::PlaybackSource(std::unique_ptr<FrameReader> reader, PlaybackOptions options)
-    : reader_(std::move(reader)), options_(options), fps_(reader_->fps()),
+class SteadyPacingClock : public PacingClock {
+ public:
+  time_point now() override { return std::chrono::steady_clock::now(); }
+  void sleep_until(time_point t) override { std::this_thread::sleep_until(t); }
+};
+
+}  // namespace
+
+std::shared_ptr<PacingClock> steady_pacing_clock() {
+  static const std::shared_ptr<PacingClock> clock = std::make_shared<SteadyPacingClock>();
+  return clock;
+}
+
+PlaybackSource::PlaybackSource(std::unique_ptr<FrameReader> reader, PlaybackOptions options,
+                               std::shared_ptr<PacingClock> clock)
+    : reader_(std::move(reader)), options_(options), clock_(std::move(clock)), fps_(reader_->fps()),
       period_(std::chrono::nanoseconds(static_cast<int64_t>(1e9 / fps_))) {}
 
 bool PlaybackSource::finished() const {
@@ -53,18 +68,18 @@ bool PlaybackSource::decode_next(bool skip_only) {
 }
 
 bool PlaybackSource::read(Frame& out, std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
+  const auto deadline = clock_->now() + timeout;
   if (finished()) return false;
   if (!started_) {
     // The virtual camera's clock starts at the first read, not at open: time spent
     // setting up the pipeline should not eat the start of the clip.
     started_ = true;
-    start_ = Clock::now();
+    start_ = clock_->now();
   }
   for (;;) {
     if (options_.realtime) {
       // Like a live camera: frames whose successor is already due are gone.
-      const auto elapsed = Clock::now() - start_;
+      const auto elapsed = clock_->now() - start_;
       const uint64_t newest_due = static_cast<uint64_t>(elapsed / period_);
       if (has_pending_ && pending_index_ < newest_due) {
         has_pending_ = false;
@@ -77,7 +92,7 @@ bool PlaybackSource::read(Frame& out, std::chrono::milliseconds timeout) {
     }
     if (!has_pending_ && !decode_next(/*skip_only=*/false)) {
       if (finished()) return false;
-      if (Clock::now() >= deadline) {
+      if (clock_->now() >= deadline) {
         stats_.timeouts++;
         return false;
       }
@@ -86,11 +101,11 @@ bool PlaybackSource::read(Frame& out, std::chrono::milliseconds timeout) {
     if (options_.realtime) {
       const auto t = due(pending_index_);
       if (t > deadline) {
-        std::this_thread::sleep_until(deadline);  // keep the decoded frame for next time
+        clock_->sleep_until(deadline);  // keep the decoded frame for next time
         stats_.timeouts++;
         return false;
       }
-      std::this_thread::sleep_until(t);
+      clock_->sleep_until(t);
     }
     out.bgr = pending_;
     pending_.release();

@@ -28,6 +28,20 @@ class FrameReader {
   virtual std::string describe() const = 0;
 };
 
+// The clock PlaybackSource paces against: the steady clock in the product; tests inject a
+// manual one, so that pacing is checked against exact times instead of a loaded
+// machine's wall clock.
+class PacingClock {
+ public:
+  using time_point = std::chrono::steady_clock::time_point;
+  virtual ~PacingClock() = default;
+  virtual time_point now() = 0;
+  virtual void sleep_until(time_point t) = 0;
+};
+
+// std::chrono::steady_clock and std::this_thread::sleep_until.
+std::shared_ptr<PacingClock> steady_pacing_clock();
+
 struct PlaybackOptions {
   bool realtime = true;  // pace at fps; false: every frame, as fast as read() is called
   bool loop = false;
@@ -35,7 +49,8 @@ struct PlaybackOptions {
 
 class PlaybackSource : public FrameSource {
  public:
-  PlaybackSource(std::unique_ptr<FrameReader> reader, PlaybackOptions options);
+  PlaybackSource(std::unique_ptr<FrameReader> reader, PlaybackOptions options,
+                 std::shared_ptr<PacingClock> clock = steady_pacing_clock());
 
   bool read(Frame& out, std::chrono::milliseconds timeout) override;
   bool finished() const override;
@@ -43,13 +58,14 @@ class PlaybackSource : public FrameSource {
   std::string describe() const override;
 
  private:
-  using Clock = std::chrono::steady_clock;
+  using Clock = std::chrono::steady_clock;  // its time_point and durations; now() is clock_'s
   bool decode_next(bool skip_only);  // advances index_; fills pending_ unless skip_only
   bool advance();                    // grab() with looping; false at the final end
   Clock::time_point due(uint64_t index) const;
 
   std::unique_ptr<FrameReader> reader_;
   PlaybackOptions options_;
+  std::shared_ptr<PacingClock> clock_;
   double fps_;
   std::chrono::nanoseconds period_;
   bool started_ = false;

@@ -14,11 +14,8 @@ function(headcast_test_suite name folder)
     HEADCAST_TEST_SHARED_DIR="${HEADCAST_SHARED_DIR}"
     HEADCAST_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}"
     HEADCAST_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  # Tests that compare with the original float32 model are compiled only where a
-  # shared/ folder sits beside the checkout (as in CI).
-  if(EXISTS "${HEADCAST_SHARED_DIR}/facemodel/ict/identity.f32")
-    target_compile_definitions(${name} PRIVATE HEADCAST_HAVE_SHARED=1)
-  endif()
+  # Tests that compare with the original float32 model (shared/ beside the checkout, as
+  # in CI) look for it at run time and skip with a message where it is missing.
   gtest_discover_tests(${name}
     PROPERTIES ENVIRONMENT "HEADCAST_DATA_DIR=${HEADCAST_DATA_DIR}" ${HEADCAST_TEST_EXTRA_PROPERTIES}
     DISCOVERY_TIMEOUT 60)
@@ -65,6 +62,9 @@ endif()
 # The daemon and its gRPC API (tests/service: units; tests/e2e: headcastd on 127.0.0.1).
 if(TARGET headcast_service)
   headcast_test_suite(service_tests service headcast_service)
+  # The codec's golden test inflates the wire bytes itself.
+  find_package(ZLIB REQUIRED)
+  target_link_libraries(service_tests PRIVATE ZLIB::ZLIB)
   headcast_test_suite(e2e_tests e2e headcast_service)
   if(TARGET e2e_tests)
     add_dependencies(e2e_tests headcast headcastd)

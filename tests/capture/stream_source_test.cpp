@@ -42,11 +42,19 @@ void slow_consumer_gets_the_newest_frame() {
   auto src = open_frame_source(server.url());
   Frame f;
   ASSERT_TRUE(src->read(f, 10s)) << src->last_error();
-  std::this_thread::sleep_for(300ms);
+  const uint32_t first = testing::read_code(f.bgr);
+  const uint64_t stale0 = src->stats().dropped_stale;  // frames that came before the first read
+  // The consumer is away while the worker receives 6 more frames: 5 of them are replaced
+  // by newer ones before anyone reads them (an event count to wait for, not a sleep).
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (src->stats().dropped_stale < stale0 + 5 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(5ms);
+  ASSERT_GE(src->stats().dropped_stale, stale0 + 5);
   ASSERT_TRUE(src->read(f, 2s));
-  // The newest frame the server sent, give or take one in flight.
-  EXPECT_GE(testing::read_code(f.bgr) + 3, static_cast<uint32_t>(server.frames_sent() - 1));
-  EXPECT_GE(src->stats().dropped_stale, 5u);
+  // The newest frame received, not the next one after `first`.
+  const uint32_t code = testing::read_code(f.bgr);
+  EXPECT_GE(code, first + 6);
+  EXPECT_LT(code, static_cast<uint32_t>(server.frames_sent()));
 }
 
 template <typename Server>

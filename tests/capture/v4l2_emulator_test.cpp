@@ -132,17 +132,37 @@ TEST_F(EmulatedCamera, StreamsYuyvFramesInOrder) {
   expect_stream(*src);
 }
 
+// The emulator's frame counter (its next sequence number): "n frames have passed" is an
+// event to wait for, not a sleep that a loaded machine may stretch or shorten.
+uint32_t frames_made() {
+  using Fn = unsigned (*)();
+  const auto fn = reinterpret_cast<Fn>(dlsym(RTLD_DEFAULT, "headcast_v4l2_emu_frames_made"));
+  return fn != nullptr ? fn() : 0;
+}
+
+bool wait_for_frames_made(uint32_t n, std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (frames_made() < n) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(5ms);  // polling a condition, with a generous deadline
+  }
+  return true;
+}
+
 TEST_F(EmulatedCamera, DeliversTheNewestFrameAfterASlowConsumer) {
   auto src = open("?fps=30");
   Frame first, next;
   ASSERT_TRUE(src->read(first, 2s)) << src->last_error();
   const uint64_t stale_before = src->stats().dropped_stale;
-  std::this_thread::sleep_for(300ms);  // ~9 frames pass; only 4 buffers can hold them
+  // 10 frames pass while the consumer is away; only the 4 buffers can hold them, so the
+  // driver drops the rest and the buffered ones (first + 1..4) are old.
+  ASSERT_TRUE(wait_for_frames_made(static_cast<uint32_t>(first.sequence) + 11, 20s));
+  const uint32_t made = frames_made();
   ASSERT_TRUE(src->read(next, 2s)) << src->last_error();
-  // Fresh: not one of the buffered frames, which are >= 165 ms old by now.
-  EXPECT_LT(testing::steady_now_us() - next.timestamp_us, 150000);
-  EXPECT_GE(next.sequence - first.sequence, 8u);
-  EXPECT_GE(src->stats().dropped_stale - stale_before, 3u);
+  // Fresh: not one of the buffered frames but one made after read() was called.
+  EXPECT_GE(next.sequence, made);
+  EXPECT_GE(next.sequence - first.sequence, 10u);
+  EXPECT_GE(src->stats().dropped_stale - stale_before, 4u);  // the 4 buffered frames
   expect_pattern(next);
 }
 

@@ -121,6 +121,84 @@ void expect_bounds_match(const json& accessor, const std::vector<float>& v) {
   }
 }
 
+// One triangle with one morph target and one landmark: small enough to pin the whole
+// container header and JSON chunk byte for byte.
+ExportMesh tiny_mesh() {
+  ExportMesh m;
+  m.positions = {0, 0, 0, 0.1f, 0, 0, 0, 0.1f, 0};
+  m.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1};
+  m.uvs = {0, 0, 1, 0, 0, 1};
+  ExportPrimitive p;
+  p.material = "skin";
+  p.indices = {0, 1, 2};
+  m.primitives.push_back(p);
+  m.morph_targets.push_back({"jawOpen", {0, 0, 0, 0, 0, 0, 0, -0.01f, 0}});
+  m.landmarks68 = {{0.f, 0.05f, 0.f}};
+  return m;
+}
+
+std::string hex(const std::vector<uint8_t>& b, size_t from, size_t n) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (size_t i = from; i < from + n && i < b.size(); ++i) {
+    if (!out.empty()) out += ' ';
+    out += digits[b[i] >> 4];
+    out += digits[b[i] & 15];
+  }
+  return out;
+}
+
+// The reference, checked by hand against the glTF 2.0 spec: accessors 0 indices (u16),
+// 1-3 POSITION / NORMAL / TEXCOORD_0 (position with min/max, as required), 4 the sparse
+// jawOpen target (one index, vertex 2, moved -1 cm in y); buffer views 4-byte aligned.
+const char* const kTinyGltf = R"({
+ "accessors":[
+  {"bufferView":3,"byteOffset":0,"componentType":5123,"count":3,"type":"SCALAR"},
+  {"bufferView":0,"byteOffset":0,"componentType":5126,"count":3,"max":[0.10000000149011612,0.10000000149011612,0.0],
+   "min":[0.0,0.0,0.0],"type":"VEC3"},
+  {"bufferView":1,"byteOffset":0,"componentType":5126,"count":3,"type":"VEC3"},
+  {"bufferView":2,"byteOffset":0,"componentType":5126,"count":3,"type":"VEC2"},
+  {"componentType":5126,"count":3,"max":[0.0,0.0,0.0],"min":[0.0,-0.009999999776482582,0.0],
+   "sparse":{"count":1,"indices":{"bufferView":4,"byteOffset":0,"componentType":5123},
+             "values":{"bufferView":5,"byteOffset":0}},"type":"VEC3"}],
+ "asset":{"generator":"headcast","version":"2.0"},
+ "bufferViews":[
+  {"buffer":0,"byteLength":36,"byteOffset":0,"byteStride":12,"target":34962},
+  {"buffer":0,"byteLength":36,"byteOffset":36,"byteStride":12,"target":34962},
+  {"buffer":0,"byteLength":24,"byteOffset":72,"byteStride":8,"target":34962},
+  {"buffer":0,"byteLength":8,"byteOffset":96,"target":34963},
+  {"buffer":0,"byteLength":4,"byteOffset":104},
+  {"buffer":0,"byteLength":12,"byteOffset":108}],
+ "buffers":[{"byteLength":120}],
+ "materials":[{"name":"skin","pbrMetallicRoughness":{"baseColorFactor":[1.0,1.0,1.0,1.0],"metallicFactor":0.0,
+               "roughnessFactor":0.6}}],
+ "meshes":[{"extras":{"targetNames":["jawOpen"]},"name":"head",
+            "primitives":[{"attributes":{"NORMAL":2,"POSITION":1,"TEXCOORD_0":3},"indices":0,"material":0,
+                           "targets":[{"POSITION":4}]}],"weights":[0.0]}],
+ "nodes":[{"extras":{"headcast":{"landmarks68":[[0.0,0.05,0.0]]}},"mesh":0,"name":"head"}],
+ "scene":0,"scenes":[{"nodes":[0]}]})";
+
+TEST(ExportGlb, ATinyMeshGivesTheReferenceHeaderAndJson) {
+  const std::vector<uint8_t> b = encode_glb(tiny_mesh());
+  // Header: "glTF", version 2, total length 1712; JSON chunk of 1564 bytes (space-padded).
+  EXPECT_EQ(hex(b, 0, 20), "67 6c 54 46 02 00 00 00 b0 06 00 00 1c 06 00 00 4a 53 4f 4e");
+  // BIN chunk: 120 bytes, "BIN\0".
+  EXPECT_EQ(hex(b, 20 + 1564, 8), "78 00 00 00 42 49 4e 00");
+  const Glb g = parse_glb(b);
+  EXPECT_EQ(g.gltf, json::parse(kTinyGltf)) << g.gltf.dump();
+  // Positions, normals, uvs (float32 LE), indices 0 1 2 (u16, padded to 4), the sparse
+  // index 2 (padded) and its delta (0, -0.01, 0).
+  EXPECT_EQ(hex(g.bin, 0, g.bin.size()),
+            "00 00 00 00 00 00 00 00 00 00 00 00 cd cc cc 3d 00 00 00 00 00 00 00 00 "
+            "00 00 00 00 cd cc cc 3d 00 00 00 00 "
+            "00 00 00 00 00 00 00 00 00 00 80 3f 00 00 00 00 00 00 00 00 00 00 80 3f "
+            "00 00 00 00 00 00 00 00 00 00 80 3f "
+            "00 00 00 00 00 00 00 00 00 00 80 3f 00 00 00 00 00 00 00 00 00 00 80 3f "
+            "00 00 01 00 02 00 00 00 "
+            "02 00 00 00 "
+            "00 00 00 00 0a d7 23 bc 00 00 00 00");
+}
+
 TEST(ExportGlb, ContainerAndAlignment) {
   const Glb g = parse_glb(encode_glb(head()));
   EXPECT_EQ(g.gltf["buffers"][0]["byteLength"], g.bin.size());

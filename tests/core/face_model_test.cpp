@@ -76,9 +76,12 @@ TEST(FaceModel, IdentityModeZeroHasTheDocumentedNorm) {
 
 // The int16 deltas against the original float32 ones from shared/ (when this checkout
 // sits beside it, as in CI): the loss must be negligible, measured in millimetres.
-#ifdef HEADCAST_HAVE_SHARED
 TEST(FaceModel, QuantisedDeltasMatchTheFloat32OriginalsToAMicrometre) {
   const std::string src = std::string(HEADCAST_TEST_SHARED_DIR) + "/facemodel/ict/identity.f32";
+  if (!std::filesystem::exists(src))
+    GTEST_SKIP() << "needs the original float32 ICT deltas at " << src
+                 << " (the shared/ folder beside the checkout, as in CI; configure with "
+                    "-DHEADCAST_SHARED_DIR=... to point elsewhere)";
   const auto original = read_raw_array<float>(src);
   const auto& m = model();
   const size_t n3 = m.neutral().size();
@@ -91,7 +94,6 @@ TEST(FaceModel, QuantisedDeltasMatchTheFloat32OriginalsToAMicrometre) {
   std::printf("largest identity quantisation error: %.6f mm\n", worst_mm);
   EXPECT_LT(worst_mm, 0.001);
 }
-#endif
 
 TEST(FaceModel, MissingDirectoryIsAClearError) {
   try {

@@ -64,7 +64,23 @@ TEST_F(RegionsFixture, RegionsAreCompactAndSized) {
   EXPECT_EQ(regions->labels[model->geometries()[kHeadNeck].v_first], 0);
 }
 
-TEST_F(RegionsFixture, LabelsAreReproducible) {
+// FNV-1a of the labels: one number that changes with any vertex's regions.
+uint64_t fnv1a(const std::vector<uint8_t>& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (uint8_t b : bytes) h = (h ^ b) * 1099511628211ull;
+  return h;
+}
+
+// The regions of the shipped model, fixed: the database's region images, the blending and
+// everything tuned on them depend on exactly these vertices. A deliberate change of the
+// region rules updates these numbers (and re-measures docs/EVALUATION.md).
+TEST_F(RegionsFixture, LabelsMatchTheReference) {
+  EXPECT_EQ(regions->of(Region::kRest).size(), 6706u);  // the ICT narrow face area
+  EXPECT_EQ(regions->of(Region::kNose).size(), 784u);
+  EXPECT_EQ(regions->of(Region::kEyes).size(), 7695u);
+  EXPECT_EQ(regions->of(Region::kMouth).size(), 10729u);
+  EXPECT_EQ(fnv1a(regions->labels), 1319598401710525260ull);
+  // Computed twice, the same (no hidden state).
   EXPECT_EQ(compute_mesh_regions(*model).labels, regions->labels);
 }
 

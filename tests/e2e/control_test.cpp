@@ -18,6 +18,18 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
+// Polls `done` every 20 ms until it holds or `timeout` passes (a generous deadline: the
+// condition is the synchronisation, never the time).
+template <typename Condition>
+bool eventually(Condition done, std::chrono::seconds timeout = 30s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(20ms);
+  }
+  return true;
+}
+
 grpc::StatusCode stats_code(int port, const std::string& authorization) {
   grpc::ClientContext ctx;
   if (!authorization.empty()) ctx.AddMetadata("authorization", authorization);
@@ -166,13 +178,14 @@ TEST(PushCommand, PlaysAVideoIntoTheDaemon) {
       << out;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_NE(out.find("pushed 18 frames: 18 accepted, 0 refused"), std::string::npos) << out;
-  EXPECT_GT(seconds, 1.2) << "18 frames at 10 fps take ~1.8 s: played at the video's rate";
-  int meshes = 0;
-  for (int i = 0; i < 100 && meshes == 0; ++i) {
-    for (const auto& e : sub.events()) meshes += e.kind == v1::AvatarUpdate::kMesh;
-    std::this_thread::sleep_for(50ms);
-  }
-  EXPECT_GT(meshes, 0) << "the pushed person was reconstructed";
+  // Only a lower bound, which load cannot break (the pacing sleeps never end early): a
+  // push that ignored the frame rate would take a fraction of a second.
+  EXPECT_GT(seconds, 1.2) << "18 frames at 10 fps take >= 1.7 s: played at the video's rate";
+  EXPECT_TRUE(eventually([&] {
+    for (const auto& e : sub.events())
+      if (e.kind == v1::AvatarUpdate::kMesh) return true;
+    return false;
+  })) << "the pushed person was reconstructed";
 }
 
 TEST(SessionControl, FinaliseWritesTheAvatarAndResetDiscards) {
@@ -183,29 +196,40 @@ TEST(SessionControl, FinaliseWritesTheAvatarAndResetDiscards) {
   RecordingSubscriber sub(d.port());
   // Wait for a first mesh.
   std::string id;
-  for (int i = 0; i < 200 && id.empty(); ++i) {
+  ASSERT_TRUE(eventually([&] {
     for (const auto& e : sub.events())
       if (e.kind == v1::AvatarUpdate::kMesh) id = e.session;
-    std::this_thread::sleep_for(50ms);
-  }
-  ASSERT_FALSE(id.empty());
+    return !id.empty();
+  }));
   grpc::ClientContext fctx;
   v1::SessionInfo info;
   ASSERT_TRUE(stub(d.port())->FinaliseSession(&fctx, {}, &info).ok());
   EXPECT_EQ(info.session_id(), id);
-  for (int i = 0; i < 100 && !fs::exists(c.out_dir + "/" + id + ".glb"); ++i) std::this_thread::sleep_for(50ms);
-  EXPECT_TRUE(fs::exists(c.out_dir + "/" + id + ".glb"));
-  // The face is still there: a new session starts; reset discards it.
-  std::this_thread::sleep_for(500ms);
+  EXPECT_TRUE(eventually([&] { return fs::exists(c.out_dir + "/" + id + ".glb"); }));
+  // The face is still there: a new session starts (wait until the subscriber hears of
+  // it); reset discards it.
+  EXPECT_TRUE(eventually([&] {
+    for (const auto& e : sub.events())
+      if (e.session != id) return true;
+    return false;
+  })) << "no new session after the finalised one";
   grpc::ClientContext rctx;
   v1::SessionInfo reset;
   ASSERT_TRUE(stub(d.port())->ResetSession(&rctx, {}, &reset).ok());
   EXPECT_NE(reset.session_id(), id);
   EXPECT_EQ(reset.state(), v1::DISCARDED);
-  std::this_thread::sleep_for(300ms);
-  grpc::ClientContext lctx;
   v1::ListSessionsResponse list;
-  ASSERT_TRUE(stub(d.port())->ListSessions(&lctx, {}, &list).ok());
+  const auto listed = [&](const std::string& session, int state) {
+    for (const auto& s : list.sessions())
+      if (s.session_id() == session) return s.state() == state;
+    return false;
+  };
+  eventually([&] {
+    grpc::ClientContext lctx;
+    list.Clear();
+    return stub(d.port())->ListSessions(&lctx, {}, &list).ok() && listed(id, v1::FINISHED) &&
+           listed(reset.session_id(), v1::DISCARDED);
+  });
   bool saw_finished = false, saw_discarded = false;
   for (const auto& s : list.sessions()) {
     if (s.session_id() == id) saw_finished = s.state() == v1::FINISHED && !s.glb_path().empty();
@@ -232,13 +256,11 @@ TEST(Headcastd, SigtermFinishesTheLiveSessionWritesItsAvatarAndExits) {
     _exit(127);
   }
   // Wait until the log says a first mesh was made.
-  bool meshed = false;
-  for (int i = 0; i < 300 && !meshed; ++i) {
-    std::this_thread::sleep_for(50ms);
+  const bool meshed = eventually([&] {
     std::ifstream in(log);
     std::string text((std::istreambuf_iterator<char>(in)), {});
-    meshed = text.find("first mesh") != std::string::npos;
-  }
+    return text.find("first mesh") != std::string::npos;
+  }, 60s);
   ASSERT_TRUE(meshed) << "headcastd made no mesh; see " << log;
   kill(pid, SIGTERM);
   int status = 0;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "tests/e2e/e2e_support.h"
 
@@ -103,25 +104,61 @@ TEST_F(LiveDaemon, TwentyConcurrentSubscribersAllGetTheFinalVersion) {
   }
 }
 
+// The sessions a subscriber saw from their very beginning (the status of mesh version 0
+// before any mesh): every mesh of those was sent live, none is the replay of an older
+// version to a late joiner, so each one's latency is the daemon's, without exceptions.
+std::set<std::string> sessions_seen_from_start(const std::vector<RecordingSubscriber::Event>& events) {
+  std::set<std::string> fresh, with_mesh;
+  for (const auto& e : events) {
+    if (e.kind == Kind::kMesh) with_mesh.insert(e.session);
+    if (e.kind == Kind::kStatus && e.version == 0 && !with_mesh.count(e.session)) fresh.insert(e.session);
+  }
+  return fresh;
+}
+
+// A session other than `not_this` that `sub` saw from its start to FINISHED, or "".
+std::string next_complete_session(const RecordingSubscriber& sub, const std::string& not_this,
+                                  std::chrono::seconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const auto events = sub.events();
+    const auto fresh = sessions_seen_from_start(events);
+    for (const auto& e : events)
+      if (e.session != not_this && fresh.count(e.session) && e.kind == Kind::kStatus && e.state == v1::FINISHED)
+        return e.session;
+    if (std::chrono::steady_clock::now() > deadline) return "";
+    std::this_thread::sleep_for(20ms);  // polling a condition, with a generous deadline
+  }
+}
+
 TEST_F(LiveDaemon, ASlowSubscriberDoesNotDelayTheOthers) {
   // 300 ms per message: the ~1 MB topology alone keeps its gRPC thread blocked in
   // flow control while the others are served.
   RecordingSubscriber slow(port(), 300ms);
   std::vector<std::unique_ptr<RecordingSubscriber>> fast;
   for (int i = 0; i < 5; ++i) fast.push_back(std::make_unique<RecordingSubscriber>(port()));
-  std::string id = fast[0]->wait_for_complete_session(30s);
+  const std::string id = fast[0]->wait_for_complete_session(30s);
   ASSERT_FALSE(id.empty());
-  // A second complete session, so that the slow client has fallen well behind.
-  std::string id2;
-  for (int i = 0; i < 3 && (id2.empty() || id2 == id); ++i) {
-    std::this_thread::sleep_for(500ms);
-    for (const auto& e : fast[0]->events())
-      if (e.session != id && e.kind == Kind::kStatus && e.state == v1::FINISHED) id2 = e.session;
-  }
+  // A second complete session, so that the slow client has fallen well behind; every fast
+  // subscriber was connected before it began.
+  const std::string id2 = next_complete_session(*fast[0], id, 30s);
+  ASSERT_FALSE(id2.empty()) << "no second session within 30 s";
+  ASSERT_NE(id2, id);
   std::vector<double> lat;
-  for (auto& f : fast)
-    for (const auto& e : f->events())
-      if (e.kind == Kind::kMesh && e.latency_ms < 1000) lat.push_back(e.latency_ms);  // skip late joiners' first
+  for (auto& f : fast) {
+    ASSERT_TRUE(f->wait_for_finished(id2, 30s));
+    const auto events = f->events();
+    const auto fresh = sessions_seen_from_start(events);
+    ASSERT_TRUE(fresh.count(id2)) << "each fast subscriber saw the second session from its start";
+    int id2_meshes = 0;
+    for (const auto& e : events) {
+      if (e.kind != Kind::kMesh || !fresh.count(e.session)) continue;
+      lat.push_back(e.latency_ms);  // every live mesh message, none dropped
+      id2_meshes += e.session == id2;
+    }
+    EXPECT_GE(id2_meshes, 1);
+    EXPECT_EQ(last_mesh_version(f->events_of(id2)), session_info(port(), id2).mesh_version());
+  }
   const size_t slow_msgs = slow.events().size();
   size_t fast_msgs = fast[0]->events().size();
   std::cout << "[ e2e ] with a slow subscriber: fast delivery p50 " << percentile(lat, 0.5) << " ms, max "
@@ -161,11 +198,16 @@ TEST_F(LiveDaemon, AClientThatDisconnectsMidStreamLeavesTheDaemonHealthy) {
 
   RecordingSubscriber after(port());
   EXPECT_FALSE(after.wait_for_complete_session(30s).empty());
-  // The two that left are unsubscribed (the stats count only the live one).
-  std::this_thread::sleep_for(300ms);
-  grpc::ClientContext sctx;
+  // The two that left are unsubscribed (the stats count only the live one); the daemon
+  // notices a cancelled stream asynchronously, so wait for it with a generous deadline.
   v1::Stats stats;
-  ASSERT_TRUE(stub(port())->GetStats(&sctx, {}, &stats).ok());
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  for (;;) {
+    grpc::ClientContext sctx;
+    ASSERT_TRUE(stub(port())->GetStats(&sctx, {}, &stats).ok());
+    if (stats.subscribers() <= 1u || std::chrono::steady_clock::now() > deadline) break;
+    std::this_thread::sleep_for(20ms);
+  }
   EXPECT_EQ(stats.subscribers(), 1u);
 }
 
@@ -253,17 +295,25 @@ TEST_F(LiveDaemon, GetAvatarServesTheLatestGlbInChunks) {
 
 TEST_F(LiveDaemon, WatchPoseStreamsPosesAtCameraRate) {
   grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + 60s);  // a generous bound, not a timing
   auto reader = stub(port())->WatchPose(&ctx, {});
+  std::vector<v1::Pose> poses;
   v1::Pose p;
-  int n = 0, found = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  while (n < 20 && reader->Read(&p)) ++n, found += p.found();
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  while (poses.size() < 20 && reader->Read(&p)) poses.push_back(p);
   ctx.TryCancel();
   reader->Finish();
-  EXPECT_EQ(n, 20);
+  ASSERT_EQ(poses.size(), 20u);
+  int found = 0;
+  for (const auto& q : poses) found += q.found();
   EXPECT_GT(found, 0);
-  EXPECT_LT(s, 8.0) << "20 poses of a 10 fps camera (2 s), with room for a loaded machine";
+  // Camera rate: one pose per camera frame, in order. The clip is 10 fps, so the source
+  // clock advances 100 ms per frame; a skipped frame (a loaded machine) shows as a gap in
+  // the sequence, which the timestamps must match.
+  for (size_t i = 1; i < poses.size(); ++i) {
+    ASSERT_GT(poses[i].sequence(), poses[i - 1].sequence()) << i;
+    const auto frames = static_cast<int64_t>(poses[i].sequence() - poses[i - 1].sequence());
+    EXPECT_NEAR(poses[i].timestamp_us() - poses[i - 1].timestamp_us(), frames * 100000, 1000) << i;
+  }
 }
 
 }  // namespace

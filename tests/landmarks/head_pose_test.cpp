@@ -109,6 +109,45 @@ TEST(HeadPose, WithinThreeDegreesUnderOnePixelNoise) {
   std::printf("1-px noise: worst %.2f deg, mean %.2f deg over %d angles\n", worst, sum / n, n);
 }
 
+// What a 2D detector does with a turned head: the jaw points on the side turned away
+// follow the cheek's silhouette instead of fixed points of the face. Those 8 points
+// (landmarks 10-17 when yaw > 0, 1-8 when yaw < 0, camera.h conventions) are moved
+// `shift_px` towards the face's middle, and every point gets 0.5 px of noise.
+std::array<cv::Point2f, 68> turned_detection(const HeadRotation& r, std::mt19937& rng, float shift_px) {
+  std::array<cv::Point2f, 68> pts = project(test_camera(r), model_points(), &rng, 0.5);
+  const cv::Point2f nose = pts[30];
+  const int first_far = r.yaw_deg > 0 ? 9 : 0;
+  for (int i = first_far; i < first_far + 8; ++i) {
+    const cv::Point2f towards = nose - pts[i];
+    pts[i] += towards * (shift_px / float(cv::norm(towards)));
+  }
+  return pts;
+}
+
+// The default jaw handling drops the far side of a turned head, so a wrong far-side jaw
+// costs nothing; using the wrong side (or every point) lets it pull the pose.
+TEST(HeadPose, TurnedHeadsWithADetectorLikeJawStayAccurate) {
+  const PoseIntrinsics k = PoseIntrinsics::for_image({640, 480});
+  std::mt19937 rng(7);
+  double worst_default = 0, worst_all = 0;
+  for (double yaw : {-45, -38, 38, 45})
+    for (double pitch : {-8, 0, 8}) {
+      const HeadRotation r{yaw, pitch, pitch / 2};
+      SCOPED_TRACE(testing::Message() << "yaw " << yaw << " pitch " << pitch);
+      const auto pts = turned_detection(r, rng, 12);
+      const HeadPose p = estimate_head_pose(pts, model_points(), k);
+      EXPECT_EQ(p.num_points, 60);
+      const HeadPose all = estimate_head_pose(pts, model_points(), k, JawHandling::kAllPoints);
+      for (double e : {p.yaw_deg - r.yaw_deg, p.pitch_deg - r.pitch_deg, p.roll_deg - r.roll_deg})
+        worst_default = std::max(worst_default, std::abs(e));
+      worst_all = std::max(worst_all, std::abs(all.yaw_deg - r.yaw_deg));
+    }
+  std::printf("turned, far jaw shifted 12 px, 0.5 px noise: worst error %.2f deg (default), yaw %.2f deg (all points)\n",
+              worst_default, worst_all);
+  EXPECT_LT(worst_default, 1.5);
+  EXPECT_GT(worst_all, 2 * worst_default) << "the test's jaw shift should matter";
+}
+
 TEST(HeadPose, ExplicitPointsNeedNoFaceModel) {
   // A non-planar set of points (a box with a raised centre), seen from an oblique camera.
   std::vector<Eigen::Vector3d> obj;

@@ -8,6 +8,7 @@
 
 #include "core/common/error.h"
 #include "core/tracking/face_box.h"
+#include "core/tracking/frame_quality.h"
 #include "tests/tracking/tracking_support.h"
 
 namespace headcast {
@@ -137,6 +138,94 @@ TEST(FrameSelector, APoseCloserToTheTargetWins) {
   EXPECT_FALSE(sides.complete());
   sides.offer(s.image, at(3, with_yaw(0)));
   EXPECT_TRUE(sides.complete());
+}
+
+TrackedFace with_pitch_roll(double pitch, double roll, TrackedFace f = frontal().face) {
+  f.pose.pitch_deg = pitch;
+  f.pose.roll_deg = roll;
+  return f;
+}
+
+// The same face at `factor` of its size about the nose tip (what a step back does to the
+// points), with its box.
+TrackedFace scaled(double factor, TrackedFace f = frontal().face) {
+  const cv::Point2f c = f.landmarks.points[30];
+  for (auto& p : f.landmarks.points) p = c + (p - c) * float(factor);
+  f.landmarks.box = cv::Rect2f(c + (f.landmarks.box.tl() - c) * float(factor), f.landmarks.box.size() * float(factor));
+  return f;
+}
+
+// Each factor against a value worked out by hand from the documented formula (not from
+// the selector's own functions): pitch 15 of limit 25 gives 1 - 0.6^2 = 0.64, roll 21 of
+// limit 35 gives 1 - 0.6^2 = 0.64, pitch -20 gives 1 - 0.8^2 = 0.36.
+TEST(FrameSelector, PitchAndRollFactorsFollowTheDocumentedBell) {
+  const Sample& s = frontal();
+  FrameSelector sel;
+  const double clean_pitch = sel.factors(s.image, with_pitch_roll(0, 0), Slot::kFrontal).pitch;
+  EXPECT_DOUBLE_EQ(clean_pitch, 1.0);
+  EXPECT_NEAR(sel.factors(s.image, with_pitch_roll(15, 0), Slot::kFrontal).pitch, 0.64, 1e-9);
+  EXPECT_NEAR(sel.factors(s.image, with_pitch_roll(-20, 0), Slot::kFrontal).pitch, 0.36, 1e-9);
+  EXPECT_NEAR(sel.factors(s.image, with_pitch_roll(0, 21), Slot::kFrontal).roll, 0.64, 1e-9);
+  EXPECT_NEAR(sel.factors(s.image, with_pitch_roll(0, -21), Slot::kFrontal).roll, 0.64, 1e-9);
+  EXPECT_DOUBLE_EQ(sel.factors(s.image, with_pitch_roll(30, 40), Slot::kFrontal).pitch, 0.0);
+  EXPECT_DOUBLE_EQ(sel.factors(s.image, with_pitch_roll(30, 40), Slot::kFrontal).roll, 0.0);
+}
+
+// A pitched, rolled, blurred or small face at the same yaw must lose to the clean one,
+// whichever comes first.
+TEST(FrameSelector, PitchedRolledBlurredOrSmallFacesLoseToACleanOne) {
+  const Sample& s = frontal();
+  cv::Mat blurred;
+  cv::GaussianBlur(s.image, blurred, {0, 0}, 2.0);
+  struct Bad {
+    const char* what;
+    cv::Mat image;
+    TrackedFace face;
+  };
+  const Bad bad[] = {{"pitched 15", s.image, with_pitch_roll(15, 0)},
+                     {"pitched -12", s.image, with_pitch_roll(-12, 0)},
+                     {"rolled 20", s.image, with_pitch_roll(0, 20)},
+                     {"rolled -20", s.image, with_pitch_roll(0, -20)},
+                     {"blurred", blurred, s.face},
+                     {"small (0.5x)", s.image, scaled(0.5)}};
+  for (const Bad& b : bad) {
+    SCOPED_TRACE(b.what);
+    FrameSelector probe;
+    const double clean = FrameSelector::score(probe.factors(s.image, s.face, Slot::kFrontal));
+    const double worse = FrameSelector::score(probe.factors(b.image, b.face, Slot::kFrontal));
+    EXPECT_LT(worse, 0.8 * clean);
+    // The bad frame first (held still): the clean one replaces it once it is still too
+    // (the switch itself moves the points, which the stability factor sees).
+    FrameSelector first_bad;
+    first_bad.offer(b.image, at(0, b.face));
+    ASSERT_EQ(first_bad.offer(b.image, at(1, b.face)).size(), 1u);
+    first_bad.offer(s.image, at(2));
+    first_bad.offer(s.image, at(3));
+    const SelectedFrame& kept = *first_bad.best(Slot::kFrontal);
+    EXPECT_GE(kept.sequence, 2u);
+    EXPECT_TRUE(same_image(kept.image, s.image));
+    EXPECT_EQ(kept.landmarks.points, s.face.landmarks.points);
+    EXPECT_EQ(kept.pose.pitch_deg, s.face.pose.pitch_deg);
+    EXPECT_EQ(kept.pose.roll_deg, s.face.pose.roll_deg);
+    // The clean frame first: the bad one never replaces it.
+    FrameSelector first_clean;
+    first_clean.offer(s.image, at(0));
+    first_clean.offer(s.image, at(1));
+    EXPECT_TRUE(first_clean.offer(b.image, at(2, b.face)).empty());
+    EXPECT_TRUE(first_clean.offer(b.image, at(3, b.face)).empty());
+    EXPECT_EQ(first_clean.best(Slot::kFrontal)->sequence, 1u);
+  }
+}
+
+TEST(FrameSelector, SizeIsARampOfTheFaceHeight) {
+  const Sample& s = frontal();
+  FrameSelector sel;
+  const double h = face_height(s.face.landmarks.points);
+  ASSERT_GT(h, 160) << "the test face should be full size";
+  EXPECT_DOUBLE_EQ(sel.factors(s.image, s.face, Slot::kFrontal).size, 1.0);
+  // Scaled to 110 px: halfway up the ramp from 60 px (0) to 160 px (1).
+  EXPECT_NEAR(sel.factors(s.image, scaled(110 / h), Slot::kFrontal).size, 0.5, 1e-3);
+  EXPECT_DOUBLE_EQ(sel.factors(s.image, scaled(50 / h), Slot::kFrontal).size, 0.0);
 }
 
 TEST(FrameSelector, EyesClosedLoses) {

@@ -112,6 +112,11 @@ void Device::refresh_control() {
   if (control_file_.poll_changes(next)) apply_control(next);
 }
 
+uint32_t Device::frames_made() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return sequence_;
+}
+
 int Device::control(const char* command) {
   std::lock_guard<std::mutex> lock(mutex_);
   ControlState next = control_;

@@ -63,6 +63,9 @@ class Device {
   bool poll_prepare(int fd);
   short poll_result(int fd, short events, short revents);
   int control(const char* command);
+  // Frames the timer has made since streaming started (its next sequence number), so
+  // tests can wait for "n frames have passed" instead of sleeping.
+  uint32_t frames_made();
 
  private:
   struct Handle {

@@ -66,6 +66,10 @@ __attribute__((visibility("default"))) int headcast_v4l2_emu_control(const char*
   return Device::instance().control(command);
 }
 
+__attribute__((visibility("default"))) unsigned headcast_v4l2_emu_frames_made() {
+  return Device::instance().frames_made();
+}
+
 __attribute__((visibility("default"))) int open(const char* path, int flags, ...) {
   va_list ap;
   va_start(ap, flags);
