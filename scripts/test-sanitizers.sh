@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # The sanitizer configuration of CI: AddressSanitizer + UBSan (leaks included) over the
-# core suites (face model, regions, renderer, shape pipeline, database cache, export),
-# which need neither dlib nor gRPC and build in a few minutes on 2 cores. The capture
-# suite has timing bounds that a sanitizer's slowdown would break; its ASan run is by
-# hand: cmake --build build-asan --target capture_tests headcast_v4l2_emulator.
+# core suites (face model, regions, renderer, shape pipeline, database cache, export) and
+# the capture suite (V4L2 through the preloaded emulator, HTTP MJPEG / RTSP, files), which
+# need neither dlib nor gRPC and build in a few minutes on 2 cores. The capture tests
+# wait on events and use a manual clock for pacing, so a sanitizer's slowdown does not
+# break them (docs/TESTING.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-asan}
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADCAST_SANITIZE=ON \
   -DHEADCAST_BUILD_BENCH=OFF
-cmake --build "$BUILD_DIR" -j "$(nproc)" --target core_tests shape_tests
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target core_tests shape_tests capture_tests headcast_v4l2_emulator
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Suites not built here register a placeholder test named <suite>_NOT_BUILT: skip those.
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)" --timeout 600 -E '_NOT_BUILT'

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <Eigen/Geometry>
+
+#include "core/database/head_database.h"
+#include "core/io/mesh_export.h"
+#include "core/model/face_model.h"
 #include "tests/cli/cli_runner.h"
 
 namespace headcast {
@@ -57,6 +64,67 @@ TEST_F(ReconstructCli, TheSamplePhotoBecomesAGlbWithTheLandmarkExtras) {
   EXPECT_TRUE(fs::exists(path("out.mtl")));
   // No temporary files are left behind.
   for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos);
+}
+
+// The face error of an OBJ that `reconstruct` wrote against the head behind
+// data/samples/frontal.jpg: tools/make_sample renders sample_database_heads(model, 1,
+// 4242)[0], an identity that is not in the database. Mean distance in mm over the ICT
+// narrow face area (vertices 0-6705) after a rigid alignment of that area (Umeyama,
+// no scale): a single photo does not fix where the head sits, only its shape. -1 if the
+// OBJ does not have the ICT vertex layout.
+double sample_face_error_mm(const std::string& obj_path) {
+  static const FaceModel model = FaceModel::load(std::string(HEADCAST_TEST_DATA_DIR) + "/ict");
+  static const std::vector<float> truth = sample_database_heads(model, 1, 4242)[0].vertices;  // cm
+  // The OBJ writer welds export vertices back to model vertices, in order of first use.
+  static const std::vector<int> obj_vertex_model = [] {
+    const ExportMesh m = build_export_mesh(model, model.neutral());
+    std::vector<int> order;
+    std::vector<bool> seen(model.num_vertices(), false);
+    for (int v : m.export_to_model_vertex)
+      if (!seen[v]) seen[v] = true, order.push_back(v);
+    return order;
+  }();
+  constexpr int kFace = 6706;
+  Eigen::Matrix3Xd got(3, kFace), want(3, kFace);
+  std::ifstream in(obj_path);
+  size_t j = 0;
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("v ", 0) != 0) continue;
+    if (j >= obj_vertex_model.size()) return -1;
+    const int v = obj_vertex_model[j++];
+    double x, y, z;
+    if (std::sscanf(line.c_str(), "v %lf %lf %lf", &x, &y, &z) != 3) return -1;
+    if (v >= kFace) continue;
+    got.col(v) = Eigen::Vector3d(x, y, z) * 1000.0;  // m -> mm
+    want.col(v) = Eigen::Vector3d(truth[3 * v], truth[3 * v + 1], truth[3 * v + 2]) * 10.0;  // cm -> mm
+    ++n;
+  }
+  if (j != obj_vertex_model.size() || n != kFace) return -1;
+  const Eigen::Matrix4d t = Eigen::umeyama(got, want, false);
+  const Eigen::Matrix3Xd aligned = (t.topLeftCorner<3, 3>() * got).colwise() + t.topRightCorner<3, 1>();
+  return (aligned - want).colwise().norm().mean();
+}
+
+// Accuracy, not only structure: the sample's head against its known truth. Measured
+// 2026-12-17 (deterministic): robust-fit 4.128 mm, the database's mean head 3.620 mm. From
+// ONE frontal photo the default is not better than the mean head here (depth is the
+// prior's; the evaluation's gain needs the ±30 degree views), so the test pins both: the
+// default within 4.4 mm of the truth (a broken frame, scale or vertex order gives
+// centimetres), and the mean head at its reference value, so that the metric, the
+// database and the sample stay what the numbers say.
+TEST_F(ReconstructCli, TheSamplesShapeIsCloseToItsKnownHead) {
+  const CliResult r = reconstruct(kSample, "--no-texture --obj " + shell_quoted(path("out.obj")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const double robust = sample_face_error_mm(path("out.obj"));
+  const CliResult m = reconstruct(kSample, "--no-texture --method mean --obj " + shell_quoted(path("out.obj")));
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  const double mean = sample_face_error_mm(path("out.obj"));
+  std::printf("[ accuracy ] frontal.jpg face error after rigid alignment: robust-fit %.3f mm, mean head %.3f mm\n",
+              robust, mean);
+  ASSERT_GT(robust, 0) << "the OBJ does not have the ICT vertex layout";
+  EXPECT_LT(robust, 4.4);
+  EXPECT_NEAR(mean, 3.620, 0.02);
 }
 
 TEST_F(ReconstructCli, EveryShapeMethodWritesItsOwnHeadAndUnknownOnesAreRejected) {

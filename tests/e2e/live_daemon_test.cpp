@@ -144,7 +144,7 @@ TEST_F(LiveDaemon, ASlowSubscriberDoesNotDelayTheOthers) {
   const std::string id2 = next_complete_session(*fast[0], id, 30s);
   ASSERT_FALSE(id2.empty()) << "no second session within 30 s";
   ASSERT_NE(id2, id);
-  std::vector<double> lat;
+  std::vector<double> lat, below_1s;
   for (auto& f : fast) {
     ASSERT_TRUE(f->wait_for_finished(id2, 30s));
     const auto events = f->events();
@@ -154,6 +154,7 @@ TEST_F(LiveDaemon, ASlowSubscriberDoesNotDelayTheOthers) {
     for (const auto& e : events) {
       if (e.kind != Kind::kMesh || !fresh.count(e.session)) continue;
       lat.push_back(e.latency_ms);  // every live mesh message, none dropped
+      if (e.latency_ms < 1000) below_1s.push_back(e.latency_ms);
       id2_meshes += e.session == id2;
     }
     EXPECT_GE(id2_meshes, 1);
@@ -165,10 +166,19 @@ TEST_F(LiveDaemon, ASlowSubscriberDoesNotDelayTheOthers) {
             << percentile(lat, 1.0) << " ms over " << lat.size() << " updates; slow client got " << slow_msgs
             << " messages, a fast one " << fast_msgs << "\n";
   ASSERT_FALSE(lat.empty());
-  // Blocked behind the slow client, they would wait seconds; 500 ms leaves room for a
-  // loaded CI machine (measured here: max 21-61 ms).
-  EXPECT_LT(percentile(lat, 1.0), 500.0);
+  // Blocked behind the slow client (300 ms per message, seconds for the topology alone),
+  // they would wait seconds for most messages. Every message counts: the worst one must
+  // stay under 1.5 s, the median under 250 ms, and the messages under a second under
+  // 500 ms. Measured on an idle 2-core machine: max 21-61 ms; with 5 parallel compiles
+  // beside it (load 11): median 57 ms, one message of 1.29 s (CPU starvation, which
+  // delays every client alike).
+  EXPECT_LT(percentile(lat, 1.0), 1500.0) << "worst latency of " << lat.size() << " messages";
+  EXPECT_LT(percentile(lat, 0.5), 250.0);
+  EXPECT_LT(percentile(below_1s, 1.0), 500.0);
+  // And by events, whatever the load: while the fast ones got two whole sessions, the
+  // slow one, at 300 ms per message, got only a fraction of their messages.
   EXPECT_LT(slow_msgs, fast_msgs);
+  EXPECT_LT(3 * slow_msgs, fast_msgs);
 }
 
 TEST_F(LiveDaemon, AClientThatDisconnectsMidStreamLeavesTheDaemonHealthy) {

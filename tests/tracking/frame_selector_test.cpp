@@ -228,6 +228,17 @@ TEST(FrameSelector, SizeIsARampOfTheFaceHeight) {
   EXPECT_DOUBLE_EQ(sel.factors(s.image, scaled(50 / h), Slot::kFrontal).size, 0.0);
 }
 
+// A still hold: the second frame takes the slot (stability measured: 1 instead of 0.5),
+// then the same frame again is not better by the margin, so nothing is copied or reported.
+TEST(FrameSelector, HoldingStillReportsNoNewFrames) {
+  const Sample& s = frontal();
+  FrameSelector sel;
+  EXPECT_EQ(sel.offer(s.image, at(0)).size(), 1u);
+  EXPECT_EQ(sel.offer(s.image, at(1)).size(), 1u);
+  for (int i = 2; i < 6; ++i) EXPECT_TRUE(sel.offer(s.image, at(i)).empty()) << i;
+  EXPECT_EQ(sel.best(Slot::kFrontal)->sequence, 1u);
+}
+
 TEST(FrameSelector, EyesClosedLoses) {
   const Sample& s = frontal();
   FrameSelector sel;
