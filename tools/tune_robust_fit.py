@@ -4,7 +4,9 @@ heads, and writes the log that docs/EVALUATION.md cites.
 
 The constants (core/fitting/landmark_fit.cpp dlib_point_scale, core/shape/shape_methods.cpp):
   * per-part noise factors: dlib's mean landmark error per facial part over its error on the
-    eyes (jaw, brows, nose, mouth), measured with `method_eval --landmark-stats`;
+    eyes (jaw, brows, nose, mouth), measured with `method_eval --landmark-stats`; where the
+    code's factors differ from these ratios, both are run on the tuning heads and the code's
+    stand only if they give the lower shape error (then they are tuned, not measured);
   * the overall noise level sigma_iod (fraction of the outer inter-ocular distance), the
     best of a sweep by the sum of both sets' median shape error;
   * for the `fit` baseline (not the default): sigma_iod = dlib's mean landmark error (NME).
@@ -100,13 +102,37 @@ def main():
                 for i in idx:
                     vals += [e for e in pts[i] if e > 0]
             part_err[part] = sum(vals) / len(vals) if vals else float("nan")
+        factors_ok = True
         for part in PARTS:
             ratio = part_err[part] / part_err["eyes"]
             rounded = round(ratio * 20) / 20  # to 0.05
             same = abs(rounded - CODE_PART_SCALE[part]) < 0.051
-            ok &= same
+            factors_ok &= same
             log.write(f"{part:6s} {part_err[part]:.2f} px  ratio {ratio:.3f} -> {rounded:.2f}   code {CODE_PART_SCALE[part]:.2f}"
                       f"  {'ok' if same else 'DIFFERS'}\n")
+
+        # 1b. The code's factors against the measured ones, on the tuning heads: where they
+        # differ, the log says which set of factors gives the lower shape error.
+        measured = {p: round(part_err[p] / part_err["eyes"] * 20) / 20 for p in PARTS}
+        if not factors_ok:
+            totals = {}
+            log.write("\nthe measured factors differ from the code's: both on the tuning heads (robust-fit, "
+                      f"sigma_iod {CODE_ROBUST_SIGMA_IOD:.2f}), median (mean) mm:\n")
+            for label, scales in (("code", CODE_PART_SCALE), ("measured", measured)):
+                args = []
+                for p in PARTS:
+                    args += ["--part-scale", f"{p}={scales[p]}"]
+                med, _ = medians(run(base + ["--methods", "robust-fit"] + args, log))
+                totals[label] = sum(m for m, _ in med.values())
+                log.write(f"{label:9s} " + " ".join(f"{p}={scales[p]:.2f}" for p in PARTS) + ": " +
+                          ", ".join(f"{k} {m:.3f} ({mm:.3f})" for k, (m, mm) in med.items()) +
+                          f"; sum of medians {totals[label]:.3f}\n")
+                log.flush()
+            # The code's factors stand as tuned values if they are at least as good here.
+            factors_ok = totals["code"] <= totals["measured"]
+            log.write(f"-> the code's factors are {'better' if factors_ok else 'WORSE'} on the tuning heads: "
+                      f"{'kept as tuned values (not measured ratios)' if factors_ok else 'DIFFERS'}\n")
+        ok &= factors_ok
 
         # 2. fit's uniform level: the detector's mean error on the tuning heads.
         log.write("\n## 2. fit (baseline): sigma_iod = dlib's landmark NME on the tuning heads\n\n")

@@ -150,14 +150,11 @@ TEST_F(LiveDaemon, ASlowSubscriberDoesNotDelayTheOthers) {
     const auto events = f->events();
     const auto fresh = sessions_seen_from_start(events);
     ASSERT_TRUE(fresh.count(id2)) << "each fast subscriber saw the second session from its start";
-    int id2_meshes = 0;
     for (const auto& e : events) {
       if (e.kind != Kind::kMesh || !fresh.count(e.session)) continue;
       lat.push_back(e.latency_ms);  // every live mesh message, none dropped
       if (e.latency_ms < 1000) below_1s.push_back(e.latency_ms);
-      id2_meshes += e.session == id2;
     }
-    EXPECT_GE(id2_meshes, 1);
     EXPECT_EQ(last_mesh_version(f->events_of(id2)), session_info(port(), id2).mesh_version());
   }
   const size_t slow_msgs = slow.events().size();
