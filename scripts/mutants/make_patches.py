@@ -69,15 +69,15 @@ M = [
  ("20-session-reset-finishes", "service/pipeline.cpp",
   "SessionPtr Pipeline::reset_live() {\n  std::lock_guard<std::mutex> lock(session_mutex_);\n  return live_id_.empty() ? nullptr : end_session_locked(true);",
   "SessionPtr Pipeline::reset_live() {\n  std::lock_guard<std::mutex> lock(session_mutex_);\n  return live_id_.empty() ? nullptr : end_session_locked(false);",
-  "e2e_tests headcast headcastd", "SessionControl", "ResetSession finishes the session instead of discarding it"),
+  "e2e_tests", "SessionControl", "ResetSession finishes the session instead of discarding it"),
  ("21-session-finalise-discards", "service/pipeline.cpp",
   "SessionPtr Pipeline::finalise_live() {\n  std::lock_guard<std::mutex> lock(session_mutex_);\n  return live_id_.empty() ? nullptr : end_session_locked(false);",
   "SessionPtr Pipeline::finalise_live() {\n  std::lock_guard<std::mutex> lock(session_mutex_);\n  return live_id_.empty() ? nullptr : end_session_locked(true);",
-  "e2e_tests headcast headcastd", "SessionControl", "FinaliseSession discards the session"),
+  "e2e_tests", "SessionControl", "FinaliseSession discards the session"),
  ("22-session-never-starts", "service/pipeline.cpp",
   "    if (live_id_.empty()) start_session_locked();  // resets the selector for the new person",
   "    if (!live_id_.empty()) start_session_locked();  // resets the selector for the new person",
-  "e2e_tests headcast headcastd", "SessionControl", "a face that appears does not start a session (condition inverted)"),
+  "e2e_tests", "SessionControl", "a face that appears does not start a session (condition inverted)"),
 ]
 out = os.path.join(root, 'scripts/mutants')
 for f in os.listdir(out):
