@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "capture/capture_log.h"
 #include "core/common/error.h"
 
 namespace headcast::capture {
@@ -13,7 +14,64 @@ void prepare_output(cv::Mat& out, int rows, int cols, int type) {
   out.create(rows, cols, type);
 }
 
-JpegDecoder::JpegDecoder() : handle_(tjInitDecompress()) {
+const char* refusal_name(Refusal r) {
+  switch (r) {
+    case Refusal::kNone:
+      return "none";
+    case Refusal::kNotJpeg:
+      return "not_jpeg";
+    case Refusal::kBadHeader:
+      return "bad_header";
+    case Refusal::kTooLarge:
+      return "too_large";
+    case Refusal::kLargerThanCamera:
+      return "larger_than_camera";
+    case Refusal::kCorrupt:
+      return "corrupt";
+    case Refusal::kDecoderUnavailable:
+      return "decoder_unavailable";
+  }
+  return "unknown";
+}
+
+uint64_t DecodeCounts::total() const {
+  uint64_t n = 0;
+  for (int r = 1; r < kNumRefusals; ++r) n += refused[r].load(std::memory_order_relaxed);
+  return n;
+}
+
+DecodeCounts& process_decode_counts() {
+  static DecodeCounts counts;
+  return counts;
+}
+
+Refusal check_frame_size(int width, int height, const DecodeLimits& limits, std::string* why) {
+  const std::string size = std::to_string(width) + "x" + std::to_string(height);
+  if (width <= 0 || height <= 0) {
+    if (why) *why = "the JPEG declares an empty size (" + size + ")";
+    return Refusal::kBadHeader;
+  }
+  const uint64_t pixels = static_cast<uint64_t>(width) * static_cast<uint64_t>(height);
+  if (pixels > limits.max_pixels || width > limits.max_side || height > limits.max_side) {
+    if (why)
+      *why = "frame of " + size + " pixels is over the limit of " +
+             std::to_string(limits.max_pixels) + " pixels (max side " +
+             std::to_string(limits.max_side) + ")";
+    return Refusal::kTooLarge;
+  }
+  if (limits.expected_width > 0 && limits.expected_height > 0 &&
+      (width > limits.max_oversize * limits.expected_width ||
+       height > limits.max_oversize * limits.expected_height)) {
+    if (why)
+      *why = "frame of " + size + " pixels is far larger than the camera's configured " +
+             std::to_string(limits.expected_width) + "x" + std::to_string(limits.expected_height);
+    return Refusal::kLargerThanCamera;
+  }
+  return Refusal::kNone;
+}
+
+JpegDecoder::JpegDecoder(DecodeLimits limits, DecodeCounts* counts)
+    : handle_(tjInitDecompress()), limits_(limits), counts_(counts) {
   if (handle_ == nullptr) throw Error(std::string("Cannot start the JPEG decoder: ") + tjGetErrorStr());
 }
 
@@ -21,33 +79,48 @@ JpegDecoder::~JpegDecoder() {
   if (handle_) tjDestroy(static_cast<tjhandle>(handle_));
 }
 
-bool JpegDecoder::decode(const uint8_t* data, size_t size, cv::Mat& bgr, std::string* why) {
-  if (handle_ == nullptr && (handle_ = tjInitDecompress()) == nullptr) {
-    if (why) *why = "the JPEG decoder could not start (out of memory?)";
-    return false;
+bool JpegDecoder::refuse(Refusal r, const std::string& reason, std::string* why) {
+  last_ = r;
+  if (counts_) counts_->count(r);
+  if (why) *why = reason;
+  if (logging_) {
+    uint64_t suppressed = 0;
+    if (log_limits_[static_cast<int>(r)].should_log(suppressed))
+      capture_log(
+          CaptureLogLevel::kWarn,
+          "frame refused (" + std::string(refusal_name(r)) + "): " + reason +
+              (suppressed ? " (" + std::to_string(suppressed) + " more of this kind not logged)"
+                          : ""));
   }
-  const tjhandle h = static_cast<tjhandle>(handle_);
+  return false;
+}
+
+bool JpegDecoder::decode(const uint8_t* data, size_t size, cv::Mat& bgr, std::string* why) {
+  last_ = Refusal::kNone;
   if (why) why->clear();
-  auto failed = [&](const char* stage) {
-    if (why) *why = std::string(stage) + ": " + tjGetErrorStr2(h);
+  if (handle_ == nullptr && (handle_ = tjInitDecompress()) == nullptr)
+    return refuse(Refusal::kDecoderUnavailable, "the JPEG decoder could not start (out of memory?)",
+                  why);
+  const tjhandle h = static_cast<tjhandle>(handle_);
+  // turbojpeg formats libjpeg's messages (warnings included) into its error string
+  // instead of printing them: they reach the log through refuse(), never raw stderr.
+  auto failed = [&](Refusal r, const char* stage) {
+    const std::string message = std::string(stage) + ": " + tjGetErrorStr2(h);
     // libjpeg-turbo 2.1 leaves a handle whose header parse failed in a state where every
     // later frame fails the same way; a fresh handle costs microseconds.
     tjDestroy(h);
     handle_ = tjInitDecompress();  // if this fails, the next decode() retries
-    return false;
+    return refuse(r, message, why);
   };
-  if (data == nullptr || size < 4 || data[0] != 0xFF || data[1] != 0xD8) {
-    if (why) *why = "not a JPEG (no start-of-image marker)";
-    return false;
-  }
+  if (data == nullptr || size < 4 || data[0] != 0xFF || data[1] != 0xD8)
+    return refuse(Refusal::kNotJpeg, "not a JPEG (no start-of-image marker)", why);
   int width = 0, height = 0, subsamp = 0, colorspace = 0;
   if (tjDecompressHeader3(h, data, static_cast<unsigned long>(size), &width, &height, &subsamp,
                           &colorspace) != 0)
-    return failed("header");
-  if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {
-    if (why) *why = "implausible JPEG size";
-    return false;
-  }
+    return failed(Refusal::kBadHeader, "unreadable JPEG header");
+  std::string reason;
+  if (const Refusal r = check_frame_size(width, height, limits_, &reason); r != Refusal::kNone)
+    return refuse(r, reason, why);  // before prepare_output: nothing allocated for it
   prepare_output(bgr, height, width, CV_8UC3);
   // STOPONWARNING: libjpeg "recovers" from a truncated file by painting grey; we want to
   // know and drop the frame. FASTDCT: the integer IDCT is ~10% faster and its error is far
@@ -55,7 +128,9 @@ bool JpegDecoder::decode(const uint8_t* data, size_t size, cv::Mat& bgr, std::st
   const int flags = TJFLAG_STOPONWARNING | TJFLAG_FASTDCT;
   if (tjDecompress2(h, data, static_cast<unsigned long>(size), bgr.data, width,
                     static_cast<int>(bgr.step[0]), height, TJPF_BGR, flags) != 0)
-    return failed(tjGetErrorCode(h) == TJERR_WARNING ? "corrupt data" : "decode");
+    return failed(Refusal::kCorrupt, tjGetErrorCode(h) == TJERR_WARNING
+                                         ? "corrupt or truncated JPEG data"
+                                         : "undecodable JPEG data");
   return true;
 }
 

@@ -8,9 +8,14 @@
 
 namespace headcast::capture {
 
-std::unique_ptr<FrameSource> open_frame_source(const std::string& text) {
+std::unique_ptr<FrameSource> open_frame_source(const std::string& text,
+                                               const DecodeLimits& limits) {
   const SourceUri uri = parse_source_uri(text);
-  if (uri.scheme == "v4l2") return std::make_unique<V4l2Source>(v4l2_options_from_uri(uri));
+  if (uri.scheme == "v4l2") {
+    V4l2Options o = v4l2_options_from_uri(uri);
+    o.decode = limits;
+    return std::make_unique<V4l2Source>(o);
+  }
 
   if (uri.scheme == "file" || uri.scheme == "images") {
     UriParams p(uri);
@@ -21,20 +26,21 @@ std::unique_ptr<FrameSource> open_frame_source(const std::string& text) {
       o.realtime = p.get_bool("realtime", true);
       const int fps = p.get_int("fps", 0, 1, 1000);  // overrides the container's rate
       p.finish();
-      reader = std::make_unique<VideoFileReader>(uri.target, fps);
+      reader = std::make_unique<VideoFileReader>(uri.target, fps, limits);
     } else {
       // Stills have no rate of their own: with fps they are paced like a camera, without
       // it they come as fast as they are read (timestamps then assume 30 fps).
       o.realtime = p.has("fps");
       const int fps = p.get_int("fps", 30, 1, 1000);
       p.finish();
-      reader = std::make_unique<ImageDirReader>(uri.target, fps);
+      reader = std::make_unique<ImageDirReader>(uri.target, fps, limits);
     }
     return std::make_unique<PlaybackSource>(std::move(reader), o);
   }
 
   StreamOptions o;  // http, https, rtsp, rtsps
   o.url = uri.target;
+  o.limits = limits;
   return std::make_unique<StreamSource>(o);
 }
 

@@ -16,6 +16,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "capture/frame_decode.h"
+
 namespace headcast::capture {
 
 struct Frame {
@@ -51,6 +53,11 @@ class FrameSource {
 // Opens the source named by `uri`. Throws headcast::Error on a malformed URI or on a
 // problem retrying cannot fix (missing file, not a V4L2 capture device). A camera or
 // stream that is merely absent right now is retried in the background instead.
-std::unique_ptr<FrameSource> open_frame_source(const std::string& uri);
+// `limits` bounds every frame (see frame_decode.h): JPEG frames (V4L2 MJPEG, JPEG stills)
+// are refused from their header, before decoding; frames FFmpeg decodes (video files,
+// streams) are checked by size as they come and dropped as corrupt, and a video file
+// whose declared size is over the limit is refused at open.
+std::unique_ptr<FrameSource> open_frame_source(const std::string& uri,
+                                               const DecodeLimits& limits = {});
 
 }  // namespace headcast::capture

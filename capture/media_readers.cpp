@@ -4,17 +4,22 @@
 #include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "capture/capture_log.h"
 #include "core/common/error.h"
 
 namespace headcast::capture {
 
 namespace fs = std::filesystem;
 
-VideoFileReader::VideoFileReader(const std::string& path, double fps_override) : path_(path) {
+VideoFileReader::VideoFileReader(const std::string& path, double fps_override,
+                                 const DecodeLimits& limits)
+    : path_(path), limits_(limits) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw Error("Video file '" + path + "' does not exist.");
   if (fs::is_directory(path, ec))
@@ -27,6 +32,23 @@ VideoFileReader::VideoFileReader(const std::string& path, double fps_override) :
   width_ = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH));
   height_ = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
   frames_ = static_cast<long>(capture_.get(cv::CAP_PROP_FRAME_COUNT));
+  std::string why;
+  DecodeLimits declared = limits_;
+  declared.expected_width = declared.expected_height = 0;
+  if (check_frame_size(std::max(width_, 1), std::max(height_, 1), declared, &why) != Refusal::kNone)
+    throw Error("Video file '" + path + "': " + why + ".");
+}
+
+bool VideoFileReader::retrieve(cv::Mat& bgr) {
+  if (!capture_.retrieve(bgr) || bgr.empty()) return false;
+  // A stream may change size mid-file; each frame is held to the limit.
+  if (const Refusal r = check_frame_size(bgr.cols, bgr.rows, limits_, nullptr);
+      r != Refusal::kNone) {
+    process_decode_counts().count(r);
+    bgr.release();
+    return false;
+  }
+  return true;
 }
 
 bool VideoFileReader::rewind() {
@@ -54,7 +76,8 @@ bool is_image_name(const fs::path& p) {
 
 }  // namespace
 
-ImageDirReader::ImageDirReader(const std::string& dir, double fps) : dir_(dir), fps_(fps) {
+ImageDirReader::ImageDirReader(const std::string& dir, double fps, const DecodeLimits& limits)
+    : dir_(dir), fps_(fps), jpeg_(limits) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error("Image folder '" + dir + "' does not exist or is not a folder.");
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
@@ -72,8 +95,33 @@ bool ImageDirReader::grab() {
 
 bool ImageDirReader::retrieve(cv::Mat& bgr) {
   if (next_ == 0) return false;
-  bgr = cv::imread(files_[next_ - 1], cv::IMREAD_COLOR);
-  return !bgr.empty();
+  std::ifstream in(files_[next_ - 1], std::ios::binary);
+  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+  if (bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8) {
+    cv::Mat decoded;  // a fresh matrix: the previous still may be in a consumer's hands
+    if (!jpeg_.decode(bytes.data(), bytes.size(), decoded)) return false;
+    bgr = decoded;
+    return true;
+  }
+  try {
+    bgr = cv::imdecode(bytes, cv::IMREAD_COLOR);  // OpenCV's own pixel limit throws
+  } catch (const cv::Exception& e) {
+    process_decode_counts().count(Refusal::kTooLarge);
+    capture_log(CaptureLogLevel::kWarn, "image '" + files_[next_ - 1] + "' refused: " + e.what());
+    return false;
+  }
+  if (bgr.empty()) {
+    process_decode_counts().count(Refusal::kCorrupt);
+    return false;
+  }
+  if (const Refusal r = check_frame_size(bgr.cols, bgr.rows, jpeg_.limits(), nullptr);
+      r != Refusal::kNone) {
+    process_decode_counts().count(r);
+    bgr.release();
+    return false;
+  }
+  return true;
 }
 
 bool ImageDirReader::rewind() {

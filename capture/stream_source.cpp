@@ -99,6 +99,13 @@ void StreamSource::run() {
       }
       cv::Mat bgr;  // a fresh matrix per frame: the previous one may still be in a consumer's hands
       if (!capture.read(bgr) || bgr.empty()) break;
+      std::string why;
+      if (const Refusal r = check_frame_size(bgr.cols, bgr.rows, options_.limits, &why);
+          r != Refusal::kNone) {
+        process_decode_counts().count(r);
+        stats_.corrupt++;
+        continue;  // FFmpeg has decoded it already; the tracker must still never see it
+      }
       publish(std::move(bgr));
       backoff.reset();
     }

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "capture/backoff.h"
+#include "capture/frame_decode.h"
 #include "capture/frame_source.h"
 #include "capture/stats_counter.h"
 
@@ -22,6 +23,7 @@ struct StreamOptions {
   std::chrono::milliseconds read_timeout{3000};
   std::chrono::milliseconds backoff_initial{100};
   std::chrono::milliseconds backoff_max{2000};
+  DecodeLimits limits;  // FFmpeg decodes; frames over the limit are dropped as corrupt
 };
 
 class StreamSource : public FrameSource {

@@ -149,7 +149,14 @@ bool V4l2Source::take_fresher(V4l2Device::Filled& held, Clock::time_point deadli
 bool V4l2Source::decode(const V4l2Device::Filled& b, Frame& out) {
   if (b.error_flag || b.bytes == 0) return false;
   const V4l2Format& f = device_->format();
-  if (f.format == PixelFormat::Mjpeg) return jpeg_.decode(b.data, b.bytes, out.bgr);
+  if (f.format == PixelFormat::Mjpeg) {
+    // A frame far larger than what the driver negotiated is refused before allocation.
+    DecodeLimits limits = options_.decode;
+    limits.expected_width = f.width;
+    limits.expected_height = f.height;
+    jpeg_.set_limits(limits);
+    return jpeg_.decode(b.data, b.bytes, out.bgr);
+  }
   return decode_yuyv(b.data, b.bytes, f.width, f.height, f.stride, out.bgr);
 }
 

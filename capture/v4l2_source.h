@@ -24,6 +24,8 @@ struct V4l2Options {
   std::chrono::milliseconds stall_timeout{3000};
   std::chrono::milliseconds backoff_initial{100};
   std::chrono::milliseconds backoff_max{2000};
+  // MJPEG frames: the pixel limit (the expected size is the negotiated format's).
+  DecodeLimits decode;
 };
 
 // Reads width, height, fps and format from a v4l2: URI (throws headcast::Error).

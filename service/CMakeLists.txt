@@ -11,8 +11,9 @@ target_link_libraries(headcast_wire PUBLIC headcast_proto headcast_core gRPC::gr
 
 # headcast_service: the daemon without main(), so the end-to-end tests can run it in-process.
 add_library(headcast_service STATIC
-  avatar_hub.cpp avatar_texturer.cpp daemon.cpp daemon_config.cpp headcast_service.cpp log.cpp pipeline.cpp
-  session_messages.cpp)
+  avatar_hub.cpp avatar_store.cpp avatar_texturer.cpp daemon.cpp daemon_config.cpp error_boundary.cpp
+  headcast_service.cpp identity_guard.cpp log.cpp metrics_server.cpp pipeline.cpp push_frame_filter.cpp request_checks.cpp session_messages.cpp
+  stats_report.cpp)
 target_link_libraries(headcast_service PUBLIC headcast_wire headcast_capture headcast_dlib
                                               gRPC::grpc++ gRPC::grpc++_reflection)
 

@@ -20,6 +20,11 @@ std::shared_ptr<const std::vector<uint8_t>> PublishedVersion::glb(const FaceMode
   return glb_;
 }
 
+void PublishedVersion::release_glb() const {
+  std::lock_guard<std::mutex> lock(glb_mutex_);
+  glb_.reset();
+}
+
 void AvatarHub::publish(SessionPtr view) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = std::find_if(sessions_.begin(), sessions_.end(), [&](const SessionPtr& s) { return s->id == view->id; });

@@ -52,6 +52,9 @@ class PublishedVersion {
   const wire::EncodedPositions& encoded(wire::Encoding e) const { return encoded_[static_cast<int>(e) - 1]; }
   // The GLB, encoded on first use (GetAvatar, --out-dir) and then kept.
   std::shared_ptr<const std::vector<uint8_t>> glb(const FaceModel& model) const;
+  // Forgets the cached GLB once it is on disk: GetAvatar then streams the file, and the
+  // 64 session records kept do not each hold a few MB (glb() re-encodes if needed).
+  void release_glb() const;
 
  private:
   AvatarVersion avatar_;
@@ -71,6 +74,8 @@ struct SessionView {
   std::string message;  // what the session waits for, for operators and progress displays
   int64_t started_unix_ms = 0, ended_unix_ms = 0;
   std::string glb_path;  // the final avatar in --out-dir, once written
+  std::vector<uint64_t>
+      slot_frame_sequences;  // source frame numbers that entered the slots (last 64)
 };
 using SessionPtr = std::shared_ptr<const SessionView>;
 

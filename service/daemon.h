@@ -14,6 +14,8 @@ class Server;
 
 namespace headcast::service {
 
+class MetricsServer;
+
 class Daemon {
  public:
   // Throws headcast::Error on a bad setting, a missing file or a port it cannot bind.
@@ -23,6 +25,7 @@ class Daemon {
   ~Daemon();
 
   int port() const { return port_; }  // the bound port (useful with listen "host:0")
+  int metrics_port() const;           // the --metrics port (0: none)
   // Blocks until shutdown() is called from another thread (or a signal handler's helper).
   void wait();
   // Stops taking frames, finishes and writes the live session, then stops the server
@@ -33,6 +36,7 @@ class Daemon {
   struct Parts;
   std::unique_ptr<Parts> parts_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<MetricsServer> metrics_;
   int port_ = 0;
 };
 

@@ -47,6 +47,22 @@ void DaemonConfig::merge_json_file(const std::string& path) {
     else if (key == "max_push_fps") take(j, "max_push_fps", max_push_fps, path);
     else if (key == "texture_size") take(j, "texture_size", texture_size, path);
     else if (key == "method") take(j, "method", method, path);
+    else if (key == "max_frame_pixels")
+      take(j, "max_frame_pixels", max_frame_pixels, path);
+    else if (key == "out_max_files")
+      take(j, "out_max_files", out_max_files, path);
+    else if (key == "out_max_bytes")
+      take(j, "out_max_bytes", out_max_bytes, path);
+    else if (key == "max_subscribers_per_peer")
+      take(j, "max_subscribers_per_peer", max_subscribers_per_peer, path);
+    else if (key == "max_get_avatar_per_peer")
+      take(j, "max_get_avatar_per_peer", max_get_avatar_per_peer, path);
+    else if (key == "max_push_streams_per_peer")
+      take(j, "max_push_streams_per_peer", max_push_streams_per_peer, path);
+    else if (key == "reflection")
+      take(j, "reflection", reflection, path);
+    else if (key == "metrics")
+      take(j, "metrics", metrics, path);
     else throw Error("config '" + path + "': unknown key '" + key + "'");
   }
 }
@@ -57,6 +73,9 @@ void DaemonConfig::check() const {
   if (!(max_push_fps > 0)) throw Error("max_push_fps must be positive");
   if (max_push_frame_bytes == 0) throw Error("max_push_frame_bytes must be positive");
   if (texture_size < 0 || (texture_size > 0 && texture_size < 64)) throw Error("texture_size must be 0 or at least 64");
+  if (max_frame_pixels < 64 * 64) throw Error("max_frame_pixels must be at least 4096 (64x64)");
+  if (max_subscribers_per_peer < 0 || max_get_avatar_per_peer < 0 || max_push_streams_per_peer < 0)
+    throw Error("the per-peer stream limits must be 0 (no limit) or positive");
   parse_shape_method(method);  // throws naming the valid ones
 }
 

@@ -3,6 +3,8 @@
 // later one wins). The JSON keys are the flag names without dashes, e.g.
 //   {"source": "v4l2:/dev/video0", "listen": "0.0.0.0:50051", "out_dir": "/var/lib/headcast",
 //    "token_file": "/etc/headcast/token", "gone_timeout_s": 3, "method": "robust-fit"}
+#include <cstddef>
+#include <cstdint>
 #include <string>
 
 namespace headcast::service {
@@ -20,6 +22,15 @@ struct DaemonConfig {
   double max_push_fps = 60;
   int texture_size = 2048;              // face texture side; 0: untextured avatars
   std::string method = "robust-fit";    // shape method (core/shape/shape_methods.h)
+  // Hostile input, faults and load (docs/OPERATIONS.md).
+  uint64_t max_frame_pixels = uint64_t{4096} * 4096;  // every way in; refused from the header
+  size_t out_max_files = 0;            // --out-dir keeps at most this many avatars (0: all)
+  uint64_t out_max_bytes = 0;          // ... and at most this many bytes (0: no limit)
+  int max_subscribers_per_peer = 200;  // concurrent Subscribe (and WatchPose) streams per host
+  int max_get_avatar_per_peer = 4;     // concurrent GetAvatar calls per host
+  int max_push_streams_per_peer = 2;   // concurrent PushFrames streams per host
+  bool reflection = false;             // gRPC server reflection (off: it lists the API to anyone)
+  std::string metrics;                 // host:port of the Prometheus endpoint; empty: off
 
   // Merges the keys of a JSON object file over this. Throws headcast::Error naming the
   // file and the key on a missing file, bad JSON, an unknown key or a wrongly typed value.

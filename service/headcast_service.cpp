@@ -1,10 +1,13 @@
 #include "service/headcast_service.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include <malloc.h>
+
+#include <fstream>
 
 #include "core/model/face_model.h"
 #include "service/log.h"
 #include "service/session_messages.h"
+#include "service/stats_report.h"
 #include "service/wire/avatar_messages.h"
 
 namespace headcast::service {
@@ -114,10 +117,67 @@ class SubscriberStream {
 
 }  // namespace
 
-HeadcastService::HeadcastService(const FaceModel& model, const AvatarTopology& topology, AvatarHub& hub,
-                                 Pipeline& pipeline, DaemonStats& stats, std::string token, ServiceLimits limits)
-    : model_(model), hub_(hub), pipeline_(pipeline), stats_(stats), token_(std::move(token)), limits_(limits) {
+HeadcastService::HeadcastService(const FaceModel& model, const AvatarTopology& topology,
+                                 AvatarHub& hub, Pipeline& pipeline, DaemonStats& stats,
+                                 std::string token, ServiceLimits limits)
+    : model_(model),
+      hub_(hub),
+      pipeline_(pipeline),
+      stats_(stats),
+      token_(std::move(token)),
+      limits_(limits),
+      boundary_(stats.exceptions_caught) {
   wire::fill_topology(topology, &topology_message_);
+}
+
+template <typename F>
+grpc::Status HeadcastService::guarded(const char* name, grpc::ServerContext* ctx, F&& body) {
+  // A call whose deadline has passed is not started: its client has given up already.
+  if (ctx->deadline() <= std::chrono::system_clock::now())
+    return {grpc::StatusCode::DEADLINE_EXCEEDED,
+            std::string(name) + ": the deadline passed before it started"};
+  try {
+    if (grpc::Status s = authorise(ctx); !s.ok()) return s;
+    return body();
+  } catch (...) {
+    boundary_.report(name, std::current_exception());
+    return {grpc::StatusCode::INTERNAL,
+            std::string(name) + ": internal error (logged by headcastd); the daemon goes on"};
+  }
+}
+
+grpc::Status HeadcastService::find_session(const std::string& id, SessionPtr& out) {
+  switch (check_session_id(id)) {
+    case IdCheck::kOk:
+      break;
+    case IdCheck::kTooLong:  // no session has such an id: say so, without echoing all of it
+      ++stats_.requests_invalid;
+      return {grpc::StatusCode::NOT_FOUND, "no session '" + quote(id) + "' (ids are at most " +
+                                               std::to_string(kMaxSessionIdLength) +
+                                               " characters)"};
+    case IdCheck::kBadCharacters:
+      ++stats_.requests_invalid;
+      return {grpc::StatusCode::INVALID_ARGUMENT,
+              "session id '" + quote(id) + "' has characters other than A-Z a-z 0-9 . _ -"};
+  }
+  out = hub_.find(id);
+  if (!out) return {grpc::StatusCode::NOT_FOUND, "no session '" + quote(id) + "'"};
+  return grpc::Status::OK;
+}
+
+grpc::Status HeadcastService::over_peer_limit(const char* what, const std::string& peer,
+                                              int limit) {
+  ++stats_.streams_refused;
+  static capture::RateLimitedLog log_limit;
+  uint64_t suppressed = 0;
+  if (log_limit.should_log(suppressed))
+    HC_LOG_WARN(
+        "refused a %s stream from %s: it has %d open (the per-peer limit)%s", what,
+        quote(peer).c_str(), limit,
+        suppressed ? (" (" + std::to_string(suppressed) + " more not logged)").c_str() : "");
+  return {grpc::StatusCode::RESOURCE_EXHAUSTED, std::string("too many concurrent ") + what +
+                                                    " streams from this peer (limit " +
+                                                    std::to_string(limit) + ")"};
 }
 
 grpc::Status HeadcastService::authorise(const grpc::ServerContext* ctx) const {
@@ -132,7 +192,11 @@ grpc::Status HeadcastService::authorise(const grpc::ServerContext* ctx) const {
 
 grpc::Status HeadcastService::Subscribe(grpc::ServerContext* ctx, const v1::SubscribeRequest* req,
                                         grpc::ServerWriter<v1::AvatarUpdate>* writer) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
+  return guarded("Subscribe", ctx, [&] { return subscribe(ctx, req, writer); });
+}
+
+grpc::Status HeadcastService::subscribe(grpc::ServerContext* ctx, const v1::SubscribeRequest* req,
+                                        grpc::ServerWriter<v1::AvatarUpdate>* writer) {
   wire::Encoding encoding = wire::Encoding::kInt16Delta;
   switch (req->encoding()) {
     case v1::POSITION_ENCODING_UNSPECIFIED: break;
@@ -142,7 +206,13 @@ grpc::Status HeadcastService::Subscribe(grpc::ServerContext* ctx, const v1::Subs
     default: return {grpc::StatusCode::INVALID_ARGUMENT, "unknown position encoding"};
   }
   const std::string& wanted = req->session_id();
-  if (!wanted.empty() && !hub_.find(wanted)) return {grpc::StatusCode::NOT_FOUND, "no session '" + wanted + "'"};
+  SessionPtr found;
+  if (!wanted.empty())
+    if (grpc::Status s = find_session(wanted, found); !s.ok()) return s;
+  const PeerSlot peer(peers_, "Subscribe", peer_host(ctx->peer()),
+                      limits_.max_subscribers_per_peer);
+  if (!peer.held())
+    return over_peer_limit("Subscribe", ctx->peer(), limits_.max_subscribers_per_peer);
 
   AvatarHub::Subscriber slot = hub_.subscribe();
   struct Leave {
@@ -160,7 +230,7 @@ grpc::Status HeadcastService::Subscribe(grpc::ServerContext* ctx, const v1::Subs
     // A subscriber of one session reads that session's own latest view: the slot may hold
     // another session's (it only says that something changed).
     const SessionPtr view = wanted.empty() ? *woke : hub_.find(wanted);
-    if (!view) return {grpc::StatusCode::NOT_FOUND, "session '" + wanted + "' was dropped"};
+    if (!view) return {grpc::StatusCode::NOT_FOUND, "session '" + quote(wanted) + "' was dropped"};
     if (!stream.send(*view)) {
       HC_LOG_INFO("subscriber %s left", ctx->peer().c_str());
       return {grpc::StatusCode::CANCELLED, "client went away"};
@@ -173,63 +243,100 @@ grpc::Status HeadcastService::Subscribe(grpc::ServerContext* ctx, const v1::Subs
 
 grpc::Status HeadcastService::GetAvatar(grpc::ServerContext* ctx, const v1::GetAvatarRequest* req,
                                         grpc::ServerWriter<v1::AvatarChunk>* writer) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
+  return guarded("GetAvatar", ctx, [&] { return get_avatar(ctx, req, writer); });
+}
+
+grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::GetAvatarRequest* req,
+                                         grpc::ServerWriter<v1::AvatarChunk>* writer) {
   SessionPtr view;
   if (req->session_id().empty()) {
     for (const SessionPtr& s : hub_.sessions())
       if (s->version && s->state != SessionState::kDiscarded) view = s;  // newest with a mesh
-  } else {
-    view = hub_.find(req->session_id());
+  } else if (grpc::Status s = find_session(req->session_id(), view); !s.ok()) {
+    return s;
   }
   if (!view || !view->version) return {grpc::StatusCode::NOT_FOUND, "no avatar yet"};
-  const auto glb = view->version->glb(model_);
-  for (size_t off = 0; off < glb->size(); off += limits_.chunk_bytes) {
+  const PeerSlot peer(peers_, "GetAvatar", peer_host(ctx->peer()), limits_.max_get_avatar_per_peer);
+  if (!peer.held())
+    return over_peer_limit("GetAvatar", ctx->peer(), limits_.max_get_avatar_per_peer);
+  // The last of a burst of calls hands the chunk buffers back to the system: glibc keeps
+  // freed memory in its arenas otherwise, and resident memory would stay raised.
+  ++get_avatar_active_;
+  struct Trim {
+    std::atomic<int>& active;
+    ~Trim() {
+      if (--active == 0) malloc_trim(0);
+    }
+  } trim{get_avatar_active_};
+
+  auto chunk = [&](uint64_t total, uint64_t off, std::string&& data) {
     v1::AvatarChunk c;
     c.set_session_id(view->id);
     c.set_mesh_version(view->version->avatar().mesh_version);
     c.set_texture_version(view->version->avatar().texture_version);
-    c.set_total_size(glb->size());
+    c.set_total_size(total);
     c.set_offset(off);
-    c.set_data(glb->data() + off, std::min(limits_.chunk_bytes, glb->size() - off));
-    if (!writer->Write(c)) return {grpc::StatusCode::CANCELLED, "client went away"};
+    c.set_data(std::move(data));
+    return writer->Write(c);
+  };
+  // A finished session's avatar is streamed from its file, one chunk in memory at a time;
+  // a live one from the version's GLB, encoded once and shared by every call.
+  if (!view->glb_path.empty()) {
+    std::ifstream in(view->glb_path, std::ios::binary | std::ios::ate);
+    if (in) {
+      const uint64_t total = static_cast<uint64_t>(in.tellg());
+      in.seekg(0);
+      for (uint64_t off = 0; off < total; off += limits_.chunk_bytes) {
+        if (ctx->IsCancelled())
+          return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
+        std::string data(std::min<uint64_t>(limits_.chunk_bytes, total - off), '\0');
+        if (!in.read(data.data(), static_cast<std::streamsize>(data.size())))
+          return {grpc::StatusCode::UNAVAILABLE, "the avatar's file could not be read; try again"};
+        if (!chunk(total, off, std::move(data)))
+          return {grpc::StatusCode::CANCELLED, "client went away"};
+      }
+      return grpc::Status::OK;
+    }
+    // The file is gone (retention, an operator): fall back to the version in memory.
+  }
+  const auto glb = view->version->glb(model_);
+  for (size_t off = 0; off < glb->size(); off += limits_.chunk_bytes) {
+    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
+    const size_t n = std::min(limits_.chunk_bytes, glb->size() - off);
+    if (!chunk(glb->size(), off, std::string(reinterpret_cast<const char*>(glb->data()) + off, n)))
+      return {grpc::StatusCode::CANCELLED, "client went away"};
   }
   return grpc::Status::OK;
 }
 
 grpc::Status HeadcastService::PushFrames(grpc::ServerContext* ctx,
                                          grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
+  return guarded("PushFrames", ctx, [&] { return push_frames(ctx, stream); });
+}
+
+grpc::Status HeadcastService::push_frames(
+    grpc::ServerContext* ctx, grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream) {
+  const PeerSlot peer(peers_, "PushFrames", peer_host(ctx->peer()),
+                      limits_.max_push_streams_per_peer);
+  if (!peer.held())
+    return over_peer_limit("PushFrames", ctx->peer(), limits_.max_push_streams_per_peer);
   HC_LOG_INFO("phone %s started pushing frames", ctx->peer().c_str());
-  const auto min_interval = std::chrono::duration<double>(1.0 / limits_.max_push_fps);
-  std::chrono::steady_clock::time_point last_accepted{};
+  // The camera path's decoder (capture/frame_decode.h): header first, pixel limit before
+  // allocation, truncated data refused; its refusals are counted per reason here.
+  PushFrameFilter filter({limits_.max_push_frame_bytes, limits_.max_push_fps, limits_.push_decode},
+                         &stats_.push_refusals);
   v1::PushedFrame frame;
   uint64_t accepted = 0, rejected = 0;
   while (stream->Read(&frame)) {
     v1::FrameAck ack;
     ack.set_sequence(frame.sequence());
-    const auto now = std::chrono::steady_clock::now();
-    const std::string& jpeg = frame.jpeg();
-    cv::Mat bgr;
-    if (jpeg.size() > limits_.max_push_frame_bytes) {
-      ack.set_code(grpc::StatusCode::RESOURCE_EXHAUSTED);
-      ack.set_message("frame of " + std::to_string(jpeg.size()) + " bytes is over the limit of " +
-                      std::to_string(limits_.max_push_frame_bytes));
-    } else if (now - last_accepted < min_interval) {
-      ack.set_code(grpc::StatusCode::RESOURCE_EXHAUSTED);
-      ack.set_message("frame dropped: over the rate limit of " + std::to_string(limits_.max_push_fps) + " fps");
-    } else if (jpeg.size() < 4 || static_cast<uint8_t>(jpeg[0]) != 0xFF || static_cast<uint8_t>(jpeg[1]) != 0xD8 ||
-               (bgr = cv::imdecode(cv::Mat(1, static_cast<int>(jpeg.size()), CV_8U, const_cast<char*>(jpeg.data())),
-                                   cv::IMREAD_COLOR))
-                   .empty()) {
-      ack.set_code(grpc::StatusCode::INVALID_ARGUMENT);
-      ack.set_message("not a decodable JPEG");
-    } else {
-      last_accepted = now;
-      const int64_t ts = frame.timestamp_us() != 0
-                             ? frame.timestamp_us()
-                             : std::chrono::duration_cast<std::chrono::microseconds>(now.time_since_epoch()).count();
-      pipeline_.push_source().push({bgr, ts, frame.sequence()});
-      ack.set_code(grpc::StatusCode::OK);
+    try {
+      push_one(frame, filter, ack);
+    } catch (...) {
+      // A frame that makes OpenCV or the allocator throw is this frame's problem only.
+      const std::string what = boundary_.report("PushFrames frame", std::current_exception());
+      ack.set_code(grpc::StatusCode::INTERNAL);
+      ack.set_message("frame dropped: internal error (" + quote(what) + ")");
     }
     if (ack.code() == grpc::StatusCode::OK) ++accepted, ++stats_.frames_pushed;
     else ++rejected, ++stats_.frames_rejected;
@@ -240,73 +347,85 @@ grpc::Status HeadcastService::PushFrames(grpc::ServerContext* ctx,
   return grpc::Status::OK;
 }
 
+void HeadcastService::push_one(const v1::PushedFrame& frame, PushFrameFilter& filter,
+                               v1::FrameAck& ack) {
+  capture::Frame decoded;
+  if (filter.check(frame, std::chrono::steady_clock::now(), decoded, ack)) {
+    pipeline_.push_source().push(std::move(decoded));
+    return;
+  }
+  const capture::Refusal r = filter.decoder_refusal();
+  if (r == capture::Refusal::kNone) return;  // the byte or rate limit: said in the ack
+  uint64_t suppressed = 0;
+  if (push_refusal_log_[static_cast<int>(r)].should_log(suppressed))
+    HC_LOG_WARN("PushFrames: frame %llu refused (%s): %s%s",
+                static_cast<unsigned long long>(frame.sequence()), capture::refusal_name(r),
+                ack.message().c_str(),
+                suppressed
+                    ? (" (" + std::to_string(suppressed) + " more of this kind not logged)").c_str()
+                    : "");
+}
+
 grpc::Status HeadcastService::WatchPose(grpc::ServerContext* ctx, const v1::WatchPoseRequest*,
                                         grpc::ServerWriter<v1::Pose>* writer) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
-  AvatarHub::PoseWatcher slot = hub_.watch_pose();
-  struct Leave {
-    AvatarHub& hub;
-    const AvatarHub::PoseWatcher& slot;
-    ~Leave() { hub.unwatch_pose(slot); }
-  } leave{hub_, slot};
-  while (!ctx->IsCancelled()) {
-    std::optional<PoseSample> p = slot->take(kWake);
-    if (slot->closed()) return shutting_down();
-    if (!p) continue;
-    v1::Pose msg;
-    fill_pose(*p, &msg);
-    if (!writer->Write(msg)) return {grpc::StatusCode::CANCELLED, "client went away"};
-  }
-  return {grpc::StatusCode::CANCELLED, "cancelled"};
+  return guarded("WatchPose", ctx, [&]() -> grpc::Status {
+    const PeerSlot peer(peers_, "WatchPose", peer_host(ctx->peer()),
+                        limits_.max_subscribers_per_peer);
+    if (!peer.held())
+      return over_peer_limit("WatchPose", ctx->peer(), limits_.max_subscribers_per_peer);
+    AvatarHub::PoseWatcher slot = hub_.watch_pose();
+    struct Leave {
+      AvatarHub& hub;
+      const AvatarHub::PoseWatcher& slot;
+      ~Leave() { hub.unwatch_pose(slot); }
+    } leave{hub_, slot};
+    while (!ctx->IsCancelled()) {
+      std::optional<PoseSample> p = slot->take(kWake);
+      if (slot->closed()) return shutting_down();
+      if (!p) continue;
+      v1::Pose msg;
+      fill_pose(*p, &msg);
+      if (!writer->Write(msg)) return {grpc::StatusCode::CANCELLED, "client went away"};
+    }
+    return {grpc::StatusCode::CANCELLED, "cancelled"};
+  });
 }
 
 grpc::Status HeadcastService::ListSessions(grpc::ServerContext* ctx, const v1::ListSessionsRequest*,
                                            v1::ListSessionsResponse* resp) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
-  for (const SessionPtr& s : hub_.sessions()) fill_info(*s, resp->add_sessions());
-  return grpc::Status::OK;
+  return guarded("ListSessions", ctx, [&]() -> grpc::Status {
+    for (const SessionPtr& s : hub_.sessions()) fill_info(*s, resp->add_sessions());
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status HeadcastService::ResetSession(grpc::ServerContext* ctx, const v1::ResetSessionRequest*,
                                            v1::SessionInfo* resp) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
-  const SessionPtr s = pipeline_.reset_live();
-  if (!s) return {grpc::StatusCode::FAILED_PRECONDITION, "no live session"};
-  fill_info(*s, resp);
-  resp->set_state(v1::DISCARDED);
-  return grpc::Status::OK;
+  return guarded("ResetSession", ctx, [&]() -> grpc::Status {
+    const SessionPtr s = pipeline_.reset_live();
+    if (!s) return {grpc::StatusCode::FAILED_PRECONDITION, "no live session"};
+    fill_info(*s, resp);
+    resp->set_state(v1::DISCARDED);
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status HeadcastService::FinaliseSession(grpc::ServerContext* ctx, const v1::FinaliseSessionRequest*,
                                               v1::SessionInfo* resp) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
-  const SessionPtr s = pipeline_.finalise_live();
-  if (!s) return {grpc::StatusCode::FAILED_PRECONDITION, "no live session"};
-  fill_info(*s, resp);
-  resp->set_state(v1::FINISHED);  // its file is written by the worker right after
-  return grpc::Status::OK;
+  return guarded("FinaliseSession", ctx, [&]() -> grpc::Status {
+    const SessionPtr s = pipeline_.finalise_live();
+    if (!s) return {grpc::StatusCode::FAILED_PRECONDITION, "no live session"};
+    fill_info(*s, resp);
+    resp->set_state(v1::FINISHED);  // its file is written by the worker right after
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status HeadcastService::GetStats(grpc::ServerContext* ctx, const v1::GetStatsRequest*, v1::Stats* r) {
-  if (grpc::Status s = authorise(ctx); !s.ok()) return s;
-  r->set_frames_captured(stats_.frames_captured);
-  r->set_frames_tracked(stats_.frames_tracked);
-  r->set_frames_dropped(stats_.frames_dropped);
-  r->set_frames_pushed(stats_.frames_pushed);
-  r->set_frames_rejected(stats_.frames_rejected);
-  r->set_sessions_started(stats_.sessions_started);
-  r->set_sessions_finished(stats_.sessions_finished);
-  r->set_versions_published(stats_.versions_published);
-  r->set_reconstructions(stats_.reconstructions);
-  r->set_jobs_superseded(stats_.jobs_superseded);
-  r->set_subscribers(stats_.subscribers);
-  r->set_updates_sent(stats_.updates_sent);
-  r->set_versions_skipped(stats_.versions_skipped);
-  r->set_update_latency_p50_ms(stats_.update_latency_ms.percentile(0.5));
-  r->set_update_latency_p99_ms(stats_.update_latency_ms.percentile(0.99));
-  r->set_first_mesh_latency_ms(stats_.first_mesh_latency_ms);
-  r->set_source(pipeline_.source_description());
-  return grpc::Status::OK;
+  return guarded("GetStats", ctx, [&]() -> grpc::Status {
+    fill_stats(stats_, pipeline_.source_description(), r);
+    return grpc::Status::OK;
+  });
 }
 
 }  // namespace headcast::service

@@ -2,12 +2,17 @@
 // The headcast.v1.Headcast service (proto/headcast/v1/headcast.proto) over the sync gRPC
 // API: every streaming call runs on its own gRPC thread, which is what lets each
 // subscriber write at its own pace (see AvatarHub). Modelled on gRPC's route_guide.
+#include <array>
+#include <atomic>
 #include <memory>
 #include <string>
 
 #include "headcast/v1/headcast.grpc.pb.h"
 #include "service/avatar_hub.h"
+#include "service/error_boundary.h"
 #include "service/pipeline.h"
+#include "service/push_frame_filter.h"
+#include "service/request_checks.h"
 
 namespace headcast::service {
 
@@ -15,6 +20,9 @@ struct ServiceLimits {
   size_t max_push_frame_bytes = 2 << 20;  // a 1080p JPEG is ~0.5 MB
   double max_push_fps = 60;               // faster frames are refused, not queued
   size_t chunk_bytes = 1 << 20;           // texture and GLB chunks (gRPC's limit is 4 MiB)
+  capture::DecodeLimits push_decode;      // pixel limit of pushed frames (4096x4096)
+  // Concurrent streams per peer host (0: no limit); over it: RESOURCE_EXHAUSTED.
+  int max_subscribers_per_peer = 200, max_get_avatar_per_peer = 4, max_push_streams_per_peer = 2;
 };
 
 class HeadcastService final : public v1::Headcast::Service {
@@ -41,6 +49,20 @@ class HeadcastService final : public v1::Headcast::Service {
 
  private:
   grpc::Status authorise(const grpc::ServerContext* ctx) const;
+  // Every handler's boundary: the deadline, then `body`; whatever it throws becomes
+  // INTERNAL (counted and logged, rate-limited), never a dead process.
+  template <typename F>
+  grpc::Status guarded(const char* name, grpc::ServerContext* ctx, F&& body);
+  // Finds a session by a client's id: NOT_FOUND / INVALID_ARGUMENT quoting at most 64 characters.
+  grpc::Status find_session(const std::string& id, SessionPtr& out);
+  grpc::Status over_peer_limit(const char* what, const std::string& peer, int limit);
+  grpc::Status subscribe(grpc::ServerContext* ctx, const v1::SubscribeRequest* req,
+                         grpc::ServerWriter<v1::AvatarUpdate>* writer);
+  grpc::Status get_avatar(grpc::ServerContext* ctx, const v1::GetAvatarRequest* req,
+                          grpc::ServerWriter<v1::AvatarChunk>* writer);
+  grpc::Status push_frames(grpc::ServerContext* ctx,
+                           grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream);
+  void push_one(const v1::PushedFrame& frame, PushFrameFilter& filter, v1::FrameAck& ack);
 
   const FaceModel& model_;
   AvatarHub& hub_;
@@ -49,6 +71,11 @@ class HeadcastService final : public v1::Headcast::Service {
   const std::string token_;
   const ServiceLimits limits_;
   v1::Topology topology_message_;  // built once: the same for every session
+  ErrorBoundary boundary_;
+  PeerLimits peers_;
+  std::array<capture::RateLimitedLog, capture::kNumRefusals>
+      push_refusal_log_;  // per reason, daemon-wide
+  std::atomic<int> get_avatar_active_{0};
 };
 
 }  // namespace headcast::service

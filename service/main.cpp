@@ -44,6 +44,22 @@ int main(int argc, char** argv) {
   app.add_option("--method", c.method,
                  "Shape method: mean, regions, fit, regions-fit or robust-fit (default; docs/EVALUATION.md). "
                  "mean, regions and regions-fit load the head database (--db)");
+  app.add_option(
+      "--max-frame-pixels", c.max_frame_pixels,
+      "Largest frame (width x height) from any source; larger ones are refused from their header");
+  app.add_option("--out-max-files", c.out_max_files,
+                 "Keep at most this many avatars in --out-dir (0: all)");
+  app.add_option("--out-max-bytes", c.out_max_bytes,
+                 "Keep at most this many bytes of avatars in --out-dir (0: all)");
+  app.add_option("--max-subscribers-per-peer", c.max_subscribers_per_peer,
+                 "Concurrent Subscribe streams per host");
+  app.add_option("--max-get-avatar-per-peer", c.max_get_avatar_per_peer,
+                 "Concurrent GetAvatar calls per host");
+  app.add_option("--max-push-streams-per-peer", c.max_push_streams_per_peer,
+                 "Concurrent PushFrames streams per host");
+  app.add_flag("--reflection", c.reflection, "Serve gRPC server reflection (off by default)");
+  app.add_option("--metrics", c.metrics,
+                 "Serve Prometheus metrics over plain HTTP at host:port (e.g. 127.0.0.1:9464)");
   app.add_flag("-v,--verbose", verbose, "Debug logging");
   try {
     // The config file first, so that flags given as well override its values.

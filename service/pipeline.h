@@ -12,6 +12,7 @@
 // avatar is written to out_dir as <session id>.glb (atomically).
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -25,11 +26,15 @@
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
 #include "service/avatar_hub.h"
+#include "service/avatar_store.h"
+#include "service/error_boundary.h"
+#include "service/identity_guard.h"
 #include "service/job_board.h"
 #include "service/push_source.h"
 
 namespace headcast {
 class FaceModel;
+class LandmarkFitter;
 class ShapeMethods;
 }  // namespace headcast
 
@@ -44,10 +49,23 @@ struct PipelineConfig {
   // core/texture, plugs in here).
   AvatarTextureFn texture;
   ShapeMethod method = kDefaultShapeMethod;  // core/shape/shape_methods.h
+  // --out-dir retention (service/avatar_store.h; 0: no limit).
+  size_t out_max_files = 0;
+  uint64_t out_max_bytes = 0;
+  // Called from the capture thread when frames stop arriving (false: the camera is gone
+  // and no phone pushes) and when they come back (true). The daemon's health service.
+  std::function<void(bool)> on_camera_state;
+  // How long without any frame before the camera counts as gone.
+  std::chrono::milliseconds camera_gone_after{1500};
+  // One person per session (service/identity_guard.h); null: no identity checks.
+  const LandmarkFitter* identity_fitter = nullptr;
+  int identity_check_interval = 3;  // frames between checks of a verified track
+  int identity_mismatches = 2;      // consecutive "another person" verdicts that end the session
 };
 
 class Pipeline {
  public:
+  using Clock = std::chrono::steady_clock;
   // Keeps references to everything but the detector and the source, which it owns.
   Pipeline(const FaceModel& model, const ShapeMethods& shape, const AvatarTopology& topology,
            std::unique_ptr<LandmarkDetector> detector, std::unique_ptr<capture::FrameSource> source,
@@ -70,12 +88,25 @@ class Pipeline {
   void capture_loop();
   void tracking_loop();
   void worker_loop();
+  // One pass of each loop: what a thrown exception abandons (one frame, one job).
+  void capture_once(bool& reported_end, std::string& last_error);
+  void track_frame(const capture::Frame& f, Clock::time_point now);
+  void run_job(ReconstructionJob& job, std::string& session,
+               std::unique_ptr<IncrementalAvatar>& avatar);
+  void finish_session_output(const std::string& session);
+  void note_frame_arrival(bool got);
 
   // Under session_mutex_.
   void start_session_locked();
   SessionPtr end_session_locked(bool discard);
   void handle_frame_locked(const capture::Frame& frame, const TrackedFace& face,
-                           std::chrono::steady_clock::time_point now);
+                           Clock::time_point now);
+  // Identity (under session_mutex_). check_identity_locked may end the session and start
+  // the next; it returns false while the frame's track is not shown to be this session's
+  // person (its frames then stay out of the slots).
+  bool check_identity_locked(const capture::Frame& frame, const TrackedFace& face);
+  bool admit_slot_frame_locked(const SelectedFrame& s);
+  void person_changed_locked(const std::string& why, uint64_t track_id);
 
   // Applies `change` to the session's record and publishes a copy of it.
   template <typename F>
@@ -93,7 +124,12 @@ class Pipeline {
   PushSource push_;
   LatestSlot<capture::Frame> frames_;
   JobBoard jobs_;
+  AvatarStore store_;
+  ErrorBoundary boundary_;
   std::atomic<bool> running_{false}, worker_running_{false};
+  // Camera health (capture thread only).
+  Clock::time_point last_frame_at_{};
+  bool camera_ok_ = false, camera_state_reported_ = false;
   std::thread capture_thread_, tracking_thread_, worker_thread_;
 
   // The live session (tracking thread and session-control RPCs).
@@ -101,9 +137,13 @@ class Pipeline {
   std::string live_id_;
   FrameSelector selector_;
   AvatarSlots slots_;  // the selector's best frames, with revisions
-  std::chrono::steady_clock::time_point last_face_seen_{}, first_frontal_{};
+  Clock::time_point last_face_seen_{}, first_frontal_{};
   PoseSample last_pose_;
   uint64_t session_counter_ = 0;
+  std::unique_ptr<IdentityGuard> identity_;
+  uint64_t session_track_id_ = 0;
+  bool track_unverified_ = false;
+  int identity_mismatches_ = 0, frames_since_identity_check_ = 0;
 
   // Every known session's current view, the source of what the hub publishes.
   std::mutex views_mutex_;

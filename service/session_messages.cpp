@@ -44,6 +44,7 @@ void fill_info(const SessionView& s, v1::SessionInfo* out) {
   for (const SlotInfo& i : s.slots) filled += i.filled;
   out->set_slots_filled(filled);
   out->set_glb_path(s.glb_path);
+  for (const uint64_t seq : s.slot_frame_sequences) out->add_slot_frame_sequences(seq);
 }
 
 }  // namespace headcast::service

@@ -1,0 +1,40 @@
+#pragma once
+// What PushFrames does with each message, without the gRPC stream around it (so a fuzzer
+// can drive it): the byte limit, the rate limit, then the frame decoder of every way in
+// (capture/frame_decode.h). Each verdict is a FrameAck: OK, RESOURCE_EXHAUSTED (too many
+// bytes, too many pixels, too fast) or INVALID_ARGUMENT (not a decodable JPEG).
+#include <chrono>
+#include <cstddef>
+#include <string>
+
+#include "capture/frame_decode.h"
+#include "capture/frame_source.h"
+#include "headcast/v1/headcast.pb.h"
+
+namespace headcast::service {
+
+struct PushFrameLimits {
+  size_t max_frame_bytes = 2 << 20;
+  double max_fps = 60;
+  capture::DecodeLimits decode;
+};
+
+class PushFrameFilter {
+ public:
+  using Clock = std::chrono::steady_clock;
+  PushFrameFilter(PushFrameLimits limits, capture::DecodeCounts* counts);
+
+  // Fills `ack`; true (and `out` holds the decoded frame) when the frame is accepted.
+  bool check(const v1::PushedFrame& frame, Clock::time_point now, capture::Frame& out,
+             v1::FrameAck& ack);
+  // Why the decoder refused the last frame it refused (kNone: refused before decoding).
+  capture::Refusal decoder_refusal() const { return decoder_refusal_; }
+
+ private:
+  PushFrameLimits limits_;
+  capture::JpegDecoder decoder_;
+  Clock::time_point last_accepted_{};
+  capture::Refusal decoder_refusal_ = capture::Refusal::kNone;
+};
+
+}  // namespace headcast::service
