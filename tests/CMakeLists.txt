@@ -77,4 +77,14 @@ if(TARGET headcast_service)
     target_sources(e2e_v4l2_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
     add_dependencies(e2e_v4l2_tests headcast_v4l2_emulator)
   endif()
+  # Soak and fault tests (tests/soak), labelled `soak`: scripts/test.sh leaves them out
+  # (ctest -LE soak); CI runs their short form (~2 min) as its own step, scripts/soak.sh
+  # the full one (HEADCAST_SOAK_FULL=1, ~10 min of churn). Preloaded like the V4L2 suites.
+  set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}" LABELS soak)
+  headcast_test_suite(soak_tests soak headcast_service)
+  unset(HEADCAST_TEST_EXTRA_PROPERTIES)
+  if(TARGET soak_tests)
+    target_sources(soak_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
+    add_dependencies(soak_tests headcastd headcast_v4l2_emulator)
+  endif()
 endif()
