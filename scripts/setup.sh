@@ -16,6 +16,7 @@ PACKAGES=(
   libturbojpeg0-dev        # fast MJPEG decode / JPEG encode
   libtinygltf-dev          # GLB reader for the export round-trip tests only
   openssl                  # the daemon test's self-signed TLS certificate
+  clang libclang-rt-14-dev # libFuzzer + ASan runtimes for scripts/fuzz.sh (tests/fuzz)
 )
 
 missing=()
