@@ -20,6 +20,7 @@ PACKAGES=(
   libssl-dev               # SHA-256 for the NATS object store digests and kiosk token hashes
   libnats-dev              # NATS JetStream client (cnats): headcastd --publish, headcast relay
   nats-server              # the fleet's message server; the fleet tests start their own
+  clang libclang-rt-14-dev # libFuzzer + ASan runtimes for scripts/fuzz.sh (tests/fuzz)
 )
 
 missing=()

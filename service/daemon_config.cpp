@@ -73,6 +73,22 @@ const std::vector<DaemonOption>& daemon_options() {
       {"max-push-frame-bytes", "Largest JPEG PushFrames accepts", &C::max_push_frame_bytes},
       {"max-push-fps", "Highest PushFrames frame rate", &C::max_push_fps},
       {"texture-size", "Face texture size in texels (0: no textures)", &C::texture_size},
+      // Hostile input, faults and load (docs/OPERATIONS.md).
+      {"max-frame-pixels",
+       "Largest frame (width x height) from any source; larger ones are refused from their header",
+       &C::max_frame_pixels},
+      {"out-max-files", "Keep at most this many avatars in --out-dir (0: all)", &C::out_max_files},
+      {"out-max-bytes", "Keep at most this many bytes of avatars in --out-dir (0: all)",
+       &C::out_max_bytes},
+      {"max-subscribers-per-peer", "Concurrent Subscribe streams per host (0: no limit)",
+       &C::max_subscribers_per_peer},
+      {"max-get-avatar-per-peer", "Concurrent GetAvatar calls per host (0: no limit)",
+       &C::max_get_avatar_per_peer},
+      {"max-push-streams-per-peer", "Concurrent PushFrames streams per host (0: no limit)",
+       &C::max_push_streams_per_peer},
+      {"reflection", "Serve gRPC server reflection (off by default)", &C::reflection},
+      {"metrics", "Serve Prometheus metrics over plain HTTP at host:port (e.g. 127.0.0.1:9464)",
+       &C::metrics},
   };
   return options;
 }
@@ -113,6 +129,9 @@ void DaemonConfig::check() const {
   if (max_push_frame_bytes == 0) throw Error("--max-push-frame-bytes must be positive");
   if (texture_size < 0 || (texture_size > 0 && texture_size < 64))
     throw Error("--texture-size must be 0 or at least 64");
+  if (max_frame_pixels < 64 * 64) throw Error("--max-frame-pixels must be at least 4096 (64x64)");
+  if (max_subscribers_per_peer < 0 || max_get_avatar_per_peer < 0 || max_push_streams_per_peer < 0)
+    throw Error("the per-peer stream limits must be 0 (no limit) or positive");
   parse_shape_method(method);  // throws naming the valid ones
   publish.check();
   parse_landmarker(landmarker);
