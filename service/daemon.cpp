@@ -106,6 +106,7 @@ std::optional<HeadDatabase> database_for(const DaemonConfig& c, const FaceModel&
                 "`, or add --build-db to build it now)");
   return load_or_build_database(model, c.db.empty() ? default_database_path() : c.db,
                                 /*verbose=*/true);
+}
 
 // capture/ reports refused frames and library messages through this: one log format.
 void capture_to_log(capture::CaptureLogLevel level, const std::string& line) {
