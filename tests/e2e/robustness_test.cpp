@@ -235,10 +235,12 @@ TEST(Health, NotServingWhileNoFrameArrivesServingOnceFramesAreBack) {
 
 TEST(OutDir, AnUnwritableOutDirIsCountedAndRetriedAndReconstructionGoesOn) {
   const std::string parent = scratch_dir() + "/blocked";
-  std::ofstream(parent) << "a file where the folder should be";  // works even as root
   service::DaemonConfig c = test_config();
   c.out_dir = parent + "/avatars";
-  service::Daemon d(c);
+  service::Daemon d(c);  // the folder is writable at start (the daemon checks that)
+  // ... and then the disk goes away: a file where the folder should be (works even as root).
+  fs::remove_all(parent);
+  std::ofstream(parent) << "a file where the folder should be";
   RecordingSubscriber sub(d.port());
   const std::string first = sub.wait_for_complete_session(60s);
   ASSERT_FALSE(first.empty());

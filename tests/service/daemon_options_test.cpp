@@ -23,11 +23,20 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
                                           "tls-cert",
                                           "tls-key",
                                           "landmark-model",
+                                          "landmarker",
                                           "gone-timeout",
                                           "give-up-after",
                                           "max-push-frame-bytes",
                                           "max-push-fps",
-                                          "texture-size"};
+                                          "texture-size",
+                                          "max-frame-pixels",
+                                          "out-max-files",
+                                          "out-max-bytes",
+                                          "max-subscribers-per-peer",
+                                          "max-get-avatar-per-peer",
+                                          "max-push-streams-per-peer",
+                                          "reflection",
+                                          "metrics"};
   ASSERT_EQ(daemon_options().size(), flags.size());
   for (size_t i = 0; i < flags.size(); ++i) {
     EXPECT_EQ(daemon_options()[i].flag, flags[i]);
