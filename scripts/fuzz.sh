@@ -4,11 +4,13 @@
 # New inputs the fuzzer finds go to a scratch copy, never into the committed corpus; a
 # crash leaves its input in $BUILD_DIR/crashes/<target>/ and fails the script.
 #   scripts/fuzz.sh [SECONDS]
+# FUZZ_TARGETS="fuzz_frame_decode ..." picks some of them (CI leaves out fuzz_config, whose
+# build compiles the whole core library with clang: about 10 minutes on 2 cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-60}
 BUILD_DIR=${BUILD_DIR:-build-fuzz}
-TARGETS=(fuzz_frame_decode fuzz_push_frames fuzz_config fuzz_source_uri fuzz_glb_reader)
+read -r -a TARGETS <<<"${FUZZ_TARGETS:-fuzz_frame_decode fuzz_push_frames fuzz_config fuzz_source_uri fuzz_glb_reader}"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DHEADCAST_FUZZ=ON \
   -DHEADCAST_BUILD_TESTS=OFF -DHEADCAST_BUILD_BENCH=OFF ${CMAKE_ARGS:-} >/dev/null

@@ -28,7 +28,7 @@ target_link_libraries(headcast_service PUBLIC headcast_wire headcast_log headcas
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NATS REQUIRED IMPORTED_TARGET libnats)
 find_package(OpenSSL REQUIRED)
-add_library(headcast_nats STATIC nats/nats_connection.cpp nats/object_store.cpp)
+add_library(headcast_nats STATIC nats/nats_connection.cpp nats/nats_config_checks.cpp nats/object_store.cpp)
 target_link_libraries(headcast_nats PUBLIC headcast_core headcast_log PkgConfig::NATS PRIVATE OpenSSL::Crypto nlohmann_json::nlohmann_json)
 target_sources(headcast_service PRIVATE nats/nats_publisher.cpp)
 target_link_libraries(headcast_service PUBLIC headcast_nats PRIVATE OpenSSL::Crypto)

@@ -9,15 +9,6 @@
 
 namespace headcast::fleet {
 
-void NatsOptions::check() const {
-  if (url.empty()) throw Error("NATS: no server URL");
-  if (tls_cert.empty() != tls_key.empty())
-    throw Error("NATS: give both --nats-tls-cert and --nats-tls-key, or neither");
-  if (nkey_public.empty() != nkey_seed_file.empty())
-    throw Error("NATS: an nkey user needs both --nats-nkey and --nats-nkey-seed");
-  if (!user.empty() && !creds_file.empty())
-    throw Error("NATS: give a user/password or a creds file, not both");
-}
 
 std::string nats_error(natsStatus s, const char* what) {
   std::string out = std::string("NATS ") + what + ": " + natsStatus_GetText(s);
@@ -138,13 +129,6 @@ void NatsConnection::on_disconnected(natsConnection*, void* self) {
   HC_LOG_WARN("NATS connection to %s lost (outage %llu): working locally, reconnecting",
               c->url_.c_str(), static_cast<unsigned long long>(c->outages_.load()));
   if (c->on_state_) c->on_state_(false);
-}
-
-bool is_subject_token(const std::string& s) {
-  if (s.empty() || s.size() > 128) return false;
-  for (char ch : s)
-    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_')) return false;
-  return true;
 }
 
 }  // namespace headcast::fleet

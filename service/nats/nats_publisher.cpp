@@ -28,16 +28,6 @@ std::string token_digest(const std::string& token) {
 
 }  // namespace
 
-void PublishConfig::check() const {
-  if (!enabled()) return;
-  nats.check();
-  if (kiosk.empty()) throw Error("--publish needs --kiosk NAME (the kiosk's name in the fleet)");
-  if (!fleet::is_subject_token(kiosk))
-    throw Error("kiosk name '" + kiosk + "': use letters, digits, - and _ only");
-  if (!glb_bucket.empty() && !fleet::is_subject_token(glb_bucket))
-    throw Error("GLB bucket '" + glb_bucket + "': use letters, digits, - and _ only");
-  if (glb_ttl_s <= 0 || state_max_age_s <= 0) throw Error("NATS expiry times must be positive");
-}
 
 NatsPublisher::NatsPublisher(const PublishConfig& c, AvatarHub& hub, const FaceModel& model,
                              const AvatarTopology& topology, const std::string& token,

@@ -22,8 +22,11 @@ headcast_fuzz_target(fuzz_frame_decode SOURCES ${decoder_sources}
 headcast_fuzz_target(fuzz_push_frames SOURCES ${decoder_sources} ${PROJECT_SOURCE_DIR}/service/push_frame_filter.cpp
                      LIBS headcast_proto ${OpenCV_LIBS} ${FUZZ_TURBOJPEG_LIBRARY})
 headcast_fuzz_target(fuzz_source_uri SOURCES ${PROJECT_SOURCE_DIR}/capture/source_uri.cpp)
+# The parser's checks name the shape methods (headcast_core), the landmarkers (headcast_dlib)
+# and the fleet options (nats_config_checks.cpp, without the NATS client).
 headcast_fuzz_target(fuzz_config SOURCES ${PROJECT_SOURCE_DIR}/service/daemon_config.cpp
-                     LIBS headcast_core nlohmann_json::nlohmann_json)
+                     ${PROJECT_SOURCE_DIR}/service/nats/nats_config_checks.cpp
+                     LIBS headcast_dlib nlohmann_json::nlohmann_json)
 find_package(TinyGLTF REQUIRED)
 headcast_fuzz_target(fuzz_glb_reader LIBS nlohmann_json::nlohmann_json)
 get_target_property(tinygltf_includes TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
