@@ -19,6 +19,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/common/binary_io.h"
 #include "core/common/error.h"
 #include "core/database/database_cache.h"
 #include "core/fitting/landmark_fit.h"
@@ -35,14 +36,6 @@
 
 namespace headcast::service {
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("cannot read '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 // gRPC says only that it could not bind; binding a socket the same way says why
 // ("Address already in use", "Cannot assign requested address", ...).
@@ -229,7 +222,7 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   std::shared_ptr<grpc::ServerCredentials> creds = grpc::InsecureServerCredentials();
   if (!config.tls_cert.empty()) {
     grpc::SslServerCredentialsOptions ssl;
-    ssl.pem_key_cert_pairs.push_back({read_text(config.tls_key), read_text(config.tls_cert)});
+    ssl.pem_key_cert_pairs.push_back({read_text_file(config.tls_key), read_text_file(config.tls_cert)});
     creds = grpc::SslServerCredentials(ssl);
   }
   grpc::ServerBuilder builder;

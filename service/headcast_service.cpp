@@ -6,6 +6,7 @@
 
 #include "core/model/face_model.h"
 #include "service/log.h"
+#include "service/same_secret.h"
 #include "service/session_messages.h"
 #include "service/stats_report.h"
 #include "service/wire/avatar_messages.h"
@@ -18,14 +19,6 @@ constexpr std::chrono::milliseconds kWake{200};  // how often a waiting stream c
 int64_t unix_us() {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
       .count();
-}
-
-// Equal-time comparison: the time taken does not tell an attacker how much of a guess was right.
-bool same_secret(const std::string& a, const std::string& b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return diff == 0;
 }
 
 grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "headcastd is shutting down"}; }

@@ -8,10 +8,19 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 #include "core/common/error.h"
 
 namespace headcast {
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 std::vector<uint8_t> read_file_bytes(const std::string& path) {
   // Plain POSIX reads: several times faster than an ifstream for files of tens of MB.

@@ -8,6 +8,8 @@ namespace headcast {
 
 // Reads a whole file; throws Error naming the path if it cannot.
 std::vector<uint8_t> read_file_bytes(const std::string& path);
+// A small text file (a PEM certificate, a key): "cannot read 'PATH'" if it cannot.
+std::string read_text_file(const std::string& path);
 
 // Reads a raw array of T; throws Error if the size is not a multiple of sizeof(T) or,
 // when expected_count >= 0, not exactly expected_count elements.

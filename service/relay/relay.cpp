@@ -7,20 +7,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/common/binary_io.h"
 #include "core/common/error.h"
 #include "service/log.h"
 #include "service/relay/relay_service.h"
 
 namespace headcast::relay {
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("cannot read '" + path + "'");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 }  // namespace
 
@@ -38,7 +31,7 @@ Relay::Relay(const RelayConfig& c) {
   std::shared_ptr<grpc::ServerCredentials> creds = grpc::InsecureServerCredentials();
   if (!c.tls_cert.empty()) {
     grpc::SslServerCredentialsOptions ssl;
-    ssl.pem_key_cert_pairs.push_back({read_text(c.tls_key), read_text(c.tls_cert)});
+    ssl.pem_key_cert_pairs.push_back({read_text_file(c.tls_key), read_text_file(c.tls_cert)});
     creds = grpc::SslServerCredentials(ssl);
   }
   grpc::ServerBuilder builder;

@@ -10,6 +10,7 @@
 #include "core/common/error.h"
 #include "core/io/glb_writer.h"
 #include "service/log.h"
+#include "service/same_secret.h"
 #include "service/nats/fleet_subjects.h"
 #include "service/nats/object_store.h"
 #include "service/wire/avatar_messages.h"
@@ -37,13 +38,6 @@ std::string sha256_hex(const std::string& s) {
   char hex[3];
   for (uint8_t b : sha) std::snprintf(hex, sizeof hex, "%02x", b), out += hex;
   return out;
-}
-
-bool same_secret(const std::string& a, const std::string& b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return diff == 0;
 }
 
 grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "relay is shutting down"}; }
@@ -200,7 +194,7 @@ grpc::Status RelayService::open(const grpc::ServerContext* ctx, const std::strin
     return {grpc::StatusCode::UNAUTHENTICATED,
             "kiosk '" + kiosk + "' needs 'authorization: Bearer <token>' metadata"};
   const std::string value(it->second.data(), it->second.size());
-  if (value.rfind("Bearer ", 0) != 0 || !same_secret(sha256_hex(value.substr(7)), policy.substr(7)))
+  if (value.rfind("Bearer ", 0) != 0 || !service::same_secret(sha256_hex(value.substr(7)), policy.substr(7)))
     return {grpc::StatusCode::UNAUTHENTICATED, "wrong token for kiosk '" + kiosk + "'"};
   return grpc::Status::OK;
 }
