@@ -21,6 +21,7 @@ PACKAGES=(
   libnats-dev              # NATS JetStream client (cnats): headcastd --publish, headcast relay
   nats-server              # the fleet's message server; the fleet tests start their own
   clang libclang-rt-14-dev # libFuzzer + ASan runtimes for scripts/fuzz.sh (tests/fuzz)
+  chromium                 # headless browser for the page and GLB-render tests (puppeteer-core)
 )
 
 missing=()
@@ -66,5 +67,16 @@ if [ ! -f "$GLTF_VALIDATOR_DIR/node_modules/gltf-validator/package.json" ] ||
   cp "$GLTF_VALIDATOR_DIR/package-lock.json" "$GLTF_VALIDATOR_STAMP"
 fi
 # <<< export: Khronos glTF-Validator <<<
+# >>> web: browser assets and test tooling (web/) >>>
+# three.js and protobuf.js are served by headcastd --http from web/node_modules (copied into
+# the build, never fetched at run time); puppeteer-core drives Debian's chromium in the tests.
+WEB_DIR="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)/web"
+WEB_STAMP="$WEB_DIR/node_modules/.headcast-installed-lock.json"
+if [ ! -f "$WEB_DIR/node_modules/three/package.json" ] ||
+   ! cmp -s "$WEB_DIR/package-lock.json" "$WEB_STAMP"; then
+  PUPPETEER_SKIP_DOWNLOAD=1 npm ci --prefix "$WEB_DIR" --no-audit --no-fund --loglevel=error >/dev/null
+  cp "$WEB_DIR/package-lock.json" "$WEB_STAMP"
+fi
+# <<< web <<<
 
 echo "setup: all packages present"
