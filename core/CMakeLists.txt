@@ -11,7 +11,10 @@ target_link_libraries(headcast_core PUBLIC ${OpenCV_LIBS} Eigen3::Eigen nlohmann
 # The morph's inner loop (exp, sqrt over every vertex for every landmark) only vectorises
 # with -ffast-math and -fopenmp-simd (glibc then declares its SIMD expf); its results stay within float rounding (tests/shape/equations_test).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/shape/landmark_morph.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
-target_compile_definitions(headcast_core PRIVATE HEADCAST_DEFAULT_DATA_DIR="${HEADCAST_DATA_DIR}")
+# Only paths.cpp needs the data folder's absolute path: on the whole library it would make
+# every file's compile line differ between two checkouts, so ccache could share none.
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/common/paths.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             HEADCAST_DEFAULT_DATA_DIR="${HEADCAST_DATA_DIR}")
 
 file(GLOB HEADCAST_DLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/dlib_*.cpp)
 list(APPEND HEADCAST_DLIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/landmarker.cpp)

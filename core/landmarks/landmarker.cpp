@@ -6,14 +6,6 @@
 
 namespace headcast {
 
-Landmarker parse_landmarker(const std::string& name) {
-  if (name == "dlib") return Landmarker::kDlib;
-  if (name == "mesh") return Landmarker::kMesh;
-  throw Error("unknown landmarker '" + name + "' (expected dlib or mesh)");
-}
-
-const char* landmarker_name(Landmarker l) { return l == Landmarker::kMesh ? "mesh" : "dlib"; }
-
 std::unique_ptr<LandmarkDetector> make_landmark_detector(Landmarker l,
                                                          const std::string& dlib_model_path) {
   if (l == Landmarker::kMesh) return make_mesh_landmark_detector();

@@ -8,16 +8,6 @@
 namespace headcast {
 namespace {
 
-struct NamedMethod {
-  ShapeMethod method;
-  const char* name;
-};
-constexpr NamedMethod kMethods[] = {{ShapeMethod::kMean, "mean"},
-                                    {ShapeMethod::kRegions, "regions"},
-                                    {ShapeMethod::kFit, "fit"},
-                                    {ShapeMethod::kRegionsFit, "regions-fit"},
-                                    {ShapeMethod::kRobustFit, "robust-fit"}};
-
 std::vector<FitView> fit_views(const std::vector<ShapeView>& views) {
   std::vector<FitView> out;
   for (const ShapeView& v : views) out.push_back({v.landmarks, v.intrinsics});
@@ -25,24 +15,6 @@ std::vector<FitView> fit_views(const std::vector<ShapeView>& views) {
 }
 
 }  // namespace
-
-const char* shape_method_name(ShapeMethod method) {
-  for (const auto& m : kMethods)
-    if (m.method == method) return m.name;
-  return "?";
-}
-
-std::vector<std::string> shape_method_names() {
-  std::vector<std::string> names;
-  for (const auto& m : kMethods) names.push_back(m.name);
-  return names;
-}
-
-ShapeMethod parse_shape_method(const std::string& name) {
-  for (const auto& m : kMethods)
-    if (name == m.name) return m.method;
-  throw Error("unknown shape method '" + name + "' (use mean, regions, fit, regions-fit or robust-fit)");
-}
 
 // The noise the evaluation measured: dlib's mean landmark error is ~6 % of the outer
 // inter-ocular distance on the test heads (docs/EVALUATION.md), the same for every point.

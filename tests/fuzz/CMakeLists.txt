@@ -22,11 +22,16 @@ headcast_fuzz_target(fuzz_frame_decode SOURCES ${decoder_sources}
 headcast_fuzz_target(fuzz_push_frames SOURCES ${decoder_sources} ${PROJECT_SOURCE_DIR}/service/push_frame_filter.cpp
                      LIBS headcast_proto ${OpenCV_LIBS} ${FUZZ_TURBOJPEG_LIBRARY})
 headcast_fuzz_target(fuzz_source_uri SOURCES ${PROJECT_SOURCE_DIR}/capture/source_uri.cpp)
-# The parser's checks name the shape methods (headcast_core), the landmarkers (headcast_dlib)
-# and the fleet options (nats_config_checks.cpp, without the NATS client).
+# The parser checks the shape method's and the landmarker's names (their own small files,
+# without the reconstruction or dlib) and the fleet options (nats_config_checks.cpp, without
+# the NATS client), so the target builds in seconds, not with the whole core library.
 headcast_fuzz_target(fuzz_config SOURCES ${PROJECT_SOURCE_DIR}/service/daemon_config.cpp
                      ${PROJECT_SOURCE_DIR}/service/nats/nats_config_checks.cpp
-                     LIBS headcast_dlib nlohmann_json::nlohmann_json)
+                     ${PROJECT_SOURCE_DIR}/core/shape/shape_method_names.cpp
+                     ${PROJECT_SOURCE_DIR}/core/landmarks/landmarker_names.cpp
+                     ${PROJECT_SOURCE_DIR}/core/common/paths.cpp
+                     LIBS nlohmann_json::nlohmann_json Eigen3::Eigen)
+target_compile_definitions(fuzz_config PRIVATE HEADCAST_DEFAULT_DATA_DIR="${HEADCAST_DATA_DIR}")
 find_package(TinyGLTF REQUIRED)
 headcast_fuzz_target(fuzz_glb_reader LIBS nlohmann_json::nlohmann_json)
 get_target_property(tinygltf_includes TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
