@@ -150,6 +150,7 @@ ServiceLimits service_limits(const DaemonConfig& c) {
   l.push_decode = decode_limits(c);
   l.max_subscribers_per_peer = c.max_subscribers_per_peer;
   l.max_get_avatar_per_peer = c.max_get_avatar_per_peer;
+  l.max_avatar_transfers = c.max_avatar_transfers;
   l.max_push_streams_per_peer = c.max_push_streams_per_peer;
   return l;
 }

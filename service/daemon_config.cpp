@@ -86,6 +86,8 @@ const std::vector<DaemonOption>& daemon_options() {
        &C::max_get_avatar_per_peer},
       {"max-push-streams-per-peer", "Concurrent PushFrames streams per host (0: no limit)",
        &C::max_push_streams_per_peer},
+      {"max-avatar-transfers", "GetAvatar calls sending at once, over all hosts; the rest wait (0: no limit)",
+       &C::max_avatar_transfers},
       {"reflection", "Serve gRPC server reflection (off by default)", &C::reflection},
       {"metrics", "Serve Prometheus metrics over plain HTTP at host:port (e.g. 127.0.0.1:9464)",
        &C::metrics},
@@ -132,6 +134,7 @@ void DaemonConfig::check() const {
   if (max_frame_pixels < 64 * 64) throw Error("--max-frame-pixels must be at least 4096 (64x64)");
   if (max_subscribers_per_peer < 0 || max_get_avatar_per_peer < 0 || max_push_streams_per_peer < 0)
     throw Error("the per-peer stream limits must be 0 (no limit) or positive");
+  if (max_avatar_transfers < 0) throw Error("--max-avatar-transfers must be 0 (no limit) or positive");
   parse_shape_method(method);  // throws naming the valid ones
   publish.check();
   parse_landmarker(landmarker);

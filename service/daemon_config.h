@@ -37,6 +37,7 @@ struct DaemonConfig {
   uint64_t out_max_bytes = 0;          // ... and at most this many bytes (0: no limit)
   int max_subscribers_per_peer = 200;  // concurrent Subscribe (and WatchPose) streams per host
   int max_get_avatar_per_peer = 4;     // concurrent GetAvatar calls per host
+  int max_avatar_transfers = 8;        // GetAvatar calls sending at once, all hosts (0: no limit)
   int max_push_streams_per_peer = 2;   // concurrent PushFrames streams per host
   bool reflection = false;             // gRPC server reflection (off: it lists the API to anyone)
   std::string metrics;                 // host:port of the Prometheus endpoint; empty: off

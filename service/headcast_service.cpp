@@ -10,6 +10,7 @@
 #include "service/session_messages.h"
 #include "service/stats_report.h"
 #include "service/wire/avatar_messages.h"
+#include "service/wire/push_limits.h"
 
 namespace headcast::service {
 namespace {
@@ -262,6 +263,11 @@ grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::Get
     }
   } trim{get_avatar_active_};
 
+  // Over all peers, only a few calls send at once (service/transfer_gate.h): memory stays
+  // bounded however many hosts ask at the same moment.
+  const TransferGate::Pass pass(avatar_transfers_, [&] { return ctx->IsCancelled(); });
+  if (!pass.held()) return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
+
   auto chunk = [&](uint64_t total, uint64_t off, std::string&& data) {
     v1::AvatarChunk c;
     c.set_session_id(view->id);
@@ -314,6 +320,11 @@ grpc::Status HeadcastService::push_frames(
   if (!peer.held())
     return over_peer_limit("PushFrames", ctx->peer(), limits_.max_push_streams_per_peer);
   HC_LOG_INFO("phone %s started pushing frames", ctx->peer().c_str());
+  // The limits go out before the first frame (initial metadata, service/wire/push_limits.h), so a
+  // client paces itself from its first frame instead of learning the rate from a refusal.
+  ctx->AddInitialMetadata(wire::kPushMaxFpsMetadata, std::to_string(limits_.max_push_fps));
+  ctx->AddInitialMetadata(wire::kPushMaxFrameBytesMetadata, std::to_string(limits_.max_push_frame_bytes));
+  stream->SendInitialMetadata();
   // The camera path's decoder (capture/frame_decode.h): header first, pixel limit before
   // allocation, truncated data refused; its refusals are counted per reason here.
   PushFrameFilter filter({limits_.max_push_frame_bytes, limits_.max_push_fps, limits_.push_decode},

@@ -13,6 +13,7 @@
 #include "service/pipeline.h"
 #include "service/push_frame_filter.h"
 #include "service/request_checks.h"
+#include "service/transfer_gate.h"
 
 namespace headcast::service {
 
@@ -23,6 +24,8 @@ struct ServiceLimits {
   capture::DecodeLimits push_decode;      // pixel limit of pushed frames (4096x4096)
   // Concurrent streams per peer host (0: no limit); over it: RESOURCE_EXHAUSTED.
   int max_subscribers_per_peer = 200, max_get_avatar_per_peer = 4, max_push_streams_per_peer = 2;
+  // GetAvatar calls sending at once over all peers (0: no limit); the rest wait their turn.
+  int max_avatar_transfers = 8;
 };
 
 class HeadcastService final : public v1::Headcast::Service {
@@ -76,6 +79,7 @@ class HeadcastService final : public v1::Headcast::Service {
   std::array<capture::RateLimitedLog, capture::kNumRefusals>
       push_refusal_log_;  // per reason, daemon-wide
   std::atomic<int> get_avatar_active_{0};
+  TransferGate avatar_transfers_{limits_.max_avatar_transfers};
 };
 
 }  // namespace headcast::service

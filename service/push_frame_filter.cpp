@@ -2,6 +2,8 @@
 
 #include <grpcpp/support/status_code_enum.h>
 
+#include <algorithm>
+
 namespace headcast::service {
 
 PushFrameFilter::PushFrameFilter(PushFrameLimits limits, capture::DecodeCounts* counts)
@@ -20,8 +22,13 @@ bool PushFrameFilter::check(const v1::PushedFrame& frame, Clock::time_point now,
                     std::to_string(limits_.max_frame_bytes));
     return false;
   }
-  const auto min_interval = std::chrono::duration<double>(1.0 / limits_.max_fps);
-  if (now - last_accepted_ < min_interval) {
+  if (started_) {
+    const double elapsed = std::chrono::duration<double>(now - refilled_).count();
+    tokens_ = std::min(kPushBurstFrames, tokens_ + std::max(0.0, elapsed) * limits_.max_fps);
+  }
+  started_ = true;
+  refilled_ = now;
+  if (tokens_ < 1.0) {
     ack.set_code(grpc::StatusCode::RESOURCE_EXHAUSTED);
     ack.set_message("frame dropped: over the rate limit of " + std::to_string(limits_.max_fps) +
                     " fps");
@@ -38,7 +45,7 @@ bool PushFrameFilter::check(const v1::PushedFrame& frame, Clock::time_point now,
     ack.set_message(std::string(too_big ? "" : "not a decodable JPEG: ") + why);
     return false;
   }
-  last_accepted_ = now;
+  tokens_ -= 1.0;  // only an accepted frame spends one: refusals do not slow a client down
   out.bgr = bgr;
   out.timestamp_us =
       frame.timestamp_us() != 0

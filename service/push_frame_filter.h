@@ -19,6 +19,12 @@ struct PushFrameLimits {
   capture::DecodeLimits decode;
 };
 
+// The rate limit is a token bucket: max_fps on average, with room for this many frames at
+// once. A phone that sends below the limit on average but whose frames bunch up on the
+// network (one late, the next on time) is not refused for it; a client that sends faster
+// than the limit for longer than the burst is.
+constexpr double kPushBurstFrames = 2.0;
+
 class PushFrameFilter {
  public:
   using Clock = std::chrono::steady_clock;
@@ -33,7 +39,9 @@ class PushFrameFilter {
  private:
   PushFrameLimits limits_;
   capture::JpegDecoder decoder_;
-  Clock::time_point last_accepted_{};
+  double tokens_ = kPushBurstFrames;  // frames that may be accepted now
+  Clock::time_point refilled_{};      // when tokens_ was last brought up to date
+  bool started_ = false;
   capture::Refusal decoder_refusal_ = capture::Refusal::kNone;
 };
 

@@ -1,11 +1,15 @@
 // headcast push VIDEO --to ADDR: plays a video (or an image folder) into a headcastd's
 // PushFrames, as a phone app would: at the video's own frame rate (an image folder at
 // --fps), never faster than --max-fps, and never faster than the daemon accepts: the
-// first frame the daemon refuses as over its rate limit tells the limit (the ack names
-// it), and from then on frames go out below it. Progress on stderr (a bar on a terminal),
-// a summary on stdout, and exit code 1 when any frame was refused.
+// daemon announces its rate limit when the call opens (service/wire/push_limits.h), so
+// frames go out below it from the first one. An older daemon announces nothing; then the
+// first frame it refuses as over its rate limit tells the limit (the ack names it).
+// Progress on stderr (a bar on a terminal), a summary on stdout, and exit code 1 when any
+// frame was refused.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -20,6 +24,7 @@
 #include "client/commands/progress.h"
 #include "core/common/error.h"
 #include "headcast/v1/headcast.grpc.pb.h"
+#include "service/wire/push_limits.h"
 
 namespace headcast::cli {
 namespace {
@@ -45,13 +50,18 @@ bool is_image_folder(const PushOptions& o) {
   return o.video.find(':') == std::string::npos && std::filesystem::is_directory(o.video);
 }
 
-// A plain path plays as a real-time file (frames we are too slow for are skipped, as a
-// camera's would be); an image folder gives every still, paced here (--fps); a URI is used
-// as given.
+bool is_video_file(const PushOptions& o) {
+  return o.video.find(':') == std::string::npos && !is_image_folder(o);
+}
+
+// A plain path gives every frame of the video, paced here at the video's own timestamps
+// (a loaded machine sends them late, never drops them: a test of the daemon sees the same
+// frames every time); an image folder gives every still, paced here (--fps); a URI (a
+// live camera or stream) is used as given, and its frames we are too slow for are skipped.
 std::string source_uri(const PushOptions& o) {
   if (o.video.find(':') != std::string::npos) return o.video;
   if (is_image_folder(o)) return "images:" + o.video + (o.loop ? "?loop=1" : "");
-  return "file:" + o.video + "?realtime=1" + (o.loop ? "&loop=1" : "");
+  return "file:" + o.video + "?realtime=0" + (o.loop ? "&loop=1" : "");
 }
 
 // "frame dropped: over the rate limit of 5.000000 fps" -> 5; 0 if the message has none.
@@ -61,11 +71,27 @@ double rate_limit_in(const std::string& message) {
   return at == std::string::npos ? 0 : std::atof(message.c_str() + at + key.size());
 }
 
+// How long the first frame waits for the daemon's announced limits: a current daemon
+// sends them at once; an older one sends none, and then this is the only delay.
+constexpr auto kLimitsWait = std::chrono::seconds(2);
+
 // What the acks said so far; written by the ack thread, read by the sender.
 struct AckTally {
   std::atomic<uint64_t> accepted{0}, refused{0}, over_rate{0};
-  std::atomic<double> daemon_fps{0};  // learned from a rate refusal
+  std::atomic<double> daemon_fps{0};  // announced when the call opened, or named by a refusal
+  std::atomic<bool> announced{false};  // the daemon announced its limits
+
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool metadata_seen = false;  // under mutex: the call's initial metadata arrived (or never will)
 };
+
+double metadata_number(const grpc::ClientContext& ctx, const char* key) {
+  const auto& md = ctx.GetServerInitialMetadata();
+  const auto it = md.find(key);
+  if (it == md.end()) return 0;
+  return std::atof(std::string(it->second.data(), it->second.size()).c_str());
+}
 
 void run_push(const PushOptions& o) {
   capture::route_ffmpeg_log([](const std::string& line) {
@@ -79,6 +105,16 @@ void run_push(const PushOptions& o) {
   std::mutex print_mutex;
   Progress progress;
   std::thread acks([&] {
+    stream->WaitForInitialMetadata();  // before the first Read; the sender waits for this
+    if (const double fps = metadata_number(*ctx, wire::kPushMaxFpsMetadata); fps > 0) {
+      tally.daemon_fps = fps;
+      tally.announced = true;
+    }
+    {
+      std::lock_guard<std::mutex> lock(tally.mutex);
+      tally.metadata_seen = true;
+    }
+    tally.cv.notify_all();
     v1::FrameAck ack;
     while (stream->Read(&ack)) {
       if (ack.code() == 0) {
@@ -104,16 +140,30 @@ void run_push(const PushOptions& o) {
   Clock::time_point last_sent{};
   const double own_fps =
       is_image_folder(o) ? (o.max_fps > 0 ? std::min(o.fps, o.max_fps) : o.fps) : o.max_fps;
+  {
+    std::unique_lock<std::mutex> lock(tally.mutex);
+    tally.cv.wait_for(lock, kLimitsWait, [&] { return tally.metadata_seen; });
+  }
   capture::Frame f;
+  int64_t previous_timestamp_us = -1;
   while (!source->finished()) {
-    // The slowest of our cap and the daemon's limit; a real-time source meanwhile drops
-    // the frames we skip, like a camera.
+    // The slowest of our cap, the daemon's limit and (for a video file) the video's own
+    // frame interval. A live source is read after the wait (its frame is fresh; the ones
+    // we skip meanwhile are dropped, like a camera's); a file's frame is read first, for
+    // its timestamp.
     double fps = own_fps;
     if (const double d = tally.daemon_fps; d > 0)
       fps = fps > 0 ? std::min(fps, d * kRateMargin) : d * kRateMargin;
-    if (fps > 0 && sent > 0)
-      std::this_thread::sleep_until(last_sent + std::chrono::duration<double>(1.0 / fps));
-    if (!source->read(f, std::chrono::milliseconds(500))) continue;
+    double interval_s = fps > 0 ? 1.0 / fps : 0.0;
+    if (is_video_file(o)) {
+      if (!source->read(f, std::chrono::milliseconds(500))) continue;
+      if (previous_timestamp_us >= 0 && f.timestamp_us > previous_timestamp_us)
+        interval_s = std::max(interval_s, 1e-6 * static_cast<double>(f.timestamp_us - previous_timestamp_us));
+      previous_timestamp_us = f.timestamp_us;
+    }
+    if (interval_s > 0 && sent > 0)
+      std::this_thread::sleep_until(last_sent + std::chrono::duration<double>(interval_s));
+    if (!is_video_file(o) && !source->read(f, std::chrono::milliseconds(500))) continue;
     std::vector<uint8_t> jpeg;
     if (!cv::imencode(".jpg", f.bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, o.quality})) continue;
     v1::PushedFrame msg;
@@ -136,6 +186,9 @@ void run_push(const PushOptions& o) {
               static_cast<unsigned long long>(sent),
               static_cast<unsigned long long>(tally.accepted.load()),
               static_cast<unsigned long long>(tally.refused.load()));
+  if (const double d = tally.daemon_fps; tally.announced && d > 0 && (own_fps <= 0 || own_fps > d * kRateMargin))
+    std::printf("paced to the daemon's rate limit of %.0f fps: frames went at %.1f fps at most\n", d,
+                d * kRateMargin);
   if (tally.over_rate > 0)
     std::printf(
         "%llu over the daemon's rate limit of %.0f fps; later frames went at %.1f fps (--max-fps "
@@ -161,7 +214,7 @@ CommandRegistrar registrar([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-fps", o->max_fps,
                   "Never push faster than this (default: the video's rate, below the "
-                  "daemon's limit once it has refused a frame for it)")
+                  "rate limit the daemon announces)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--loop", o->loop, "Play the video again and again (until interrupted)");
   cmd->footer(

@@ -19,6 +19,7 @@ class DaemonProcess {
   // Waits until the daemon printed its port (true) or exited / timed out (false).
   bool wait_listening(std::chrono::seconds timeout);
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   // Waits for the process to exit: its exit code, or -1 on timeout / a signal.
   int wait_exit(std::chrono::seconds timeout);

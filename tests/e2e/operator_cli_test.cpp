@@ -85,18 +85,33 @@ TEST(OperatorCli, PushPacesItselfToTheDaemonsRateLimitAndExitsNonZeroOnRefusals)
   c.max_push_fps = 5;
   service::Daemon d(c);
 
-  const CommandResult learned =
+  const CommandResult paced =
       run_headcast("push " + shq(stills) + " --to " + address(d.port()) + " --fps 10");
-  const auto [sent, accepted, refused] = push_summary(learned.out);
-  ASSERT_EQ(sent, 30) << learned.out << learned.err;
-  EXPECT_EQ(accepted + refused, 30);
-  // Unpaced, every second frame would be refused (15). The first refusal names the limit;
-  // from then on the frames go below it.
-  EXPECT_GE(refused, 1) << learned.out;
-  EXPECT_LE(refused, 5) << learned.out << learned.err;
-  EXPECT_NE(learned.out.find("rate limit of 5 fps"), std::string::npos) << learned.out;
+  const auto [sent, accepted, refused] = push_summary(paced.out);
+  ASSERT_EQ(sent, 30) << paced.out << paced.err;
+  // Unpaced, every second frame would be refused (15). The daemon announces its limit when
+  // the call opens, so every frame goes below it, the first one included.
+  EXPECT_EQ(accepted, 30) << paced.out << paced.err;
+  EXPECT_EQ(refused, 0) << paced.out << paced.err;
+  EXPECT_NE(paced.out.find("paced to the daemon's rate limit of 5 fps: frames went at 4.0 fps"),
+            std::string::npos)
+      << paced.out;
+  EXPECT_EQ(paced.exit_code, 0) << paced.err;
+  EXPECT_EQ(paced.err.find('\r'), std::string::npos) << "no progress bar off a terminal";
+
+  // Frames the daemon refuses (over its byte limit, here every one) make the exit code
+  // non-zero, with a few lines and a count, not a line per frame.
+  service::DaemonConfig small = c;
+  small.max_push_frame_bytes = 1000;
+  service::Daemon tiny(small);
+  const CommandResult learned =
+      run_headcast("push " + shq(stills) + " --to " + address(tiny.port()) + " --fps 10");
+  const auto [sent1, accepted1, refused1] = push_summary(learned.out);
+  EXPECT_EQ(sent1, 30) << learned.out << learned.err;
+  EXPECT_EQ(accepted1, 0);
+  EXPECT_EQ(refused1, 30);
   EXPECT_EQ(learned.exit_code, 1) << "refused frames make the exit code non-zero";
-  EXPECT_NE(learned.err.find("refused"), std::string::npos) << learned.err;
+  EXPECT_NE(learned.err.find("refused 30 of 30"), std::string::npos) << learned.err;
   EXPECT_LE(std::count(learned.err.begin(), learned.err.end(), '\n'), 12)
       << "no line per refused frame:\n"
       << learned.err;

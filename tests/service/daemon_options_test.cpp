@@ -35,6 +35,7 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
                                           "max-subscribers-per-peer",
                                           "max-get-avatar-per-peer",
                                           "max-push-streams-per-peer",
+                                          "max-avatar-transfers",
                                           "reflection",
                                           "metrics"};
   ASSERT_EQ(daemon_options().size(), flags.size());
