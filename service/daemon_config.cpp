@@ -112,7 +112,10 @@ void DaemonConfig::merge_json_file(const std::string& path) {
     throw Error("config '" + path + "' is not valid JSON: " + e.what());
   }
   if (!j.is_object()) throw Error("config '" + path + "' must be a JSON object");
-  for (const auto& [key, value] : j.items()) {
+  for (const auto& item : j.items()) {
+    // Not a structured binding: C++17 lambdas cannot capture one (clang refuses).
+    const std::string& key = item.key();
+    const nlohmann::json& value = item.value();
     const DaemonOption* option = renamed_key(key);
     for (const DaemonOption& o : daemon_options())
       if (config_key(o) == key) option = &o;
