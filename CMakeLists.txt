@@ -18,6 +18,9 @@ option(HEADCAST_BUILD_TESTS "Build the tests" ON)
 option(HEADCAST_BUILD_BENCH "Build the benchmarks" ON)
 # libFuzzer targets (tests/fuzz; needs CMAKE_CXX_COMPILER=clang++): scripts/fuzz.sh.
 option(HEADCAST_FUZZ "Build the libFuzzer targets" OFF)
+# OFF builds core/ and capture/ (their libraries, tools and tests) without gRPC or
+# Protobuf: no proto/, service/ or client/.
+option(HEADCAST_WITH_GRPC "Build the daemon, the CLI and everything that speaks gRPC" ON)
 
 add_compile_options(-Wall -Wextra)
 if(HEADCAST_SANITIZE)
@@ -41,9 +44,11 @@ find_package(Threads REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(capture)
-add_subdirectory(proto)
-add_subdirectory(service)
-add_subdirectory(client)
+if(HEADCAST_WITH_GRPC)
+  add_subdirectory(proto)
+  add_subdirectory(service)
+  add_subdirectory(client)
+endif()
 add_subdirectory(tools/eval)
 
 if(HEADCAST_BUILD_TESTS)
@@ -52,6 +57,9 @@ if(HEADCAST_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(HEADCAST_FUZZ)
+  if(NOT HEADCAST_WITH_GRPC)
+    message(FATAL_ERROR "HEADCAST_FUZZ needs HEADCAST_WITH_GRPC=ON (fuzz_push_frames parses headcast.v1 messages)")
+  endif()
   add_subdirectory(tests/fuzz)
 endif()
 if(HEADCAST_BUILD_BENCH)
@@ -64,7 +72,7 @@ target_link_libraries(pack_ict_model PRIVATE headcast_core)
 
 # Measures the shape pipeline's constants on held-out heads (docs/EVALUATION.md).
 add_executable(shape_sweep tools/shape_sweep.cpp)
-target_link_libraries(shape_sweep PRIVATE headcast_core)
+target_link_libraries(shape_sweep PRIVATE headcast_eval_subjects)
 
 # Renders the bundled sample photo data/samples/frontal.jpg (see the tool's header).
 add_executable(make_sample tools/make_sample.cpp)
@@ -78,14 +86,12 @@ target_link_libraries(method_eval PRIVATE headcast_eval)
 # Renders the synthetic head-turn video and its pose sidecar, data/samples/head_turn.avi
 # (see the tool's header).
 add_executable(make_head_turn_video tools/make_head_turn_video.cpp)
-target_link_libraries(make_head_turn_video PRIVATE headcast_core)
+target_link_libraries(make_head_turn_video PRIVATE headcast_eval_subjects)
 
 # The input images of the MediaPipe parity fixture tests/data/mediapipe/
 # (tools/mediapipe/make_parity_fixture.sh).
-if(TARGET headcast_dlib)
-  add_executable(make_parity_inputs tools/mediapipe/make_parity_inputs.cpp)
-  target_link_libraries(make_parity_inputs PRIVATE headcast_dlib)
-endif()
+add_executable(make_parity_inputs tools/mediapipe/make_parity_inputs.cpp)
+target_link_libraries(make_parity_inputs PRIVATE headcast_dlib)
 
 # The 468-point -> ICT surface table data/mediapipe/ict_correspondence.txt (see the tool).
 add_executable(make_ict_correspondence tools/mediapipe/make_ict_correspondence.cpp)

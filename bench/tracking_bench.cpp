@@ -2,7 +2,7 @@
 // decoder, then FaceTracker::track (shape predictor from the previous frame, head pose,
 // the appearance check, and the detector whenever it runs), optionally FrameSelector.
 //
-// The frames are the synthetic head turn (core/tracking/synthetic_head_turn.h: 1 s still,
+// The frames are the synthetic head turn (tools/eval/synthetic_head_turn.h: 1 s still,
 // then yaw 0 -> -40 -> +40 -> 0 over 9 s, 150 frames at 15 fps) rendered at the two webcam
 // sizes with a little sensor noise and JPEG-encoded in memory, played in a loop (the
 // script ends where it starts). Each run is 450 frames, three loops, so detections are
@@ -29,7 +29,7 @@
 #include "core/model/face_model.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
-#include "core/tracking/synthetic_head_turn.h"
+#include "tools/eval/synthetic_head_turn.h"
 
 namespace {
 

@@ -8,13 +8,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(AVUTIL REQUIRED IMPORTED_TARGET libavutil)
 
 file(GLOB_RECURSE HEADCAST_CAPTURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(HEADCAST_CAPTURE_SOURCES)
-  add_library(headcast_capture STATIC ${HEADCAST_CAPTURE_SOURCES})
-  target_include_directories(headcast_capture PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
-  target_include_directories(headcast_capture PRIVATE ${TURBOJPEG_INCLUDE_DIR})
-  target_link_libraries(headcast_capture PUBLIC ${OpenCV_LIBS} Threads::Threads ${TURBOJPEG_LIBRARY}
-                                         PRIVATE PkgConfig::AVUTIL)
-endif()
+add_library(headcast_capture STATIC ${HEADCAST_CAPTURE_SOURCES})
+target_include_directories(headcast_capture PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_include_directories(headcast_capture PRIVATE ${TURBOJPEG_INCLUDE_DIR})
+target_link_libraries(headcast_capture PUBLIC ${OpenCV_LIBS} Threads::Threads ${TURBOJPEG_LIBRARY}
+                                       PRIVATE PkgConfig::AVUTIL)
 
 # The LD_PRELOAD V4L2 camera emulator the capture tests run against (and that anyone can
 # put in front of a V4L2 program on a machine without a camera).

@@ -8,9 +8,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-asan}
+# HEADCAST_WITH_GRPC=OFF: these suites build without proto/, service/ and client/, and CI
+# sees that configuration configure and build.
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADCAST_SANITIZE=ON \
-  -DHEADCAST_BUILD_BENCH=OFF
-cmake --build "$BUILD_DIR" -j "$(nproc)" --target core_tests shape_tests capture_tests headcast_v4l2_emulator
+  -DHEADCAST_BUILD_BENCH=OFF -DHEADCAST_WITH_GRPC=OFF
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target core_tests regions_tests shape_tests capture_tests headcast_v4l2_emulator
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Suites not built here register a placeholder test named <suite>_NOT_BUILT: skip those.
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)" --timeout 600 -E '_NOT_BUILT'

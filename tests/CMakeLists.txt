@@ -22,78 +22,60 @@ function(headcast_test_suite name folder)
 endfunction()
 
 headcast_test_suite(core_tests core headcast_core)
-headcast_test_suite(shape_tests shape headcast_core)
+headcast_test_suite(regions_tests regions headcast_core_regions)
+headcast_test_suite(shape_tests shape headcast_core headcast_eval_subjects)
 headcast_test_suite(texture_tests texture headcast_core)
 # Export tests (tests/core/export_*): tinygltf reads our GLBs back in the round-trip test
 # only. Without it that test fails and says to run scripts/setup.sh.
 find_package(TinyGLTF QUIET)
-if(TARGET core_tests AND TinyGLTF_FOUND)
+if(TinyGLTF_FOUND)
   target_link_libraries(core_tests PRIVATE TinyGLTF::TinyGLTF)
   target_compile_definitions(core_tests PRIVATE HEADCAST_HAVE_TINYGLTF=1)
 endif()
-if(TARGET headcast_dlib)
-  headcast_test_suite(landmark_tests landmarks headcast_dlib)
+headcast_test_suite(landmark_tests landmarks headcast_dlib)
+# The V4L2 tests talk to an emulated camera: the LD_PRELOAD shim of tools/v4l2_emulator.
+set(preload ${HEADCAST_V4L2_EMULATOR_PATH})
+if(HEADCAST_SANITIZE)  # ASan insists on coming first among preloaded libraries
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(preload "${asan}:${preload}")
 endif()
-if(TARGET headcast_capture)
-  # The V4L2 tests talk to an emulated camera: the LD_PRELOAD shim of tools/v4l2_emulator.
-  set(preload ${HEADCAST_V4L2_EMULATOR_PATH})
-  if(HEADCAST_SANITIZE)  # ASan insists on coming first among preloaded libraries
-    execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                    OUTPUT_VARIABLE asan OUTPUT_STRIP_TRAILING_WHITESPACE)
-    set(preload "${asan}:${preload}")
-  endif()
-  set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}")
-  headcast_test_suite(capture_tests capture headcast_capture)
-  unset(HEADCAST_TEST_EXTRA_PROPERTIES)
-  if(TARGET capture_tests)
-    add_dependencies(capture_tests headcast_v4l2_emulator)
-  endif()
-endif()
-headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture)
+set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}")
+headcast_test_suite(capture_tests capture headcast_capture)
+unset(HEADCAST_TEST_EXTRA_PROPERTIES)
+add_dependencies(capture_tests headcast_v4l2_emulator)
+headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture headcast_eval_subjects)
 # The evaluation's pieces (NoW-style metric, Surrey fixture) and its CI subset.
-if(TARGET headcast_dlib)
-  headcast_test_suite(eval_tests eval headcast_eval headcast_dlib)
-endif()
-# CLI tests run the built `headcast` binary as a user would.
-headcast_test_suite(cli_tests cli headcast_core)
-if(TARGET cli_tests)
+headcast_test_suite(eval_tests eval headcast_eval headcast_dlib)
+# Everything below speaks gRPC or runs the `headcast` CLI (HEADCAST_WITH_GRPC=OFF: not built).
+if(HEADCAST_WITH_GRPC)
+  # CLI tests run the built `headcast` binary as a user would.
+  headcast_test_suite(cli_tests cli headcast_core)
   add_dependencies(cli_tests headcast)
-endif()
-# The daemon and its gRPC API (tests/service: units; tests/e2e: headcastd on 127.0.0.1).
-if(TARGET headcast_service)
+  # The daemon and its gRPC API (tests/service: units; tests/e2e: headcastd on 127.0.0.1).
   headcast_test_suite(service_tests service headcast_service)
   # The codec's golden test inflates the wire bytes itself.
   find_package(ZLIB REQUIRED)
   target_link_libraries(service_tests PRIVATE ZLIB::ZLIB)
-  headcast_test_suite(e2e_tests e2e headcast_service)
-  if(TARGET e2e_tests)
-    add_dependencies(e2e_tests headcast headcastd)
-  endif()
+  headcast_test_suite(e2e_tests e2e headcast_service headcast_eval_subjects)
+  add_dependencies(e2e_tests headcast headcastd)
   # headcastd on the emulated V4L2 camera: preloaded like the capture suite.
   set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}")
   headcast_test_suite(e2e_v4l2_tests e2e/v4l2 headcast_service)
   unset(HEADCAST_TEST_EXTRA_PROPERTIES)
-  if(TARGET e2e_v4l2_tests)
-    target_sources(e2e_v4l2_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
-    add_dependencies(e2e_v4l2_tests headcast_v4l2_emulator)
-  endif()
+  target_sources(e2e_v4l2_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
+  add_dependencies(e2e_v4l2_tests headcast_v4l2_emulator)
   # Soak and fault tests (tests/soak), labelled `soak`: scripts/test.sh leaves them out
   # (ctest -LE soak); CI runs their short form (~2 min) as its own step, scripts/soak.sh
   # the full one (HEADCAST_SOAK_FULL=1, ~10 min of churn). Preloaded like the V4L2 suites.
   set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}" LABELS soak)
   headcast_test_suite(soak_tests soak headcast_service)
   unset(HEADCAST_TEST_EXTRA_PROPERTIES)
-  if(TARGET soak_tests)
-    target_sources(soak_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
-    add_dependencies(soak_tests headcastd headcast_v4l2_emulator)
-  endif()
-endif()
-# The fleet (issue 14): kiosks publishing to a nats-server of each test's own, relays,
-# `headcast watch` failing over (tests/fleet).
-if(TARGET headcast_relay)
+  target_sources(soak_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
+  add_dependencies(soak_tests headcastd headcast_v4l2_emulator)
+  # The fleet (issue 14): kiosks publishing to a nats-server of each test's own, relays,
+  # `headcast watch` failing over (tests/fleet).
   headcast_test_suite(fleet_tests fleet headcast_service headcast_relay)
-  if(TARGET fleet_tests)
-    target_sources(fleet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
-    add_dependencies(fleet_tests headcast headcastd)
-  endif()
+  target_sources(fleet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
+  add_dependencies(fleet_tests headcast headcastd)
 endif()

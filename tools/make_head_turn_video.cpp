@@ -1,4 +1,4 @@
-// Renders the synthetic head-turn test subject (core/tracking/synthetic_head_turn.h) as a
+// Renders the synthetic head-turn test subject (tools/eval/synthetic_head_turn.h) as a
 // video with a JSON sidecar holding the exact pose, time and 68 landmark projections of
 // every frame. The bundled data/samples/head_turn.avi is its default output:
 //
@@ -25,7 +25,7 @@
 
 #include "core/common/error.h"
 #include "core/model/face_model.h"
-#include "core/tracking/synthetic_head_turn.h"
+#include "tools/eval/synthetic_head_turn.h"
 
 namespace {
 

@@ -13,7 +13,7 @@
 #include "core/common/binary_io.h"
 #include "core/common/error.h"
 #include "core/database/database_cache.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/io/glb_writer.h"
 #include "core/io/mesh_export.h"
 #include "core/io/obj_writer.h"

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "core/database/head_render.h"
-#include "core/shape/face_regions.h"
-#include "core/shape/image_metrics.h"
+#include "core/render/head_render.h"
+#include "core/regions/face_regions.h"
+#include "core/regions/image_metrics.h"
 
 namespace headcast {
 

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "core/landmarks/head_pose.h"
-#include "core/shape/face_regions.h"
+#include "core/model/landmarks2d.h"
 
 namespace headcast {
 

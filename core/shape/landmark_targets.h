@@ -11,7 +11,7 @@
 
 #include "core/landmarks/head_pose.h"
 #include "core/render/camera.h"
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 
 namespace headcast {
 

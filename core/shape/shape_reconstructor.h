@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/model/mesh_regions.h"
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 #include "core/shape/landmark_morph.h"
 #include "core/shape/landmark_targets.h"
 #include "core/shape/region_weights.h"

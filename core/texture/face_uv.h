@@ -11,7 +11,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "core/shape/face_regions.h"
+#include "core/model/landmarks2d.h"
 
 namespace headcast {
 

@@ -7,7 +7,7 @@
 #include <mutex>
 
 #include "core/common/error.h"
-#include "core/database/head_render.h"  // visible_surface_mask
+#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/model/face_model.h"
 #include "core/texture/depth_buffer.h"
 #include "core/texture/view_blend.h"

@@ -16,7 +16,7 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 
-#include "core/shape/face_regions.h"
+#include "core/model/landmarks2d.h"
 
 namespace headcast {
 

@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/model/face_model.h"
 
 namespace headcast {

@@ -3,8 +3,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "core/model/landmarks2d.h"
 #include "core/render/camera.h"
-#include "core/shape/face_regions.h"
 #include "core/texture/skin_texture.h"
 
 namespace headcast {

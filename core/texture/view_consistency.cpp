@@ -7,7 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
-#include "core/database/head_render.h"  // visible_surface_mask
+#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/model/face_model.h"
 #include "core/render/rasterizer.h"
 #include "core/texture/depth_buffer.h"

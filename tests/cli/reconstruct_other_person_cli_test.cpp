@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/model/face_model.h"
 #include "core/texture/face_uv.h"
 #include "core/texture/skin_texture.h"

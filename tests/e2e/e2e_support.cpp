@@ -8,7 +8,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/model/face_model.h"
 
 namespace headcast::e2e {

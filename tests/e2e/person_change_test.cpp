@@ -7,13 +7,13 @@
 #include <set>
 
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/model/face_model.h"
 #include "core/render/camera.h"
 #include "core/texture/face_uv.h"
 #include "core/texture/skin_texture.h"
 #include "core/texture/texture_evaluation.h"
-#include "core/tracking/synthetic_head_turn.h"
+#include "tools/eval/synthetic_head_turn.h"
 #include "tests/e2e/e2e_support.h"
 
 namespace headcast::e2e {

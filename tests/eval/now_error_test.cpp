@@ -9,7 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "core/common/error.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/model/face_model.h"
 #include "tests/eval/now_test_meshes.h"
 #include "tools/eval/now_error.h"

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "core/database/head_database.h"
-#include "core/evaluation/shape_error.h"
+#include "tools/eval/shape_error.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_reconstructor.h"
 

@@ -6,9 +6,9 @@
 
 #include "core/common/error.h"
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/database/head_sampler.h"
-#include "core/evaluation/shape_error.h"
+#include "tools/eval/shape_error.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_methods.h"
 

@@ -10,7 +10,7 @@
 
 #include "core/common/error.h"
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/fitting/landmark_fit.h"
 #include "core/shape/landmark_targets.h"
 #include "core/texture/face_uv.h"

@@ -4,7 +4,7 @@
 // sample and a camera would be.
 //
 // The subject is the bundled sample's (identity 4242: grey skin, irises on the eyeballs,
-// core/tracking/synthetic_head_turn.h). Measured here: mean |yaw error| 1.2 deg; the slots
+// tools/eval/synthetic_head_turn.h). Measured here: mean |yaw error| 1.2 deg; the slots
 // keep frames whose TRUE yaw is 0, -29.1 and 27.1 deg. How much that depends on the
 // subject (dlib's points are a few pixels off on renders, differently for each face; the
 // pose is solved against the ICT neutral, not the subject), over identities 4242 and 1-7:

@@ -12,7 +12,7 @@
 #include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
 #include "core/tracking/face_tracker.h"
-#include "core/tracking/synthetic_head_turn.h"
+#include "tools/eval/synthetic_head_turn.h"
 
 namespace headcast::testing {
 

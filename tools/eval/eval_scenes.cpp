@@ -11,7 +11,7 @@
 
 #include "core/common/error.h"
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/model/face_model.h"
 #include "core/shape/landmark_targets.h"
 #include "core/texture/texture_builder.h"

@@ -27,7 +27,7 @@
 
 #include "core/landmarks/head_pose.h"
 #include "core/render/rasterizer.h"
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 #include "core/tracking/tracking_types.h"
 
 namespace headcast {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/fitting/landmark_fit.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
@@ -16,7 +16,7 @@
 #include "core/texture/texture_evaluation.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
-#include "core/tracking/synthetic_head_turn.h"
+#include "tools/eval/synthetic_head_turn.h"
 #include "tools/eval/now_error.h"
 #include "tools/eval/now_ict.h"
 

@@ -19,7 +19,7 @@ namespace headcast::eval {
 std::vector<Eigen::Vector3d> ict_vertices_mm(const std::vector<float>& vertices_cm);
 
 // The model's triangles t with triangle_mask[t] != 0 (an empty mask keeps all; e.g.
-// visible_surface_mask from core/database/head_render.h) over vertices_cm in mm.
+// visible_surface_mask from core/render/head_render.h) over vertices_cm in mm.
 // Throws headcast::Error if the vertex count or the mask size does not match the model.
 TriangleMesh ict_surface_mm(const FaceModel& model, const std::vector<float>& vertices_cm,
                             const std::vector<uint8_t>& triangle_mask = {});

@@ -11,7 +11,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 
 namespace headcast {
 class LandmarkDetector;

@@ -10,7 +10,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/landmarks/head_pose.h"
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 
 namespace headcast::eval {
 

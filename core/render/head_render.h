@@ -5,8 +5,8 @@
 // test subjects, with other cameras and rotations.
 #include <vector>
 
+#include "core/model/landmarks2d.h"
 #include "core/render/rasterizer.h"
-#include "core/shape/face_regions.h"
 
 namespace headcast {
 

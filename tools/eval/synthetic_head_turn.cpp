@@ -1,4 +1,4 @@
-#include "core/tracking/synthetic_head_turn.h"
+#include "tools/eval/synthetic_head_turn.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "core/evaluation/shape_error.h"
+#include "tools/eval/shape_error.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 
 #include <algorithm>
 #include <opencv2/imgproc.hpp>

@@ -1,4 +1,4 @@
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 
 #include "core/model/face_model.h"
 

@@ -7,11 +7,10 @@
 #include <array>
 #include <opencv2/core.hpp>
 
+#include "core/model/landmarks2d.h"
 #include "core/model/mesh_regions.h"
 
 namespace headcast {
-
-using Landmarks2d = std::array<cv::Point2f, 68>;
 
 struct RegionImageParams {
   // Side of the canonical face image in pixels; the 68 template landmarks span 80% of it.

@@ -13,7 +13,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 
 namespace headcast {
 

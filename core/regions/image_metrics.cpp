@@ -1,4 +1,4 @@
-#include "core/shape/image_metrics.h"
+#include "core/regions/image_metrics.h"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
