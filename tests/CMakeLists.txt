@@ -1,5 +1,13 @@
 include(GoogleTest)
 
+# The layers (core/layers.txt): tools/check_layers.py over the source tree's includes, and
+# its own test, which plants wrong-way includes in a copy and expects each to be caught.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME check_layers COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_layers.py
+                                   ${PROJECT_SOURCE_DIR})
+add_test(NAME check_layers_catches_wrong_way_includes
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layers_test.py ${PROJECT_SOURCE_DIR})
+
 # One test executable per folder of tests/, linked against the libraries it tests.
 # Every test runs with HEADCAST_DATA_DIR pointing at the repository's data/.
 function(headcast_test_suite name folder)
