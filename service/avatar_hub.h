@@ -69,7 +69,7 @@ struct SessionView {
   std::string id;
   SessionState state = SessionState::kLive;
   std::shared_ptr<const PublishedVersion> version;  // null before the first mesh
-  std::array<SlotInfo, kNumAvatarSlots> slots{};
+  std::array<SlotInfo, kNumSlots> slots{};
   PoseSample pose;
   std::string message;  // what the session waits for, for operators and progress displays
   int64_t started_unix_ms = 0, ended_unix_ms = 0;

@@ -233,7 +233,7 @@ void Pipeline::handle_frame_locked(const capture::Frame& frame, const TrackedFac
     // Every slot candidate is checked against the session's frontal frame: a frame of
     // another person never enters the avatar.
     if (identity_ && !admit_slot_frame_locked(s)) continue;
-    const int i = static_cast<int>(s.slot);  // Slot and AvatarSlot share their order
+    const int i = static_cast<int>(s.slot);  // AvatarSlots is indexed by Slot
     slots_.best[i] = AvatarView{s.image, s.landmarks, s.pose, s.score, s.timestamp_us, s.sequence};
     ++slots_.revision[i];
     entered.push_back(s.sequence);
@@ -250,7 +250,7 @@ void Pipeline::handle_frame_locked(const capture::Frame& frame, const TrackedFac
   if (jobs_.put({live_id_, slots, false, false, first_frontal_})) ++stats_.jobs_superseded;
   const PoseSample pose = last_pose_;
   update_view(live_id_, [&](SessionView& v) {
-    for (int s = 0; s < kNumAvatarSlots; ++s)
+    for (int s = 0; s < kNumSlots; ++s)
       if (slots.best[s]) v.slots[s] = {true, slots.best[s]->score, slots.best[s]->pose.yaw_deg};
     v.pose = pose;
     v.message = guidance(slots);

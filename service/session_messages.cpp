@@ -16,7 +16,7 @@ void fill_pose(const PoseSample& p, v1::Pose* out) {
 void fill_status(const SessionView& s, v1::SessionStatus* out) {
   out->set_session_id(s.id);
   out->set_state(static_cast<v1::SessionState>(s.state));
-  for (int i = 0; i < kNumAvatarSlots; ++i) {
+  for (int i = 0; i < kNumSlots; ++i) {
     v1::SlotStatus* slot = out->add_slots();
     slot->set_slot(static_cast<v1::Slot>(i + 1));  // proto's FRONTAL = 1, LEFT, RIGHT
     slot->set_filled(s.slots[i].filled);

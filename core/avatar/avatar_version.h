@@ -9,16 +9,9 @@
 #include <vector>
 
 #include "core/io/mesh_export.h"
+#include "core/tracking/slot.h"  // the views an avatar is made of: one per Slot
 
 namespace headcast {
-
-// The three views of the paper's frame picking, in the order of core/tracking's Slot:
-// frontal, yaw ~ -30 degrees (the camera sees the subject's left cheek), yaw ~ +30.
-// core/avatar keeps its own copy of this small vocabulary so that it depends on the
-// tracker only through the daemon that connects them.
-enum class AvatarSlot { kFrontal = 0, kLeft = 1, kRight = 2 };
-constexpr int kNumAvatarSlots = 3;
-const char* avatar_slot_name(AvatarSlot s);
 
 // A texture and the export material (ExportPrimitive::material, e.g. "skin") it maps.
 struct MaterialTexture {
@@ -34,7 +27,7 @@ struct AvatarVersion {
   std::shared_ptr<const AvatarTextures> textures;          // null while untextured
   // The slot revisions (AvatarSlots::revision) the shape was made from, and the ones and
   // the mesh version the textures were made from (they lag one version behind a new shape).
-  std::array<uint64_t, kNumAvatarSlots> slot_revisions{}, texture_slot_revisions{};
+  std::array<uint64_t, kNumSlots> slot_revisions{}, texture_slot_revisions{};
   uint64_t texture_mesh_version = 0;
   double seconds_shape = 0, seconds_texture = 0;  // what making it cost
 };

@@ -13,15 +13,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-const char* avatar_slot_name(AvatarSlot s) {
-  switch (s) {
-    case AvatarSlot::kFrontal: return "frontal";
-    case AvatarSlot::kLeft: return "left";
-    case AvatarSlot::kRight: return "right";
-  }
-  return "?";
-}
-
 int AvatarSlots::filled() const {
   int n = 0;
   for (const auto& b : best) n += b.has_value();
@@ -34,7 +25,7 @@ IncrementalAvatar::IncrementalAvatar(const ShapeMethods& shape, AvatarTextureFn 
 std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots) {
   const AvatarView* frontal = slots.frontal();
   if (!frontal) return std::nullopt;
-  constexpr int kF = static_cast<int>(AvatarSlot::kFrontal);
+  constexpr int kF = static_cast<int>(Slot::kFrontal);
 
   const bool uses_side_views = method_ != ShapeMethod::kMean && method_ != ShapeMethod::kRegions;
   const bool reshape = !latest_ || latest_->slot_revisions[kF] != slots.revision[kF] ||
@@ -43,7 +34,7 @@ std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots)
     AvatarVersion next = latest_ ? *latest_ : AvatarVersion{};
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<ShapeView> views;
-    for (int s = 0; s < kNumAvatarSlots; ++s) {
+    for (int s = 0; s < kNumSlots; ++s) {
       // Frontal first (the slot order), as ShapeMethods expects.
       const auto& v = slots.best[s];
       if (v) views.push_back({v->image, v->landmarks.points, PoseIntrinsics::for_image(v->image.size())});

@@ -35,11 +35,11 @@ struct AvatarView {
 // The best frame of each slot so far; revision[s] increases whenever best[s] is replaced,
 // so a consumer can tell what changed since the version it made last.
 struct AvatarSlots {
-  std::array<std::optional<AvatarView>, kNumAvatarSlots> best;
-  std::array<uint64_t, kNumAvatarSlots> revision{};
+  std::array<std::optional<AvatarView>, kNumSlots> best;
+  std::array<uint64_t, kNumSlots> revision{};
 
   const AvatarView* frontal() const {
-    const auto& f = best[static_cast<int>(AvatarSlot::kFrontal)];
+    const auto& f = best[static_cast<int>(Slot::kFrontal)];
     return f ? &*f : nullptr;
   }
   int filled() const;

@@ -10,13 +10,4 @@ const char* tracking_state_name(TrackingState s) {
   return "unknown";
 }
 
-const char* slot_name(Slot s) {
-  switch (s) {
-    case Slot::kFrontal: return "frontal";
-    case Slot::kLeft: return "left";
-    case Slot::kRight: return "right";
-  }
-  return "unknown";
-}
-
 }  // namespace headcast

@@ -10,6 +10,7 @@
 
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
+#include "core/tracking/slot.h"
 
 namespace headcast {
 
@@ -29,13 +30,6 @@ struct TrackedFace {
   int64_t timestamp_us = 0;
   uint64_t sequence = 0;
 };
-
-// The three slots of the paper's frame picking: frontal, and the two ~30 degree views.
-// kLeft: yaw ~ -30 degrees (head turned to the subject's right, the camera sees the
-// subject's LEFT cheek); kRight: yaw ~ +30 degrees.
-enum class Slot { kFrontal = 0, kLeft = 1, kRight = 2 };
-constexpr int kNumSlots = 3;
-const char* slot_name(Slot s);
 
 // The factors of a frame's quality score, each in [0, 1] (frame_selector.h defines them).
 struct FrameFactors {
