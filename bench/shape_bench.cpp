@@ -47,7 +47,7 @@ Fixture& fixture() {
 void BM_ReconstructShape217(benchmark::State& state) {
   Fixture& f = fixture();
   const ShapeReconstructor rec(f.model, f.db);
-  const PinholeIntrinsics k{f.query.camera.fx, f.query.camera.fy, f.query.camera.cx, f.query.camera.cy};
+  const PoseIntrinsics k{f.query.camera.fx, f.query.camera.fy, f.query.camera.cx, f.query.camera.cy};
   double regions = 0, blend = 0, morph = 0;
   for (auto _ : state) {
     ShapeResult r = rec.reconstruct(f.query.image, f.query.landmarks, k);

@@ -34,7 +34,7 @@ double evaluate(const FaceModel& model, const HeadDatabase& db, const std::vecto
   const ShapeReconstructor rec(model, db, params);
   double total = 0;
   for (const Query& q : queries) {
-    const PinholeIntrinsics k{q.render.camera.fx, q.render.camera.fy, q.render.camera.cx, q.render.camera.cy};
+    const PoseIntrinsics k{q.render.camera.fx, q.render.camera.fy, q.render.camera.cx, q.render.camera.cy};
     total += face_error_mm(rec.regions(), rec.reconstruct(q.render.image, q.render.landmarks, k).vertices, q.truth);
   }
   return total / queries.size();

@@ -5,7 +5,7 @@
 namespace headcast {
 
 LandmarkTargets landmark_targets(const std::vector<float>& x, const std::array<int, 68>& lm,
-                                 const Landmarks2d& pts, const PinholeIntrinsics& k, int width,
+                                 const Landmarks2d& pts, const PoseIntrinsics& k, int width,
                                  int height) {
   std::vector<Eigen::Vector3d> object(68);
   std::vector<cv::Point2f> image(pts.begin(), pts.end());

@@ -15,9 +15,6 @@
 
 namespace headcast {
 
-// Camera intrinsics: head_pose.h's (PoseIntrinsics::for_image guesses fx = image width).
-using PinholeIntrinsics = PoseIntrinsics;
-
 struct LandmarkTargets {
   std::array<Eigen::Vector3f, 68> points;  // F_i, model frame, cm
   Camera camera;                            // the estimated camera (pose + intrinsics)
@@ -27,7 +24,7 @@ struct LandmarkTargets {
 
 LandmarkTargets landmark_targets(const std::vector<float>& model_vertices,
                                  const std::array<int, 68>& landmark_vertices,
-                                 const Landmarks2d& image_points, const PinholeIntrinsics& k,
+                                 const Landmarks2d& image_points, const PoseIntrinsics& k,
                                  int image_width, int image_height);
 
 }  // namespace headcast

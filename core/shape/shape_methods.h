@@ -41,7 +41,7 @@ bool shape_method_needs_database(ShapeMethod method);
 struct ShapeView {
   cv::Mat image;  // BGR or grey; only the frontal image is read (by regions)
   Landmarks2d landmarks;
-  PinholeIntrinsics intrinsics;
+  PoseIntrinsics intrinsics;
 };
 
 struct MethodShape {

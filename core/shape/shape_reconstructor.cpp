@@ -21,7 +21,7 @@ ShapeReconstructor::ShapeReconstructor(const FaceModel& model, const HeadDatabas
 }
 
 ShapeResult ShapeReconstructor::reconstruct(const cv::Mat& image, const Landmarks2d& landmarks,
-                                            const PinholeIntrinsics& intrinsics) const {
+                                            const PoseIntrinsics& intrinsics) const {
   ShapeResult res;
   auto t0 = std::chrono::steady_clock::now();
   // Section 2.3: errors and weights per region.

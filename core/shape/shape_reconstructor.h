@@ -36,7 +36,7 @@ class ShapeReconstructor {
 
   // One frontal image (BGR or grey) with its 68 landmarks. Throws Error on bad input.
   ShapeResult reconstruct(const cv::Mat& image, const Landmarks2d& landmarks,
-                          const PinholeIntrinsics& intrinsics) const;
+                          const PoseIntrinsics& intrinsics) const;
 
   const MeshRegions& regions() const { return regions_; }
   const ShapeParams& params() const { return params_; }

@@ -40,7 +40,7 @@ TEST(SelfRetrieval, DatabaseHeadsAreFoundAndRebuiltFarBetterThanTheMeanHead) {
     setup.rotation = {3.0 * std::sin(q), 2.0 * std::cos(q), 2.0 * std::sin(2 * q)};
     HeadRender render = render_head(model, truth, setup, mask);
     for (auto& p : render.landmarks) p += cv::Point2f(noise(rng), noise(rng));
-    const PinholeIntrinsics k{render.camera.fx, render.camera.fy, render.camera.cx, render.camera.cy};
+    const PoseIntrinsics k{render.camera.fx, render.camera.fy, render.camera.cx, render.camera.cy};
     const ShapeResult res = reconstructor.reconstruct(render.image, render.landmarks, k);
     int found = 0;
     for (int r = 0; r < kNumRegions; ++r) found += res.matches[r].heads[0] == head;

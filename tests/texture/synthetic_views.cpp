@@ -47,7 +47,7 @@ std::vector<TextureView> render_views(const SyntheticHead& head, const std::vect
       const Eigen::Vector2d p = cam.project(Eigen::Vector3d(head.truth[3 * vi], head.truth[3 * vi + 1], head.truth[3 * vi + 2]));
       v.landmarks[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
     }
-    const PinholeIntrinsics k{cam.fx, cam.fy, cam.cx, cam.cy};
+    const PoseIntrinsics k{cam.fx, cam.fy, cam.cx, cam.cy};
     const LandmarkTargets t = landmark_targets(mesh, m.landmark_vertices(), v.landmarks, k, cam.width, cam.height);
     v.camera = t.camera;
     v.yaw_deg = t.rotation.yaw_deg;

@@ -40,7 +40,7 @@ TEST(TextureEvaluation, DefaultMethodReproducesTheViewsAndBeatsThePaperMethod) {
   const HeadDatabase db = HeadDatabase::build(m, sample_database_heads(m, 60, 20190217));
   const std::vector<TextureView> truth_views = test::render_views(head, {{0, 0, 0}}, head.truth);
   const TextureView& frontal = truth_views[0];
-  const PinholeIntrinsics k{frontal.camera.fx, frontal.camera.fy, frontal.camera.cx, frontal.camera.cy};
+  const PoseIntrinsics k{frontal.camera.fx, frontal.camera.fy, frontal.camera.cx, frontal.camera.cy};
   const std::vector<float> mesh = ShapeReconstructor(m, db).reconstruct(frontal.image, frontal.landmarks, k).vertices;
 
   const std::vector<TextureView> views = test::render_views(head, {{0, 0, 0}, {30, 0, 0}, {-30, 0, 0}}, mesh);

@@ -82,7 +82,7 @@ TextureView shoot(const Person& p, const Shot& s, uint32_t noise_seed) {
 }
 
 void set_camera(TextureView& v, const std::vector<float>& mesh) {
-  const PinholeIntrinsics k = PoseIntrinsics::for_image(v.image.size());
+  const PoseIntrinsics k = PoseIntrinsics::for_image(v.image.size());
   const LandmarkTargets t = landmark_targets(mesh, test::ict_model().landmark_vertices(),
                                              v.landmarks, k, v.image.cols, v.image.rows);
   v.camera = t.camera;
