@@ -1,5 +1,6 @@
 #include "service/avatar_texturer.h"
 
+#include "core/io/material_names.h"
 #include "core/model/face_model.h"
 #include "core/shape/landmark_targets.h"
 #include "core/texture/texture_encoding.h"
@@ -24,9 +25,9 @@ std::optional<AvatarTextures> AvatarTexturer::operator()(const std::vector<float
   }
   const TextureResult tex = builder_.build(vertices_cm, views);
   const std::string mime = texture_mime(false);
-  return AvatarTextures{{"skin", {mime, encode_texture(tex.face_bgr, false, jpeg_quality_)}},
-                        {"head", {mime, encode_texture(tex.head_bgr, false, jpeg_quality_)}},
-                        {"eyes", {mime, encode_texture(tex.eyes_bgr, false, jpeg_quality_)}}};
+  return AvatarTextures{{kSkinMaterial, {mime, encode_texture(tex.face_bgr, false, jpeg_quality_)}},
+                        {kHeadMaterial, {mime, encode_texture(tex.head_bgr, false, jpeg_quality_)}},
+                        {kEyesMaterial, {mime, encode_texture(tex.eyes_bgr, false, jpeg_quality_)}}};
 }
 
 }  // namespace headcast::service

@@ -15,6 +15,7 @@
 #include "core/database/database_cache.h"
 #include "core/render/head_render.h"
 #include "core/io/glb_writer.h"
+#include "core/io/material_names.h"
 #include "core/io/mesh_export.h"
 #include "core/io/obj_writer.h"
 #include "core/model/face_model.h"
@@ -58,9 +59,9 @@ void write_preview(const std::string& path, const FaceModel& model, const std::v
 
 void attach_textures(ExportMesh& mesh, const TextureResult& tex, bool png) {
   const std::string mime = png ? "image/png" : "image/jpeg";
-  attach_texture(mesh, "skin", {mime, encode_texture(tex.face_bgr, png)});
-  attach_texture(mesh, "head", {mime, encode_texture(tex.head_bgr, png)});
-  attach_texture(mesh, "eyes", {mime, encode_texture(tex.eyes_bgr, png)});
+  attach_texture(mesh, kSkinMaterial, {mime, encode_texture(tex.face_bgr, png)});
+  attach_texture(mesh, kHeadMaterial, {mime, encode_texture(tex.head_bgr, png)});
+  attach_texture(mesh, kEyesMaterial, {mime, encode_texture(tex.eyes_bgr, png)});
 }
 
 void print_summary(const InputViews& views, const MethodShape& shape, ShapeMethod method, const HeadDatabase* db) {

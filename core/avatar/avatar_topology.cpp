@@ -3,6 +3,7 @@
 #include <unordered_map>
 
 #include "core/common/error.h"
+#include "core/io/material_names.h"
 #include "core/io/mesh_export.h"
 #include "core/model/face_model.h"
 
@@ -26,7 +27,7 @@ AvatarTopology AvatarTopology::build(const FaceModel& model) {
     AvatarPrimitive a;
     a.material = p.material;
     a.indices = p.indices;
-    a.textured = p.material == "skin";  // what attach_texture targets (avatar_glb.cpp)
+    a.textured = p.material == kSkinMaterial;  // what attach_texture targets (avatar_glb.cpp)
     for (int i = 0; i < 4; ++i) a.base_color[i] = p.base_color[i];
     a.double_sided = p.double_sided;
     t.primitives.push_back(std::move(a));

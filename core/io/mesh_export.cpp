@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/common/error.h"
+#include "core/io/material_names.h"
 
 namespace headcast {
 namespace {
@@ -23,11 +24,11 @@ struct MaterialGroup {
 // by uv index inside a group gives every primitive one contiguous vertex range (the GLB
 // writer then gives each primitive only its own vertices).
 const MaterialGroup kGroups[] = {
-    {"skin", {0.80f, 0.62f, 0.52f}, 1.0f, 0.6f, false},         // face, texture tile 0
-    {"head", {0.80f, 0.62f, 0.52f}, 1.0f, 0.6f, false},         // head/neck + sockets, tile 1
+    {kSkinMaterial, {0.80f, 0.62f, 0.52f}, 1.0f, 0.6f, false},         // face, texture tile 0
+    {kHeadMaterial, {0.80f, 0.62f, 0.52f}, 1.0f, 0.6f, false},         // head/neck + sockets, tile 1
     {"gums_tongue", {0.78f, 0.42f, 0.45f}, 1.0f, 0.45f, false},
     {"teeth", {0.92f, 0.89f, 0.80f}, 1.0f, 0.35f, false},
-    {"eyes", {0.93f, 0.93f, 0.91f}, 1.0f, 0.15f, false},        // sclera + iris
+    {kEyesMaterial, {0.93f, 0.93f, 0.91f}, 1.0f, 0.15f, false},        // sclera + iris
     {"lacrimal_fluid", {1.0f, 1.0f, 1.0f}, 0.2f, 0.05f, false},  // only when asked for:
     {"eye_blend", {0.80f, 0.62f, 0.52f}, 0.5f, 0.6f, false},     // these three need
     {"eye_occlusion", {0.30f, 0.25f, 0.22f}, 0.35f, 0.6f, false},// blending (alpha < 1)
