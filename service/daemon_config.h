@@ -10,6 +10,8 @@
 #include <variant>
 #include <vector>
 
+#include "core/shape/shape_methods.h"
+#include "service/defaults.h"
 #include "service/nats/publish_config.h"
 
 namespace headcast::service {
@@ -24,12 +26,12 @@ struct DaemonConfig {
   std::string tls_cert, tls_key;        // both or neither
   std::string landmark_model;           // empty: dlib's default model
   std::string landmarker = "dlib";      // dlib or mesh (core/landmarks/landmarker.h)
-  double gone_timeout_s = 2.0;          // a face absent this long ends the session
+  double gone_timeout_s = kDefaultGoneTimeoutS;  // a face absent this long ends the session
   double give_up_after_s = 0;           // no frame for this long: exit 1 (0: retry forever)
-  size_t max_push_frame_bytes = 2 << 20;
+  size_t max_push_frame_bytes = kDefaultMaxPushFrameBytes;
   double max_push_fps = 60;
   int texture_size = 2048;              // face texture side; 0: untextured avatars
-  std::string method = "robust-fit";    // shape method (core/shape/shape_methods.h)
+  std::string method = shape_method_name(kDefaultShapeMethod);  // shape method
   PublishConfig publish;                // --publish: the kiosk in a fleet (service/nats/)
   // Hostile input, faults and load (docs/OPERATIONS.md).
   uint64_t max_frame_pixels = uint64_t{4096} * 4096;  // every way in; refused from the header

@@ -9,6 +9,7 @@
 
 #include "headcast/v1/headcast.grpc.pb.h"
 #include "service/avatar_hub.h"
+#include "service/defaults.h"
 #include "service/error_boundary.h"
 #include "service/pipeline.h"
 #include "service/push_frame_filter.h"
@@ -17,7 +18,7 @@
 namespace headcast::service {
 
 struct ServiceLimits {
-  size_t max_push_frame_bytes = 2 << 20;  // a 1080p JPEG is ~0.5 MB
+  size_t max_push_frame_bytes = kDefaultMaxPushFrameBytes;
   double max_push_fps = 60;               // faster frames are refused, not queued
   size_t chunk_bytes = 1 << 20;           // texture and GLB chunks (gRPC's limit is 4 MiB)
   capture::DecodeLimits push_decode;      // pixel limit of pushed frames (4096x4096)

@@ -27,6 +27,7 @@
 #include "core/tracking/frame_selector.h"
 #include "service/avatar_hub.h"
 #include "service/avatar_store.h"
+#include "service/defaults.h"
 #include "service/error_boundary.h"
 #include "service/identity_guard.h"
 #include "service/job_board.h"
@@ -41,7 +42,7 @@ class ShapeMethods;
 namespace headcast::service {
 
 struct PipelineConfig {
-  double gone_timeout_s = 2.0;
+  double gone_timeout_s = kDefaultGoneTimeoutS;
   std::string out_dir;  // empty: finished avatars are kept in memory only
   SelectorParams selection;
   TrackerParams tracking;

@@ -10,11 +10,12 @@
 #include "capture/frame_decode.h"
 #include "capture/frame_source.h"
 #include "headcast/v1/headcast.pb.h"
+#include "service/defaults.h"
 
 namespace headcast::service {
 
 struct PushFrameLimits {
-  size_t max_frame_bytes = 2 << 20;
+  size_t max_frame_bytes = kDefaultMaxPushFrameBytes;
   double max_fps = 60;
   capture::DecodeLimits decode;
 };
