@@ -55,6 +55,80 @@ TEST(Auth, AWrongOrMissingTokenIsRefusedWithUnauthenticated) {
   EXPECT_FALSE(authorised.wait_for_complete_session(30s).empty());
 }
 
+// Every one of the service's eight calls goes through the same check: none of them can be
+// reached without the token (and with it, a call gets through).
+TEST(Auth, EveryCallOfTheServiceRefusesAMissingToken) {
+  const std::string token_file = scratch_dir() + "/token-every-call";
+  std::ofstream(token_file) << "s3cret-token\n";
+  service::DaemonConfig c = test_config();
+  c.token_file = token_file;
+  service::Daemon d(c);
+  auto s = stub(d.port());
+  auto context = [] {
+    auto ctx = std::make_unique<grpc::ClientContext>();
+    ctx->set_deadline(std::chrono::system_clock::now() + 30s);
+    return ctx;
+  };
+  {
+    auto ctx = context();
+    v1::Stats out;
+    EXPECT_EQ(s->GetStats(ctx.get(), {}, &out).error_code(), grpc::StatusCode::UNAUTHENTICATED)
+        << "GetStats";
+  }
+  {
+    auto ctx = context();
+    v1::ListSessionsResponse out;
+    EXPECT_EQ(s->ListSessions(ctx.get(), {}, &out).error_code(), grpc::StatusCode::UNAUTHENTICATED)
+        << "ListSessions";
+  }
+  {
+    auto ctx = context();
+    v1::SessionInfo out;
+    EXPECT_EQ(s->ResetSession(ctx.get(), {}, &out).error_code(), grpc::StatusCode::UNAUTHENTICATED)
+        << "ResetSession";
+  }
+  {
+    auto ctx = context();
+    v1::SessionInfo out;
+    EXPECT_EQ(s->FinaliseSession(ctx.get(), {}, &out).error_code(),
+              grpc::StatusCode::UNAUTHENTICATED)
+        << "FinaliseSession";
+  }
+  {
+    auto ctx = context();
+    auto reader = s->Subscribe(ctx.get(), {});
+    v1::AvatarUpdate u;
+    EXPECT_FALSE(reader->Read(&u)) << "Subscribe sent an update";
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED) << "Subscribe";
+  }
+  {
+    auto ctx = context();
+    auto reader = s->GetAvatar(ctx.get(), {});
+    v1::AvatarChunk chunk;
+    EXPECT_FALSE(reader->Read(&chunk)) << "GetAvatar sent a chunk";
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED) << "GetAvatar";
+  }
+  {
+    auto ctx = context();
+    auto reader = s->WatchPose(ctx.get(), {});
+    v1::Pose pose;
+    EXPECT_FALSE(reader->Read(&pose)) << "WatchPose sent a pose";
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED) << "WatchPose";
+  }
+  {
+    auto ctx = context();
+    auto stream = s->PushFrames(ctx.get());
+    stream->WritesDone();
+    v1::FrameAck ack;
+    EXPECT_FALSE(stream->Read(&ack)) << "PushFrames sent an ack";
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::UNAUTHENTICATED) << "PushFrames";
+  }
+  auto ctx = context();
+  ctx->AddMetadata("authorization", "Bearer s3cret-token");
+  v1::ListSessionsResponse sessions;
+  EXPECT_EQ(s->ListSessions(ctx.get(), {}, &sessions).error_code(), grpc::StatusCode::OK);
+}
+
 TEST(Tls, ServesOverTlsWithTheGivenCertificate) {
   const std::string dir = scratch_dir() + "/tls";
   std::filesystem::create_directories(dir);
