@@ -11,12 +11,9 @@
 
 #include "core/landmarks/head_pose.h"
 #include "core/render/camera.h"
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 
 namespace headcast {
-
-// Camera intrinsics: head_pose.h's (PoseIntrinsics::for_image guesses fx = image width).
-using PinholeIntrinsics = PoseIntrinsics;
 
 struct LandmarkTargets {
   std::array<Eigen::Vector3f, 68> points;  // F_i, model frame, cm
@@ -27,7 +24,7 @@ struct LandmarkTargets {
 
 LandmarkTargets landmark_targets(const std::vector<float>& model_vertices,
                                  const std::array<int, 68>& landmark_vertices,
-                                 const Landmarks2d& image_points, const PinholeIntrinsics& k,
+                                 const Landmarks2d& image_points, const PoseIntrinsics& k,
                                  int image_width, int image_height);
 
 }  // namespace headcast

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/model/mesh_regions.h"
-#include "core/shape/face_regions.h"
+#include "core/regions/face_regions.h"
 #include "core/shape/landmark_morph.h"
 #include "core/shape/landmark_targets.h"
 #include "core/shape/region_weights.h"
@@ -36,7 +36,7 @@ class ShapeReconstructor {
 
   // One frontal image (BGR or grey) with its 68 landmarks. Throws Error on bad input.
   ShapeResult reconstruct(const cv::Mat& image, const Landmarks2d& landmarks,
-                          const PinholeIntrinsics& intrinsics) const;
+                          const PoseIntrinsics& intrinsics) const;
 
   const MeshRegions& regions() const { return regions_; }
   const ShapeParams& params() const { return params_; }

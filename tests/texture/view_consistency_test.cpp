@@ -10,7 +10,7 @@
 
 #include "core/common/error.h"
 #include "core/database/head_database.h"
-#include "core/database/head_render.h"
+#include "core/render/head_render.h"
 #include "core/fitting/landmark_fit.h"
 #include "core/shape/landmark_targets.h"
 #include "core/texture/face_uv.h"
@@ -82,7 +82,7 @@ TextureView shoot(const Person& p, const Shot& s, uint32_t noise_seed) {
 }
 
 void set_camera(TextureView& v, const std::vector<float>& mesh) {
-  const PinholeIntrinsics k = PoseIntrinsics::for_image(v.image.size());
+  const PoseIntrinsics k = PoseIntrinsics::for_image(v.image.size());
   const LandmarkTargets t = landmark_targets(mesh, test::ict_model().landmark_vertices(),
                                              v.landmarks, k, v.image.cols, v.image.rows);
   v.camera = t.camera;
