@@ -6,7 +6,7 @@ find_package(gRPC CONFIG REQUIRED)
 
 # headcast_wire: core/avatar's types <-> headcast.v1 messages and the position encodings;
 # used by the daemon, `headcast watch`, the tests and the delivery benchmark.
-add_library(headcast_wire STATIC wire/position_codec.cpp wire/avatar_messages.cpp wire/client_channel.cpp)
+add_library(headcast_wire STATIC wire/position_codec.cpp wire/avatar_messages.cpp wire/client_channel.cpp wire/rig_messages.cpp)
 target_link_libraries(headcast_wire PUBLIC headcast_proto headcast_core gRPC::grpc++ PRIVATE ZLIB::ZLIB)
 
 # One log line format for the daemon and the relay (gRPC's and FFmpeg's own lines included).

@@ -38,6 +38,7 @@ AvatarTopology AvatarTopology::build(const FaceModel& model) {
     t.landmark_positions.push_back(it->second);
   }
   t.base_positions_m = t.positions_m(model.neutral());
+  t.rig = build_expression_rig(model, t);
   return t;
 }
 

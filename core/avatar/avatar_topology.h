@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/avatar/expression_basis.h"
+
 namespace headcast {
 
 class FaceModel;
@@ -28,6 +30,7 @@ struct AvatarTopology {
   std::vector<std::string> morph_target_names;
   std::vector<uint32_t> landmark_positions;  // 68, iBUG order
   std::vector<float> base_positions_m;       // the model's neutral head, 3 per position
+  ExpressionRig rig;  // the 53 expression shapes at the positions (expression_basis.h)
 
   int num_positions() const { return static_cast<int>(position_vertex.size()); }
   int num_export_vertices() const { return static_cast<int>(position_index.size()); }

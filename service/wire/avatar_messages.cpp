@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include "core/common/error.h"
+#include "service/wire/rig_messages.h"
 
 namespace headcast::wire {
 
@@ -22,6 +23,7 @@ void fill_topology(const AvatarTopology& t, v1::Topology* out) {
   for (const std::string& n : t.morph_target_names) out->add_morph_target_names(n);
   out->mutable_landmark_positions()->Add(t.landmark_positions.begin(), t.landmark_positions.end());
   out->mutable_base_positions()->Add(t.base_positions_m.begin(), t.base_positions_m.end());
+  if (!t.rig.empty()) fill_expression_basis(t.rig, out->mutable_expression_basis());
 }
 
 AvatarTopology topology_from_proto(const v1::Topology& m) {
@@ -51,6 +53,7 @@ AvatarTopology topology_from_proto(const v1::Topology& m) {
   t.base_positions_m.assign(m.base_positions().begin(), m.base_positions().end());
   if (!t.base_positions_m.empty() && t.base_positions_m.size() != 3 * size_t{np})
     throw Error("topology: base positions do not match num_positions");
+  t.rig = expression_rig_from_proto(m);
   return t;
 }
 
@@ -108,6 +111,7 @@ ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<floa
   }
   for (uint32_t l : t.landmark_positions)
     m.landmarks68.push_back({positions_m[3 * l], positions_m[3 * l + 1], positions_m[3 * l + 2]});
+  m.morph_targets = rig_morph_targets(t);  // none from a daemon that sends no expression basis
   for (const MaterialTexture& tex : textures) attach_texture(m, tex.material, tex.texture);
   return m;
 }

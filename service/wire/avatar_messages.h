@@ -19,8 +19,8 @@ void fill_mesh(const EncodedPositions& e, uint64_t version, int64_t ready_unix_u
 EncodedPositions positions_from_proto(const v1::MeshUpdate& m);
 
 // A GLB-ready mesh from what came over the wire: positions (metres, per topology
-// position), smooth normals computed here, and the textures received. No morph targets:
-// the live stream carries their names only (GetAvatar has the full rig).
+// position), smooth normals computed here, the textures received, and the 53 morph
+// targets of Topology.expression_basis (none from an older daemon that sends no basis).
 ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
                                  const AvatarTextures& textures);
 
