@@ -80,6 +80,13 @@ target_link_libraries(method_eval PRIVATE headcast_eval)
 add_executable(make_head_turn_video tools/make_head_turn_video.cpp)
 target_link_libraries(make_head_turn_video PRIVATE headcast_core)
 
+# The synthetic mouth-open clip (tools/mouth_open_clip.h): the expression tests render it in
+# memory, make_mouth_open_video writes it for the browser test and for trying it by hand.
+add_library(headcast_mouth_clip STATIC tools/mouth_open_clip.cpp)
+target_link_libraries(headcast_mouth_clip PUBLIC headcast_core)
+add_executable(make_mouth_open_video tools/make_mouth_open_video.cpp)
+target_link_libraries(make_mouth_open_video PRIVATE headcast_mouth_clip)
+
 # The input images of the MediaPipe parity fixture tests/data/mediapipe/
 # (tools/mediapipe/make_parity_fixture.sh).
 if(TARGET headcast_dlib)

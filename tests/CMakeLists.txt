@@ -51,7 +51,7 @@ if(TARGET headcast_capture)
 endif()
 headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture)
 # Live expression (core/expression): the solver, and on a rendered clip whose mouth opens.
-headcast_test_suite(expression_tests expression headcast_dlib headcast_capture)
+headcast_test_suite(expression_tests expression headcast_dlib headcast_mouth_clip)
 # The evaluation's pieces (NoW-style metric, Surrey fixture) and its CI subset.
 if(TARGET headcast_dlib)
   headcast_test_suite(eval_tests eval headcast_eval headcast_dlib)

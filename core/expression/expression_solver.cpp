@@ -112,9 +112,9 @@ ExpressionResult ExpressionSolver::solve(const std::array<cv::Point2f, 68>& land
   std::vector<Obs> obs;
   const bool turned = std::fabs(pose.yaw_deg) > p.turned_yaw_deg;
   for (int i = 0; i < 68; ++i) {
-    double c = 1.0;
+    double c = i >= 60 ? p.inner_lip_weight : 1.0;
     if (i < 17) {
-      c = p.jaw_weight;
+      c = i >= 6 && i <= 10 ? p.chin_weight : p.jaw_weight;
       // Yaw > 0: the nose moves to image right and the subject's left (+x, iBUG 10-17)
       // faces the camera, so the right jaw (iBUG 1-8) is on the far side.
       const bool far = pose.yaw_deg > 0 ? i < 8 : i > 8;
@@ -160,6 +160,15 @@ ExpressionResult ExpressionSolver::solve(const std::array<cv::Point2f, 68>& land
 
   for (int pass = 0; pass < p.gauss_newton_passes; ++pass) {
     evaluate(true);
+    if (p.huber > 0 && pass > 0) {  // IRLS: from the second pass, on the previous residuals
+      for (size_t o = 0; o < obs.size(); ++o) {
+        const double e = std::hypot(r[2 * o], r[2 * o + 1]) / std::sqrt(obs[o].c);
+        if (e <= p.huber) continue;
+        const double f = std::sqrt(p.huber / e);
+        J.middleRows(2 * o, 2) *= f;
+        r.segment<2>(2 * o) *= f;
+      }
+    }
     const Eigen::MatrixXd H = J.transpose() * J;
     const Eigen::VectorXd g = J.transpose() * r;
     Eigen::MatrixXd Hr = H.bottomRightCorner(ne, ne);

@@ -49,7 +49,18 @@ struct ExpressionSolverParams {
   double unobservable_prior_scale = 100;
   int gauss_newton_passes = 3;
   int coordinate_sweeps = 40;
-  double jaw_weight = 1.0;       // points 1-17 (their placement along the outline is loose)
+  // Per-point weights, measured on the mouth-open clip (tests/expression/mouth_open_clip_test,
+  // dlib on renders of a jaw opened to 1): with every point at 1 the held-open frames
+  // solved as jawOpen ~0.45, because dlib's jaw outline (points 1-17) barely follows an
+  // opening jaw and its inner lower lip (61-68) stops short of the real one. At 0.1 / 0.3 /
+  // 0.3 they solve as 0.6-0.9, and the closed frames stay below 0.2.
+  double jaw_weight = 0.1;        // points 1-6 and 12-17, the outline of the cheeks
+  double chin_weight = 0.3;       // points 7-11, around the chin
+  double inner_lip_weight = 0.3;  // points 61-68
+  // Huber threshold in eye distances: a point further off counts linearly (its weight is
+  // cut by huber / residual each pass), so one badly placed point cannot pull every weight.
+  // 0: plain least squares.
+  double huber = 0;
   double mesh_point_weight = 0.15;  // each of the 468 dense points, when present
   double turned_yaw_deg = 25;    // beyond: jaw points on the far side are left out
   bool refine_pose = true;
