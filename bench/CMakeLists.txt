@@ -29,3 +29,7 @@ if(TARGET headcast_service AND TARGET headcast AND EXISTS ${CMAKE_CURRENT_SOURCE
   target_compile_definitions(relay_bench PRIVATE HEADCAST_BENCH_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_dependencies(relay_bench headcast)
 endif()
+# Live expression (issue 12): the solver alone, and decode + track + solve per frame.
+if(TARGET headcast_dlib AND TARGET headcast_capture AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/expression_bench.cpp)
+  headcast_benchmark(expression_bench headcast_dlib headcast_capture headcast_mouth_clip)
+endif()

@@ -35,6 +35,7 @@ struct PoseSample {
   int64_t timestamp_us = 0;
   uint64_t sequence = 0;
   std::string session_id;
+  std::vector<float> expression_weights;  // 53 (Topology.morph_target_names order) or none
 };
 
 struct SlotInfo {

@@ -1,5 +1,8 @@
 #include "service/pipeline.h"
 
+#include "core/expression/live_expression.h"
+#include "core/landmarks/mesh_ict_correspondence.h"
+
 #include <cstdio>
 #include <ctime>
 
@@ -62,6 +65,15 @@ Pipeline::Pipeline(const FaceModel& model, const ShapeMethods& shape,
   if (config_.identity_fitter)
     identity_ = std::make_unique<IdentityGuard>(model_, *config_.identity_fitter,
                                                 config_.tracking.focal_px);
+  // The dense points' places on the ICT surface, for the mesh landmarker's 468 points; the
+  // 68 alone without it (dlib gives no dense points anyway).
+  std::unique_ptr<MeshIctCorrespondence> mesh;
+  try {
+    mesh = std::make_unique<MeshIctCorrespondence>(MeshIctCorrespondence::load());
+  } catch (const Error& e) {
+    HC_LOG_WARN("live expression from the 68 landmarks only: %s", e.what());
+  }
+  expression_ = std::make_unique<LiveExpression>(model_, config_.tracking.focal_px, mesh.get());
 }
 
 Pipeline::~Pipeline() { stop(); }
@@ -183,10 +195,15 @@ void Pipeline::track_frame(const capture::Frame& f, Clock::time_point now) {
     return;
   }
   ++stats_.frames_tracked;
+  // Solved here, on the tracking thread: the capture thread never waits for it (it only
+  // fills the latest-wins frame slot), and it costs well under a millisecond
+  // (bench/expression_bench).
+  std::vector<float> weights = expression_->solve(face, f.bgr.size());
   PoseSample pose;
   {
     std::lock_guard<std::mutex> lock(session_mutex_);
     handle_frame_locked(f, face, now);
+    if (last_pose_.found) last_pose_.expression_weights = std::move(weights);
     pose = last_pose_;
   }
   hub_.publish_pose(pose);
@@ -330,6 +347,7 @@ void Pipeline::start_session_locked() {
   slots_ = {};
   selector_.reset();
   if (identity_) identity_->reset();
+  expression_->set_identity(nullptr);  // the neutral head until this person's first mesh
   track_unverified_ = false;
   identity_mismatches_ = frames_since_identity_check_ = 0;
   ++stats_.sessions_started;
@@ -407,6 +425,10 @@ void Pipeline::run_job(ReconstructionJob& job, std::string& session,
       const uint64_t mesh_version = v->mesh_version, texture_version = v->texture_version;
       const double ms = 1e3 * (v->seconds_shape + v->seconds_texture);
       const std::vector<float> positions = topology_.positions_m(*v->vertices_cm);
+      if (new_mesh) {  // live expression solves against this person's shape from now on
+        std::lock_guard<std::mutex> lock(session_mutex_);
+        if (session == live_id_) expression_->set_identity(v->vertices_cm);
+      }
       auto pub = std::make_shared<const PublishedVersion>(std::move(*v), positions,
                                                           topology_.base_positions_m, unix_us());
       if (new_mesh && mesh_version == 1) {

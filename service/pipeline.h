@@ -35,6 +35,7 @@
 namespace headcast {
 class FaceModel;
 class LandmarkFitter;
+class LiveExpression;
 class ShapeMethods;
 }  // namespace headcast
 
@@ -116,6 +117,7 @@ class Pipeline {
   const ShapeMethods& shape_;
   const AvatarTopology& topology_;
   FaceTracker tracker_;  // tracking thread only
+  std::unique_ptr<LiveExpression> expression_;  // solve(): tracking thread; set_identity(): any
   std::unique_ptr<capture::FrameSource> source_;
   AvatarHub& hub_;
   DaemonStats& stats_;

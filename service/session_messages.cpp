@@ -11,6 +11,7 @@ void fill_pose(const PoseSample& p, v1::Pose* out) {
   out->set_timestamp_us(p.timestamp_us);
   out->set_sequence(p.sequence);
   out->set_session_id(p.session_id);
+  out->mutable_expression_weights()->Add(p.expression_weights.begin(), p.expression_weights.end());
 }
 
 void fill_status(const SessionView& s, v1::SessionStatus* out) {
