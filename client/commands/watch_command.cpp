@@ -1,8 +1,9 @@
 // headcast watch ADDR [--session ID] --out DIR: subscribes to a headcastd, rebuilds the
 // avatar from the stream (topology once, then mesh and texture updates) and writes the
 // newest one as DIR/<session>.glb on every update, atomically, so a viewer watching the
-// file never reads half of one. When a session finishes, its full rig (with the 53
-// expression morph targets, which the live stream does not carry) replaces it via GetAvatar.
+// file never reads half of one. Its 53 expression morph targets come from the topology's
+// rig (Topology.expression_basis). When a session finishes, the daemon's own final GLB
+// replaces it via GetAvatar (unless --no-rig).
 //
 // Several addresses (relays of a fleet, `headcast relay`): when the stream breaks, it
 // subscribes to the next one and resumes at the latest version; versions older than those
@@ -308,7 +309,9 @@ CommandRegistrar registrar([](CLI::App& app) {
       "is sent first carries age_ms instead (how old that version is), as it was ready before the "
       "subscription.");
   cmd->add_flag("--exit-when-finished", o->exit_when_finished, "Exit after the first session finishes");
-  cmd->add_flag("--no-rig", o->no_rig, "Do not fetch the full rig (GetAvatar) when a session finishes");
+  cmd->add_flag("--no-rig", o->no_rig,
+                "Do not fetch the daemon's final GLB (GetAvatar) when a session finishes; keep the one built from "
+                "the stream (it has the 53 morph targets too)");
   cmd->callback([o] { Watcher(*o).run(); });
 });
 
