@@ -26,6 +26,7 @@
 #include "headcast/v1/headcast.grpc.pb.h"
 #include "service/wire/avatar_messages.h"
 #include "service/wire/client_channel.h"
+#include "service/wire/rig_messages.h"
 
 namespace headcast::cli {
 namespace {
@@ -50,6 +51,7 @@ int64_t unix_us() {
 struct SessionMirror {
   std::string id;
   std::optional<AvatarTopology> topology;
+  std::vector<ExportMorphTarget> morph_targets;  // the topology's rig, dense: made once
   std::vector<float> positions;
   uint64_t mesh_version = 0, texture_version = 0;
   std::map<std::string, MaterialTexture> textures;  // by material, the newest of each
@@ -153,6 +155,7 @@ class Watcher {
     switch (u.kind_case()) {
       case v1::AvatarUpdate::kTopology:
         m_.topology = wire::topology_from_proto(u.topology());
+        m_.morph_targets = wire::rig_morph_targets(*m_.topology);
         if (m_.mesh_version == 0) m_.positions = m_.topology->base_positions_m;  // else: a new stream, same session
         event("topology",
               {{"positions", m_.topology->num_positions()}, {"bytes", u.ByteSizeLong()}});
@@ -219,7 +222,7 @@ class Watcher {
     if (m_.rig) return;
     AvatarTextures textures;
     for (const auto& [material, t] : m_.textures) textures.push_back(t);
-    const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, textures);
+    const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, textures, m_.morph_targets);
     const std::vector<uint8_t> glb = encode_glb(mesh);
     write_file_atomic(path(), glb.data(), glb.size());
   }

@@ -83,6 +83,11 @@ EncodedPositions positions_from_proto(const v1::MeshUpdate& m) {
 
 ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
                                  const AvatarTextures& textures) {
+  return export_mesh_from_wire(t, positions_m, textures, rig_morph_targets(t));
+}
+
+ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
+                                 const AvatarTextures& textures, const std::vector<ExportMorphTarget>& morph_targets) {
   const size_t np = positions_m.size() / 3;
   // Area-weighted smooth normals per position, so seams (split export vertices) stay smooth.
   std::vector<Eigen::Vector3f> n(np, Eigen::Vector3f::Zero());
@@ -111,7 +116,7 @@ ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<floa
   }
   for (uint32_t l : t.landmark_positions)
     m.landmarks68.push_back({positions_m[3 * l], positions_m[3 * l + 1], positions_m[3 * l + 2]});
-  m.morph_targets = rig_morph_targets(t);  // none from a daemon that sends no expression basis
+  m.morph_targets = morph_targets;  // none from a daemon that sends no expression basis
   for (const MaterialTexture& tex : textures) attach_texture(m, tex.material, tex.texture);
   return m;
 }

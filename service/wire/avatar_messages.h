@@ -23,5 +23,9 @@ EncodedPositions positions_from_proto(const v1::MeshUpdate& m);
 // targets of Topology.expression_basis (none from an older daemon that sends no basis).
 ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
                                  const AvatarTextures& textures);
+// The same with the morph targets given (rig_morph_targets(t), made once per topology: they
+// are ~17 MB of dense deltas, too much to rebuild for every mesh update).
+ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
+                                 const AvatarTextures& textures, const std::vector<ExportMorphTarget>& morph_targets);
 
 }  // namespace headcast::wire

@@ -47,11 +47,28 @@ nlohmann::json glb_json(const std::string& path) {
   return nlohmann::json::parse(std::string(b.data() + 20, n));
 }
 
+// A finished session with a mesh, from ListSessions (the last 32 finished are kept).
+std::string finished_session_with_mesh(int port) {
+  for (auto deadline = std::chrono::steady_clock::now() + 60s; std::chrono::steady_clock::now() < deadline;) {
+    grpc::ClientContext ctx;
+    v1::ListSessionsResponse r;
+    if (stub(port)->ListSessions(&ctx, {}, &r).ok())
+      for (const auto& s : r.sessions())
+        if (s.state() == v1::FINISHED && s.mesh_version() > 0) return s.session_id();
+    std::this_thread::sleep_for(50ms);
+  }
+  return "";
+}
+
 TEST_F(LiveRig, WatchGlbFromTheStreamHasThe53MorphTargetsAndValidates) {
+  // One session by id: the daemon sends its final state (status, topology, mesh, textures)
+  // and ends the stream, so a client slowed by a loaded machine cannot miss its end.
   // --no-rig: the file stays the one built from the stream (no GetAvatar at the end).
+  const std::string session = finished_session_with_mesh(port());
+  ASSERT_FALSE(session.empty()) << "no finished session with a mesh within 60 s";
   const std::string out = scratch_dir() + "/rig_watch";
   const std::string cmd = "timeout 60 '" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' watch " +
-                          address(port()) + " --out '" + out + "' --json --exit-when-finished --no-rig";
+                          address(port()) + " --session " + session + " --out '" + out + "' --json --no-rig";
   std::string stdout_text;
   ASSERT_EQ(run_command(cmd, stdout_text), 0) << stdout_text;
   std::string id;
@@ -61,6 +78,7 @@ TEST_F(LiveRig, WatchGlbFromTheStreamHasThe53MorphTargetsAndValidates) {
     EXPECT_NE(j["event"], "avatar") << "--no-rig fetched the rig";
     if (j["event"] == "mesh") id = j["session"];
   }
+  EXPECT_EQ(id, session);
   ASSERT_FALSE(id.empty()) << stdout_text;
   const std::string glb = out + "/" + id + ".glb";
   const nlohmann::json gltf = glb_json(glb);
