@@ -27,9 +27,11 @@ grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "headcastd
 // protocol promises (status, topology once per session, mesh, texture).
 class SubscriberStream {
  public:
-  SubscriberStream(grpc::ServerWriter<v1::AvatarUpdate>* writer, const v1::Topology& topology, wire::Encoding encoding,
-                   bool skip_texture, size_t chunk_bytes, DaemonStats& stats)
-      : writer_(writer), topology_(topology), encoding_(encoding), skip_texture_(skip_texture),
+  SubscriberStream(grpc::ServerWriter<v1::AvatarUpdate>* writer, const v1::Topology& topology,
+                   const v1::Topology& topology_without_rig, wire::Encoding encoding, bool skip_texture,
+                   size_t chunk_bytes, DaemonStats& stats)
+      : writer_(writer), topology_(topology), topology_without_rig_(topology_without_rig), encoding_(encoding),
+        skip_texture_(skip_texture),
         chunk_bytes_(chunk_bytes), stats_(stats), subscribed_us_(unix_us()) {}
 
   // False once the client is gone.
@@ -40,8 +42,11 @@ class SubscriberStream {
       if (!write_status(view)) return false;
       v1::AvatarUpdate u;
       u.set_session_id(view.id);
-      *u.mutable_topology() = topology_;
+      // The rig (2.6 MB) once per stream: the same for every session, and resending it
+      // with every session delayed the mesh behind it for every kiosk follower.
+      *u.mutable_topology() = rig_sent_ ? topology_without_rig_ : topology_;
       if (!write(u)) return false;
+      rig_sent_ = true;
     } else if (!write_status(view)) {
       return false;
     }
@@ -99,6 +104,8 @@ class SubscriberStream {
 
   grpc::ServerWriter<v1::AvatarUpdate>* writer_;
   const v1::Topology& topology_;
+  const v1::Topology& topology_without_rig_;
+  bool rig_sent_ = false;
   wire::Encoding encoding_;
   bool skip_texture_;
   size_t chunk_bytes_;
@@ -121,6 +128,8 @@ HeadcastService::HeadcastService(const FaceModel& model, const AvatarTopology& t
       limits_(limits),
       boundary_(stats.exceptions_caught) {
   wire::fill_topology(topology, &topology_message_);
+  topology_without_rig_ = topology_message_;
+  topology_without_rig_.clear_expression_basis();
 }
 
 template <typename F>
@@ -215,7 +224,8 @@ grpc::Status HeadcastService::subscribe(grpc::ServerContext* ctx, const v1::Subs
   } leave{hub_, slot};
   HC_LOG_INFO("subscriber %s joined (%s)", ctx->peer().c_str(), wanted.empty() ? "following the kiosk" : wanted.c_str());
 
-  SubscriberStream stream(writer, topology_message_, encoding, req->skip_texture(), limits_.chunk_bytes, stats_);
+  SubscriberStream stream(writer, topology_message_, topology_without_rig_, encoding, req->skip_texture(),
+                          limits_.chunk_bytes, stats_);
   while (!ctx->IsCancelled()) {
     std::optional<SessionPtr> woke = slot->take(kWake);
     if (slot->closed()) return shutting_down();

@@ -71,6 +71,9 @@ class HeadcastService final : public v1::Headcast::Service {
   const std::string token_;
   const ServiceLimits limits_;
   v1::Topology topology_message_;  // built once: the same for every session
+  // The same without expression_basis: for the later sessions of a stream that was sent the
+  // rig already (it does not depend on the identity; proto: Topology.expression_basis).
+  v1::Topology topology_without_rig_;
   ErrorBoundary boundary_;
   PeerLimits peers_;
   std::array<capture::RateLimitedLog, capture::kNumRefusals>

@@ -129,6 +129,7 @@ class Watcher {
     else req.set_encoding(v1::INT16_DELTA);
     ctx_ = wire::make_context(o_.client);
     subscribed_us_ = unix_us();
+    stream_rig_.reset();  // a new stream (another server, perhaps) sends its own
     auto reader = stub_->Subscribe(ctx_.get(), req);
     v1::AvatarUpdate u;
     bool done = false;
@@ -155,6 +156,10 @@ class Watcher {
     switch (u.kind_case()) {
       case v1::AvatarUpdate::kTopology:
         m_.topology = wire::topology_from_proto(u.topology());
+        // A stream sends the rig with its first Topology only (it is the same for every
+        // session): later sessions keep the one it brought.
+        if (m_.topology->rig.empty() && stream_rig_) m_.topology->rig = *stream_rig_;
+        if (!m_.topology->rig.empty() && !stream_rig_) stream_rig_ = m_.topology->rig;
         m_.morph_targets = wire::rig_morph_targets(*m_.topology);
         if (m_.mesh_version == 0) m_.positions = m_.topology->base_positions_m;  // else: a new stream, same session
         event("topology",
@@ -283,6 +288,7 @@ class Watcher {
   bool done_ = false;   // the watch is over (--exit-when-finished)
   std::unique_ptr<grpc::ClientContext> ctx_;
   SessionMirror m_;
+  std::optional<ExpressionRig> stream_rig_;  // the rig this subscription brought
   size_t bytes_ = 0;
   int64_t subscribed_us_ = 0;
 };
