@@ -98,6 +98,23 @@ TEST_F(LiveRig, WatchGlbFromTheStreamHasThe53MorphTargetsAndValidates) {
   EXPECT_EQ(gltf_validator_errors(glb, log), 0) << log;
 }
 
+// The rig goes with a stream's first Topology only: a kiosk-following stream's later
+// sessions get the Topology without it (the client keeps the one it has).
+TEST_F(LiveRig, AStreamGetsTheRigWithItsFirstTopologyOnly) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + 60s);  // a generous bound, not a timing
+  auto reader = stub(port())->Subscribe(&ctx, {});
+  std::vector<int> targets;  // expression_basis targets of each Topology received
+  v1::AvatarUpdate u;
+  while (targets.size() < 2 && reader->Read(&u))
+    if (u.has_topology()) targets.push_back(u.topology().expression_basis().targets_size());
+  ctx.TryCancel();
+  reader->Finish();
+  ASSERT_EQ(targets.size(), 2u) << "two sessions within 60 s";
+  EXPECT_EQ(targets[0], 53);
+  EXPECT_EQ(targets[1], 0);
+}
+
 TEST_F(LiveRig, WatchPoseCarriesThe53ExpressionWeightsOfEveryTrackedFrame) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + 60s);  // a generous bound, not a timing
