@@ -53,6 +53,8 @@ headcast_test_suite(capture_tests capture headcast_capture)
 unset(HEADCAST_TEST_EXTRA_PROPERTIES)
 add_dependencies(capture_tests headcast_v4l2_emulator)
 headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture headcast_eval_subjects)
+# Live expression (core/expression): the solver, and on a rendered clip whose mouth opens.
+headcast_test_suite(expression_tests expression headcast_dlib headcast_mouth_clip)
 # The evaluation's pieces (NoW-style metric, Surrey fixture) and its CI subset.
 headcast_test_suite(eval_tests eval headcast_eval headcast_dlib)
 # Everything below speaks gRPC or runs the `headcast` CLI (HEADCAST_WITH_GRPC=OFF: not built).

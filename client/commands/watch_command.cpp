@@ -1,8 +1,9 @@
 // headcast watch ADDR [--session ID] --out DIR: subscribes to a headcastd, rebuilds the
 // avatar from the stream (topology once, then mesh and texture updates) and writes the
 // newest one as DIR/<session>.glb on every update, atomically, so a viewer watching the
-// file never reads half of one. When a session finishes, its full rig (with the 53
-// expression morph targets, which the live stream does not carry) replaces it via GetAvatar.
+// file never reads half of one. Its 53 expression morph targets come from the topology's
+// rig (Topology.expression_basis). When a session finishes, the daemon's own final GLB
+// replaces it via GetAvatar (unless --no-rig).
 //
 // Several addresses (relays of a fleet, `headcast relay`): when the stream breaks, it
 // subscribes to the next one and resumes at the latest version; versions older than those
@@ -25,6 +26,7 @@
 #include "headcast/v1/headcast.grpc.pb.h"
 #include "service/wire/avatar_messages.h"
 #include "service/wire/client_channel.h"
+#include "service/wire/rig_messages.h"
 
 namespace headcast::cli {
 namespace {
@@ -49,6 +51,7 @@ int64_t unix_us() {
 struct SessionMirror {
   std::string id;
   std::optional<AvatarTopology> topology;
+  std::vector<ExportMorphTarget> morph_targets;  // the topology's rig, dense: made once
   std::vector<float> positions;
   uint64_t mesh_version = 0, texture_version = 0;
   std::map<std::string, MaterialTexture> textures;  // by material, the newest of each
@@ -126,6 +129,7 @@ class Watcher {
     else req.set_encoding(v1::INT16_DELTA);
     ctx_ = wire::make_context(o_.client);
     subscribed_us_ = unix_us();
+    stream_rig_.reset();  // a new stream (another server, perhaps) sends its own
     auto reader = stub_->Subscribe(ctx_.get(), req);
     v1::AvatarUpdate u;
     bool done = false;
@@ -152,6 +156,11 @@ class Watcher {
     switch (u.kind_case()) {
       case v1::AvatarUpdate::kTopology:
         m_.topology = wire::topology_from_proto(u.topology());
+        // A stream sends the rig with its first Topology only (it is the same for every
+        // session): later sessions keep the one it brought.
+        if (m_.topology->rig.empty() && stream_rig_) m_.topology->rig = *stream_rig_;
+        if (!m_.topology->rig.empty() && !stream_rig_) stream_rig_ = m_.topology->rig;
+        m_.morph_targets = wire::rig_morph_targets(*m_.topology);
         if (m_.mesh_version == 0) m_.positions = m_.topology->base_positions_m;  // else: a new stream, same session
         event("topology",
               {{"positions", m_.topology->num_positions()}, {"bytes", u.ByteSizeLong()}});
@@ -218,7 +227,7 @@ class Watcher {
     if (m_.rig) return;
     AvatarTextures textures;
     for (const auto& [material, t] : m_.textures) textures.push_back(t);
-    const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, textures);
+    const ExportMesh mesh = wire::export_mesh_from_wire(*m_.topology, m_.positions, textures, m_.morph_targets);
     const std::vector<uint8_t> glb = encode_glb(mesh);
     write_file_atomic(path(), glb.data(), glb.size());
   }
@@ -279,6 +288,7 @@ class Watcher {
   bool done_ = false;   // the watch is over (--exit-when-finished)
   std::unique_ptr<grpc::ClientContext> ctx_;
   SessionMirror m_;
+  std::optional<ExpressionRig> stream_rig_;  // the rig this subscription brought
   size_t bytes_ = 0;
   int64_t subscribed_us_ = 0;
 };
@@ -308,7 +318,9 @@ CommandRegistrar registrar([](CLI::App& app) {
       "is sent first carries age_ms instead (how old that version is), as it was ready before the "
       "subscription.");
   cmd->add_flag("--exit-when-finished", o->exit_when_finished, "Exit after the first session finishes");
-  cmd->add_flag("--no-rig", o->no_rig, "Do not fetch the full rig (GetAvatar) when a session finishes");
+  cmd->add_flag("--no-rig", o->no_rig,
+                "Do not fetch the daemon's final GLB (GetAvatar) when a session finishes; keep the one built from "
+                "the stream (it has the 53 morph targets too)");
   cmd->callback([o] { Watcher(*o).run(); });
 });
 

@@ -19,9 +19,13 @@ void fill_mesh(const EncodedPositions& e, uint64_t version, int64_t ready_unix_u
 EncodedPositions positions_from_proto(const v1::MeshUpdate& m);
 
 // A GLB-ready mesh from what came over the wire: positions (metres, per topology
-// position), smooth normals computed here, and the textures received. No morph targets:
-// the live stream carries their names only (GetAvatar has the full rig).
+// position), smooth normals computed here, the textures received, and the 53 morph
+// targets of Topology.expression_basis (none from an older daemon that sends no basis).
 ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
                                  const AvatarTextures& textures);
+// The same with the morph targets given (rig_morph_targets(t), made once per topology: they
+// are ~17 MB of dense deltas, too much to rebuild for every mesh update).
+ExportMesh export_mesh_from_wire(const AvatarTopology& t, const std::vector<float>& positions_m,
+                                 const AvatarTextures& textures, const std::vector<ExportMorphTarget>& morph_targets);
 
 }  // namespace headcast::wire
