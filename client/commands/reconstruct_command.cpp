@@ -120,6 +120,7 @@ void run_reconstruct(const ReconstructOptions& o) {
     const TextureResult tex = build_texture(model, shape.vertices, tviews, tp);
     texture_ms = 1e3 * tex.seconds;
     attach_textures(mesh, tex, o.png_texture);
+    attach_eyelash_strands(mesh, model);
   }
   // Every file is written to a temporary name and renamed: never a half-finished file.
   write_glb(o.output, mesh);

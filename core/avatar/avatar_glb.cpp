@@ -10,6 +10,9 @@ ExportMesh avatar_export_mesh(const FaceModel& model, const AvatarVersion& versi
   ExportMesh mesh = build_export_mesh(model, *version.vertices_cm);
   if (version.textures)
     for (const MaterialTexture& t : *version.textures) attach_texture(mesh, t.material, t.texture);
+  // The finished avatar's eyelashes are strands (alphaMode MASK); the live topology
+  // (avatar_topology.h) has no texture for them and streams the plain cards.
+  attach_eyelash_strands(mesh, model);
   return mesh;
 }
 

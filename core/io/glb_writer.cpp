@@ -206,7 +206,12 @@ json GlbBuilder::material(const ExportPrimitive& p) const {
   if (p.texture >= 0) pbr["baseColorTexture"] = {{"index", p.texture}};
   json m = {{"name", p.material}, {"pbrMetallicRoughness", pbr}};
   if (p.double_sided) m["doubleSided"] = true;
-  if (p.base_color[3] < 1.0f) m["alphaMode"] = "BLEND";
+  if (p.alpha_mode == AlphaMode::kMask) {
+    m["alphaMode"] = "MASK";
+    m["alphaCutoff"] = tidy(p.alpha_cutoff);
+  } else if (p.alpha_mode == AlphaMode::kBlend || p.base_color[3] < 1.0f) {
+    m["alphaMode"] = "BLEND";
+  }
   return m;
 }
 

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <tuple>
 
 #include "core/common/error.h"
 
@@ -131,6 +134,20 @@ void check_texture(const ExportTexture& t, size_t index) {
               " image (mime must be image/jpeg or image/png and match the bytes)");
 }
 
+// The strand texture depends only on the model's UVs and the recipe: made once per
+// process and recipe (~20 ms), not once per exported head.
+const std::vector<uint8_t>& cached_eyelash_png(const FaceModel& model, const EyelashRecipe& r) {
+  using Key = std::tuple<int, int, int, float, float, float, uint32_t, int, int, int>;
+  static std::mutex mutex;
+  static std::map<Key, std::vector<uint8_t>> cache;
+  const Key key{model.num_triangles(), model.num_uvs(), r.size, r.spacing_px, r.root_width_px, r.min_length,
+                r.seed, r.colour[0], r.colour[1], r.colour[2]};
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, eyelash_texture_png(model, r)).first;
+  return it->second;
+}
+
 }  // namespace
 
 std::vector<int> default_export_parts() {
@@ -226,6 +243,15 @@ int attach_texture(ExportMesh& mesh, const std::string& material, ExportTexture 
   return index;
 }
 
+int attach_eyelash_strands(ExportMesh& mesh, const FaceModel& model, const EyelashRecipe& recipe) {
+  auto it = std::find_if(mesh.primitives.begin(), mesh.primitives.end(),
+                         [](const ExportPrimitive& p) { return p.material == "eyelashes"; });
+  if (it == mesh.primitives.end()) return -1;
+  it->alpha_mode = AlphaMode::kMask;
+  it->alpha_cutoff = 0.5f;
+  return attach_texture(mesh, "eyelashes", {"image/png", cached_eyelash_png(model, recipe)});
+}
+
 void check_export_mesh(const ExportMesh& mesh) {
   const size_t n = mesh.positions.size() / 3;
   if (n == 0 || mesh.positions.size() % 3 != 0)
@@ -246,6 +272,8 @@ void check_export_mesh(const ExportMesh& mesh) {
       throw Error("export: primitive '" + p.material + "' indexes a missing vertex");
     if (p.texture < -1 || p.texture >= static_cast<int>(mesh.textures.size()))
       throw Error("export: primitive '" + p.material + "' uses a missing texture");
+    if (p.alpha_mode == AlphaMode::kMask && !(p.alpha_cutoff >= 0.0f && p.alpha_cutoff <= 1.0f))
+      throw Error("export: primitive '" + p.material + "' has an alpha cutoff outside 0..1");
   }
   for (const auto& t : mesh.morph_targets) {
     if (t.name.empty()) throw Error("export: a morph target has no name");

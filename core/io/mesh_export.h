@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/io/eyelash_texture.h"
 #include "core/model/face_model.h"
 
 namespace headcast {
@@ -30,12 +31,20 @@ struct ExportTexture {
   std::vector<uint8_t> bytes;  // the encoded file, as it is embedded or written
 };
 
+// glTF material alphaMode: OPAQUE ignores alpha; MASK draws texels with alpha >=
+// alpha_cutoff fully and the rest not at all (no sorting needed: strands, cut-outs);
+// BLEND mixes by alpha (thin transparent films; engines must depth-sort these).
+enum class AlphaMode { kOpaque, kMask, kBlend };
+
 struct ExportPrimitive {
   std::string material;           // material name, also the OBJ usemtl name
   std::vector<uint32_t> indices;  // triangles, indices into the export vertices
   int texture = -1;               // index into ExportMesh::textures, or -1
-  // Linear RGBA (glTF baseColorFactor). Alpha < 1 makes the writers emit a blended material.
+  // Linear RGBA (glTF baseColorFactor). Alpha < 1 makes the writers emit a blended
+  // material unless alpha_mode says MASK.
   float base_color[4] = {1, 1, 1, 1};
+  AlphaMode alpha_mode = AlphaMode::kOpaque;
+  float alpha_cutoff = 0.5f;  // MASK only
   float roughness = 0.6f;
   bool double_sided = false;      // for open, thin parts seen from both sides (eyelashes)
 };
@@ -79,6 +88,13 @@ ExportMesh build_export_mesh(const FaceModel& model, const std::vector<float>& v
 // (their base colour becomes white so the texture is not tinted). Returns its index.
 // Throws Error if no primitive has that material or the bytes are not a JPEG/PNG of that mime.
 int attach_texture(ExportMesh& mesh, const std::string& material, ExportTexture texture);
+
+// Gives the "eyelashes" primitive the strand texture (eyelash_texture.h, PNG with alpha)
+// and an alphaMode MASK material, so that engines draw strands and the lid between
+// them, not the cards' opaque dark bands. The texture is made once per process and
+// recipe (~20 ms), not per head. Returns its texture index, or -1 if the mesh has no
+// eyelashes (they were not among the exported parts).
+int attach_eyelash_strands(ExportMesh& mesh, const FaceModel& model, const EyelashRecipe& recipe = {});
 
 // Throws Error naming the first inconsistency (array sizes, indices out of range,
 // non-finite values, bad texture references) so that writers never emit a broken file.

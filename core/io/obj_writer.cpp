@@ -49,6 +49,9 @@ std::string material_library(const ExportMesh& mesh, const std::string& obj_path
       << "Pr " << p.roughness << "\nPm 0\nillum 1\n";  // PBR roughness/metallic (Blender)
     if (p.texture >= 0)
       t << "map_Kd " << obj_texture_file_name(obj_path, mesh, p.texture) << '\n';
+    // A cut-out (the eyelash strands): the same PNG's alpha is the dissolve map.
+    if (p.texture >= 0 && p.alpha_mode == AlphaMode::kMask)
+      t << "map_d " << obj_texture_file_name(obj_path, mesh, p.texture) << '\n';
   }
   return t.str();
 }

@@ -127,6 +127,18 @@ TEST_F(ExportValidator, TexturedHeadWith53MorphTargetsHasNoErrors) {
   EXPECT_EQ(info["resources"][1]["image"]["width"], 2048);
 }
 
+TEST_F(ExportValidator, StrandEyelashesWithAMaskMaterialHaveNoErrors) {
+  ExportMesh m = textured_head(true);
+  attach_eyelash_strands(m, model());
+  const auto report = validate(m, "eyelash_strands");
+  if (report.is_null()) return;
+  const auto& resources = report["info"]["resources"];
+  ASSERT_EQ(resources.size(), 3u) << resources.dump();  // BIN, the skin JPEG, the lash PNG
+  EXPECT_EQ(resources[2]["mimeType"], "image/png");
+  EXPECT_EQ(resources[2]["image"]["width"], 512);
+  EXPECT_EQ(resources[2]["image"]["format"], "rgba") << resources[2].dump();
+}
+
 TEST_F(ExportValidator, AllSeventeenPartsWithBlendedLayersHaveNoErrors) {
   ExportOptions o;
   for (int g = 0; g < kGeometryCount; ++g) o.parts.push_back(g);
