@@ -1,11 +1,13 @@
 #include "core/texture/texture_builder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
 #include "core/model/face_model.h"
+#include "core/texture/exposure_compensation.h"
 #include "core/texture/large_buffers.h"
 #include "core/texture/skin_texture.h"
 #include "core/texture/skin_tone.h"
@@ -80,7 +82,22 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
 
   TextureResult out;
   out.method = params_.method;
-  const TextureView& f = views[frontal];
+  // Every view at the frontal view's exposure and white balance before anything is
+  // blended (exposure_compensation.h); the frontal view itself is unchanged.
+  std::vector<TextureView> compensated;
+  // It needs each view's camera (the paper mode does not, and may get views without one).
+  const bool cameras = std::all_of(views.begin(), views.end(), [](const TextureView& v) {
+    return v.camera.width == v.image.cols && v.camera.height == v.image.rows;
+  });
+  if (params_.compensate_exposure && views.size() > 1 && cameras) {
+    const ViewGains gains = solve_view_gains(model_, x, views, frontal, params_.exposure);
+    compensated = apply_view_gains(views, gains);
+    out.view_gains = gains.gain;
+  } else {
+    out.view_gains.assign(views.size(), cv::Vec3f(1, 1, 1));
+  }
+  const std::vector<TextureView>& used = compensated.empty() ? views : compensated;
+  const TextureView& f = used[frontal];
   out.skin_median = median_bgr(f.image, face_skin_mask(f.image.size(), f.landmarks));
   const ToneShift tone = tone_shift(average_median_, out.skin_median);
 
@@ -94,9 +111,9 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   cv::Mat& colour = work == params_.size ? out.face_bgr : ws.colour;
   cv::Mat& coverage = ws.coverage;
   if (params_.method == TextureMethod::kPaper) {
-    paper_partial_texture(paper_, params_.size, work, views, params_.paper, colour, coverage);
+    paper_partial_texture(paper_, params_.size, work, used, params_.paper, colour, coverage);
   } else {
-    projective_->partial_texture(x, views, params_.projective, work, colour, coverage, &out.seconds_views);
+    projective_->partial_texture(x, used, params_.projective, work, colour, coverage, &out.seconds_views);
   }
   const auto t1 = std::chrono::steady_clock::now();
   out.seconds_texels = std::chrono::duration<double>(t1 - t0).count() - out.seconds_views;

@@ -69,6 +69,19 @@ struct ProjectiveParams {
   float saturation = 0.25f;  // best view's weight that counts as fully covered
 };
 
+// Gain and white balance between the views (exposure_compensation.h).
+struct ExposureParams {
+  float min_cos = 0.5f;  // both views see a point at least this frontally
+  // A pair sharing fewer points than this is not used (a view with no such pair keeps
+  // gain 1). A 30 degree view of a 640x480 head shares ~1500 face vertices with the
+  // frontal view.
+  int min_points = 200;
+  // Each image is box-blurred over this fraction of the view's eye distance (at least
+  // 3x3) before sampling: the landmarks, and so the cameras, are a few pixels off.
+  float blur_eye_fraction = 0.03f;
+  float max_gain = 2.0f;  // solved gains are clamped to [1 / max_gain, max_gain]
+};
+
 struct TextureParams {
   int size = 2048;                  // face tile (tile 0) side, texels
   // The photo part of the face tile is computed at the coarsest size / 2^k (k <= 3) that
@@ -85,6 +98,10 @@ struct TextureParams {
   int feather_downscale = 8;        // grid of the feather's distance transform
   PaperParams paper;
   ProjectiveParams projective;
+  // Bring every view to the frontal view's exposure and white balance before blending
+  // (exposure_compensation.h).
+  bool compensate_exposure = true;
+  ExposureParams exposure;
   SkinRecipe average;               // the average texture's recipe
   EyeColours eyes;
 };
@@ -100,6 +117,8 @@ struct TextureResult {
   // Build time, and the parts of it: the views' z-buffers (projective only), the texel
   // loop, and the skin tone, feathering and compositing.
   double seconds = 0, seconds_views = 0, seconds_texels = 0, seconds_compose = 0;
+  // Per view, the BGR gains applied before blending (all 1 without compensation).
+  std::vector<cv::Vec3f> view_gains;
 };
 
 }  // namespace headcast
