@@ -56,6 +56,11 @@ InputViews views_from_video(const ViewOptions& o, const LandmarkModelPoints& poi
   }
   if (!selector.best(Slot::kFrontal))
     throw Error("no usable frontal frame in '" + o.video + "' (" + std::to_string(frames) + " frames read)");
+  // Why each frame won: its score and the eye and mouth factors (open eyes, closed mouth).
+  for (int i = 0; i < kNumSlots; ++i)
+    if (const auto& b = selector.best(Slot(i)))
+      std::printf("video %s: frame %llu, score %.3f (eyes %.2f, mouth %.2f)\n", slot_name(Slot(i)),
+                  static_cast<unsigned long long>(b->sequence), b->score, b->factors.eyes, b->factors.mouth);
   InputViews views;
   views.frontal = from_selected(*selector.best(Slot::kFrontal), o.video);
   if (selector.best(Slot::kLeft)) views.left = from_selected(*selector.best(Slot::kLeft), o.video);

@@ -5,7 +5,7 @@
 // --json-lines prints one JSON object per line:
 //   {"event":"frame","timestamp_us","sequence","state","found","detected","box":[x,y,w,h],
 //    "yaw","pitch","roll","smoothed":{"yaw","pitch","roll"},"fit_quality",["landmarks"]}
-//   {"event":"slot","slot":"frontal"|"left"|"right","yaw","score","sequence","timestamp_us"}
+//   {"event":"slot","slot":"frontal"|"left"|"right","yaw","score","eyes","mouth","sequence","timestamp_us"}
 // Without it, one readable line per frame and per slot event. Stops after N frames, at the
 // end of a file source, or never for a live one.
 #include <CLI/CLI.hpp>
@@ -81,6 +81,8 @@ nlohmann::ordered_json slot_json(const SelectedFrame& s) {
   j["slot"] = slot_name(s.slot);
   j["yaw"] = rounded(s.pose.yaw_deg, 2);
   j["score"] = rounded(s.score, 4);
+  j["eyes"] = rounded(s.factors.eyes, 3);    // 1: eyes open
+  j["mouth"] = rounded(s.factors.mouth, 3);  // 1: mouth closed
   j["sequence"] = s.sequence;
   j["timestamp_us"] = s.timestamp_us;
   return j;
@@ -144,8 +146,9 @@ void run(const Options& opt) {
     } else {
       print_frame_text(t);
       for (const SelectedFrame& s : events)
-        std::printf("        slot %-7s <- #%llu  yaw %.1f  score %.3f\n", slot_name(s.slot),
-                    (unsigned long long)s.sequence, s.pose.yaw_deg, s.score);
+        std::printf("        slot %-7s <- #%llu  yaw %.1f  score %.3f (eyes %.2f, mouth %.2f)\n",
+                    slot_name(s.slot), (unsigned long long)s.sequence, s.pose.yaw_deg, s.score,
+                    s.factors.eyes, s.factors.mouth);
       std::fflush(stdout);
     }
     ++done;
@@ -176,7 +179,7 @@ const CommandRegistrar registrar([](CLI::App& app) {
       ->required();
   cmd->add_flag("--json-lines", opt->json_lines,
                 "One JSON object per line: {\"event\":\"frame\",...} per frame and "
-                "{\"event\":\"slot\",\"slot\",\"yaw\",\"score\",\"sequence\"} per slot event");
+                "{\"event\":\"slot\",\"slot\",\"yaw\",\"score\",\"eyes\",\"mouth\",\"sequence\"} per slot event");
   cmd->add_option("--frames", opt->frames, "Stop after N frames (default: the source's end)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--give-up-after", opt->give_up_after_s,

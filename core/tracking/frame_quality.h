@@ -20,6 +20,11 @@ double face_sharpness(const cv::Mat& image, const cv::Rect2f& box);
 // when the head is turned, as the eye's width foreshortens), closed < 0.15.
 double eye_aspect_ratio(const std::array<cv::Point2f, 68>& points);
 
+// Mouth aspect ratio: the inner lips' opening over the mouth's width, from landmarks
+// 61-68 (the mean of the three gaps 62-68, 63-67, 64-66 over the corners 61-65). A closed
+// mouth ~0-0.05 (dlib puts the inner lips on each other), speech 0.1-0.3, jaw open > 0.4.
+double mouth_aspect_ratio(const std::array<cv::Point2f, 68>& points);
+
 // The face's height in pixels: the landmarks' vertical extent (brows to chin), which
 // does not shrink as the head turns.
 double face_height(const std::array<cv::Point2f, 68>& points);

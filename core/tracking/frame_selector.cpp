@@ -20,7 +20,7 @@ double bell(double v, double limit) { return std::max(0.0, 1 - (v / limit) * (v 
 FrameSelector::FrameSelector(const SelectorParams& p) : params_(p) {
   if (!(p.tolerance_deg > 0) || !(p.pitch_limit_deg > 0) || !(p.roll_limit_deg > 0) ||
       !(p.sharpness_half > 0) || !(p.full_face_px > p.min_face_px) ||
-      !(p.open_ear > p.closed_ear) || !(p.speed_half > 0))
+      !(p.open_ear > p.closed_ear) || !(p.open_mar > p.closed_mar) || !(p.speed_half > 0))
     throw Error("frame selector: tolerance, limits and ramps must be positive and increasing");
 }
 
@@ -56,12 +56,13 @@ FrameFactors FrameSelector::factors(const cv::Mat& frame, const TrackedFace& fac
   f.sharpness = s / (s + params_.sharpness_half);
   f.size = ramp(face_height(face.landmarks.points), params_.min_face_px, params_.full_face_px);
   f.eyes = ramp(eye_aspect_ratio(face.landmarks.points), params_.closed_ear, params_.open_ear);
+  f.mouth = ramp(mouth_aspect_ratio(face.landmarks.points), params_.open_mar, params_.closed_mar);
   f.stability = stability_factor(face);
   return f;
 }
 
 double FrameSelector::score(const FrameFactors& f) {
-  return f.pose * f.pitch * f.roll * f.sharpness * f.size * f.eyes * f.stability;
+  return f.pose * f.pitch * f.roll * f.sharpness * f.size * f.eyes * f.mouth * f.stability;
 }
 
 std::vector<SelectedFrame> FrameSelector::offer(const cv::Mat& frame, const TrackedFace& face) {

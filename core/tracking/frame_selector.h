@@ -3,7 +3,7 @@
 // (yaw -30: the camera sees the subject's left cheek) and right (yaw +30), each the best
 // frame seen so far by one quality score.
 //
-// THE SCORE of a tracked frame for a slot is the product of seven factors in [0, 1]
+// THE SCORE of a tracked frame for a slot is the product of eight factors in [0, 1]
 // (so a frame must be good in every respect; one bad factor sinks it):
 //   pose       1 - d / tolerance, d = |yaw - slot target|; a frame with d > tolerance is
 //              not a candidate for the slot at all. Linear, not flat-topped, so that
@@ -19,7 +19,10 @@
 //              (0) to full_face_px (1): the region images are ~100-200 px tall, a
 //              smaller face is upsampled.
 //   eyes       ramp of the eye aspect ratio from closed_ear (0) to open_ear (1): a
-//              blink is a bad eye region and a bad texture.
+//              blink is a bad eye region and a bad texture (lids painted over the eyeballs).
+//   mouth      ramp of the mouth aspect ratio from open_mar (0) down to closed_mar (1):
+//              the texture and the neutral shape want the lips together; an open mouth
+//              paints teeth and a dark gap onto the lips and drops the jaw.
 //   stability  1 / (1 + (v / speed_half)^2), v = landmark speed since the previous frame
 //              in face heights per second: motion blurs the frame and drags the points
 //              behind the face. Without a previous frame of the same track within
@@ -48,6 +51,7 @@ struct SelectorParams {
   double sharpness_half = 10;
   double min_face_px = 60, full_face_px = 160;
   double closed_ear = 0.12, open_ear = 0.20;
+  double closed_mar = 0.08, open_mar = 0.35;
   double speed_half = 0.5;  // face heights per second
   double max_gap_s = 0.25;
   double min_fit_quality = 0.5;

@@ -45,6 +45,7 @@ struct FrameFactors {
   double sharpness = 0;  // contrast-normalised variance of the Laplacian in the face box
   double size = 0;       // face height in pixels
   double eyes = 0;       // eye aspect ratio (landmarks 37-48)
+  double mouth = 0;      // mouth aspect ratio (inner lips, landmarks 61-68): closed is 1
   double stability = 0;  // landmark speed since the previous frame (motion blur, jitter)
 };
 

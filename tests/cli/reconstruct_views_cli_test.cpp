@@ -94,7 +94,9 @@ TEST_F(ReconstructViewsCli, AVideoGivesTheTrackersFrontalAndSideFrames) {
   EXPECT_NE(r.out.find("frontal " + kVideo + " frame"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("left " + kVideo + " frame"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("right " + kVideo + " frame"), std::string::npos) << r.out;
-  EXPECT_EQ(glb_json()["images"].size(), 3u);
+  EXPECT_NE(r.out.find("video frontal: frame"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(eyes 1.00, mouth 1.00)"), std::string::npos) << r.out;
+  EXPECT_EQ(glb_json()["images"].size(), 4u);  // skin, head, eyes and the eyelash strands
 }
 
 TEST_F(ReconstructViewsCli, VideoAndPhotosTogetherIsAClearError) {

@@ -161,8 +161,11 @@ TEST_F(TrackCli, JsonLinesFollowTheWholeSampleWithLandmarksAndSlotEvents) {
       last_frame = j["sequence"];
       continue;
     }
-    ASSERT_EQ(keys(j), (std::vector<std::string>{"event", "slot", "yaw", "score", "sequence",
-                                                 "timestamp_us"}));
+    ASSERT_EQ(keys(j), (std::vector<std::string>{"event", "slot", "yaw", "score", "eyes", "mouth",
+                                                 "sequence", "timestamp_us"}));
+    // The sample's subject keeps the eyes open and the mouth closed throughout.
+    EXPECT_GT(j["eyes"].get<double>(), 0.9);
+    EXPECT_GT(j["mouth"].get<double>(), 0.9);
     const std::string slot = j["slot"];
     ASSERT_TRUE(target.count(slot)) << slot;
     ++per_slot[slot];

@@ -36,8 +36,8 @@ const Sample& frontal() {
     f.track_id = 1;
     f.fit_quality = 1;
     f.landmarks.points = r.landmarks;
-    f.landmarks.box = FaceBoxModel(testing::neutral_points())
-                          .box(r.landmarks, nullptr, subject.focal_px());
+    f.landmarks.box =
+        FaceBoxModel(testing::neutral_points()).box(r.landmarks, nullptr, subject.focal_px());
     f.pose = estimate_head_pose(r.landmarks, testing::neutral_points(),
                                 PoseIntrinsics::for_image(r.image.size()), JawHandling::kAllPoints);
     f.smoothed_pose = f.pose;
@@ -69,6 +69,19 @@ TrackedFace eyes_closed(TrackedFace f = frontal().face) {
   return f;
 }
 
+// Inner lips apart by `gap` times the mouth's inner width, as dlib reports an open mouth.
+TrackedFace mouth_open(double gap, TrackedFace f = frontal().face) {
+  auto& p = f.landmarks.points;
+  const float width = static_cast<float>(cv::norm(p[60] - p[64]));
+  const cv::Point2f mid = 0.5f * (p[60] + p[64]);
+  for (int k = 0; k < 3; ++k) {
+    const float x = p[61 + k].x;
+    p[61 + k] = cv::Point2f(x, mid.y - 0.5f * static_cast<float>(gap) * width);  // upper
+    p[67 - k] = cv::Point2f(x, mid.y + 0.5f * static_cast<float>(gap) * width);  // lower
+  }
+  return f;
+}
+
 bool same_image(const cv::Mat& a, const cv::Mat& b) { return cv::norm(a, b, cv::NORM_INF) == 0; }
 
 TEST(FrameSelector, TheTestFrameIsAGoodFrontalCandidate) {
@@ -77,16 +90,17 @@ TEST(FrameSelector, TheTestFrameIsAGoodFrontalCandidate) {
   ASSERT_NEAR(s.face.pose.yaw_deg, 0, 3);
   FrameSelector sel;
   const FrameFactors f = sel.factors(s.image, s.face, Slot::kFrontal);
-  for (double v : {f.pose, f.pitch, f.roll, f.sharpness, f.size, f.eyes, f.stability}) {
+  for (double v : {f.pose, f.pitch, f.roll, f.sharpness, f.size, f.eyes, f.mouth, f.stability}) {
     EXPECT_GE(v, 0);
     EXPECT_LE(v, 1);
   }
   EXPECT_GT(f.pose, 0.8);
   EXPECT_GT(f.eyes, 0.9);
+  EXPECT_GT(f.mouth, 0.9);  // the render's mouth is closed
   EXPECT_GT(f.size, 0.9);
   EXPECT_DOUBLE_EQ(f.stability, 0.5);  // no previous frame yet
-  EXPECT_DOUBLE_EQ(FrameSelector::score(f),
-                   f.pose * f.pitch * f.roll * f.sharpness * f.size * f.eyes * f.stability);
+  EXPECT_DOUBLE_EQ(FrameSelector::score(f), f.pose * f.pitch * f.roll * f.sharpness * f.size *
+                                                f.eyes * f.mouth * f.stability);
 }
 
 TEST(FrameSelector, ASharperFrameBeatsABlurredOneAtTheSamePose) {
@@ -151,7 +165,8 @@ TrackedFace with_pitch_roll(double pitch, double roll, TrackedFace f = frontal()
 TrackedFace scaled(double factor, TrackedFace f = frontal().face) {
   const cv::Point2f c = f.landmarks.points[30];
   for (auto& p : f.landmarks.points) p = c + (p - c) * float(factor);
-  f.landmarks.box = cv::Rect2f(c + (f.landmarks.box.tl() - c) * float(factor), f.landmarks.box.size() * float(factor));
+  f.landmarks.box = cv::Rect2f(c + (f.landmarks.box.tl() - c) * float(factor),
+                               f.landmarks.box.size() * float(factor));
   return f;
 }
 
@@ -256,6 +271,55 @@ TEST(FrameSelector, EyesClosedLoses) {
   EXPECT_EQ(sel2.best(Slot::kFrontal)->sequence, 2u);
 }
 
+TEST(FrameQuality, AspectRatiosOfHandPlacedEyesAndMouth) {
+  std::array<cv::Point2f, 68> p{};
+  // Both eyes 30 px wide with lids 9 and 6 px apart: EAR (9 + 6) / (2 * 30) = 0.25.
+  for (int o : {36, 42}) {
+    const float x0 = o == 36 ? 100.f : 200.f;
+    p[o] = {x0, 100};
+    p[o + 3] = {x0 + 30, 100};
+    p[o + 1] = {x0 + 10, 95.5f};
+    p[o + 5] = {x0 + 10, 104.5f};
+    p[o + 2] = {x0 + 20, 97};
+    p[o + 4] = {x0 + 20, 103};
+  }
+  EXPECT_NEAR(eye_aspect_ratio(p), 0.25, 1e-6);
+  // Inner lips 40 px wide, gaps 8, 12, 10 px: MAR (8 + 12 + 10) / (3 * 40) = 0.25.
+  p[60] = {130, 200};
+  p[64] = {170, 200};
+  const float gaps[3] = {8, 12, 10};
+  for (int k = 0; k < 3; ++k) {
+    p[61 + k] = {140.f + 10 * k, 200 - gaps[k] / 2};
+    p[67 - k] = {140.f + 10 * k, 200 + gaps[k] / 2};
+  }
+  EXPECT_NEAR(mouth_aspect_ratio(p), 0.25, 1e-6);
+  for (int k = 0; k < 3; ++k) p[67 - k] = p[61 + k];  // lips together
+  EXPECT_NEAR(mouth_aspect_ratio(p), 0.0, 1e-6);
+}
+
+TEST(FrameSelector, AnOpenMouthLosesToAClosedOne) {
+  const Sample& s = frontal();
+  FrameSelector sel;
+  const SelectorParams& p = sel.params();
+  // The ramp's ends: closed (MAR at or below closed_mar) counts fully, wide open not at all.
+  EXPECT_NEAR(sel.factors(s.image, mouth_open(p.closed_mar), Slot::kFrontal).mouth, 1.0, 1e-3);
+  EXPECT_NEAR(sel.factors(s.image, mouth_open(p.open_mar + 0.05), Slot::kFrontal).mouth, 0.0, 1e-9);
+  EXPECT_NEAR(
+      sel.factors(s.image, mouth_open(0.5 * (p.closed_mar + p.open_mar)), Slot::kFrontal).mouth,
+      0.5, 1e-3);
+  // Kept closed mouth: speech never replaces it; an open mouth first is replaced.
+  sel.offer(s.image, at(0));
+  sel.offer(s.image, at(1));
+  EXPECT_TRUE(sel.offer(s.image, at(2, mouth_open(0.25))).empty());
+  EXPECT_EQ(sel.best(Slot::kFrontal)->sequence, 1u);
+  FrameSelector sel2;
+  sel2.offer(s.image, at(0, mouth_open(0.3)));
+  sel2.offer(s.image, at(1, mouth_open(0.3)));
+  EXPECT_EQ(sel2.offer(s.image, at(2)).size(), 1u);
+  EXPECT_EQ(sel2.best(Slot::kFrontal)->sequence, 2u);
+  EXPECT_GT(sel2.best(Slot::kFrontal)->factors.mouth, 0.9);
+}
+
 TEST(FrameSelector, AMovingFaceLosesToAStillOne) {
   const Sample& s = frontal();
   auto shifted = [](TrackedFace f, float dx) {
@@ -266,7 +330,8 @@ TEST(FrameSelector, AMovingFaceLosesToAStillOne) {
   sel.offer(s.image, at(0));
   const double still = sel.factors(s.image, at(1), Slot::kFrontal).stability;
   // 10 px per frame at 15 fps on a ~165 px face: ~0.9 face heights per second.
-  const double moving = sel.factors(s.image, at(1, shifted(frontal().face, 10)), Slot::kFrontal).stability;
+  const double moving =
+      sel.factors(s.image, at(1, shifted(frontal().face, 10)), Slot::kFrontal).stability;
   EXPECT_GT(still, 0.95);
   EXPECT_LT(moving, 0.4);
   // A gap (dropped frames, another track) makes the speed unknown: 0.5.
