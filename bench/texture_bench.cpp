@@ -51,21 +51,24 @@ Fixture& fixture() {
   return f;
 }
 
-void run_build(benchmark::State& state, TextureMethod method, bool full_size) {
+void run_build(benchmark::State& state, TextureMethod method, bool full_size, bool exposure = true) {
   Fixture& f = fixture();
   TextureParams p;
   p.method = method;
+  p.compensate_exposure = exposure;
   if (full_size) p.min_texels_per_pixel = 0;
   const TextureBuilder builder(f.model, p);
-  double views = 0, texels = 0, compose = 0;
+  double exposure_s = 0, views = 0, texels = 0, compose = 0;
   for (auto _ : state) {
     TextureResult r = builder.build(f.head, f.views);
     benchmark::DoNotOptimize(r.face_bgr.data);
+    exposure_s += r.seconds_exposure;
     views += r.seconds_views;
     texels += r.seconds_texels;
     compose += r.seconds_compose;
   }
   const double n = static_cast<double>(state.iterations());
+  state.counters["exposure_ms"] = 1e3 * exposure_s / n;
   state.counters["views_ms"] = 1e3 * views / n;
   state.counters["texels_ms"] = 1e3 * texels / n;
   state.counters["compose_ms"] = 1e3 * compose / n;
@@ -76,7 +79,10 @@ void BM_TextureProjective(benchmark::State& s) { run_build(s, TextureMethod::kPr
 void BM_TextureProjectiveFullSize(benchmark::State& s) { run_build(s, TextureMethod::kProjective, true); }
 void BM_TexturePaper(benchmark::State& s) { run_build(s, TextureMethod::kPaper, false); }
 void BM_TexturePaperFullSize(benchmark::State& s) { run_build(s, TextureMethod::kPaper, true); }
+// The default without exposure compensation (exposure_compensation.h), for its cost.
+void BM_TextureProjectiveNoExposure(benchmark::State& s) { run_build(s, TextureMethod::kProjective, false, false); }
 BENCHMARK(BM_TextureProjective)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TextureProjectiveNoExposure)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TextureProjectiveFullSize)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TexturePaper)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TexturePaperFullSize)->Unit(benchmark::kMillisecond);

@@ -93,6 +93,7 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
     const ViewGains gains = solve_view_gains(model_, x, views, frontal, params_.exposure);
     compensated = apply_view_gains(views, gains);
     out.view_gains = gains.gain;
+    out.seconds_exposure = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   } else {
     out.view_gains.assign(views.size(), cv::Vec3f(1, 1, 1));
   }
@@ -116,7 +117,7 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
     projective_->partial_texture(x, used, params_.projective, work, colour, coverage, &out.seconds_views);
   }
   const auto t1 = std::chrono::steady_clock::now();
-  out.seconds_texels = std::chrono::duration<double>(t1 - t0).count() - out.seconds_views;
+  out.seconds_texels = std::chrono::duration<double>(t1 - t0).count() - out.seconds_views - out.seconds_exposure;
   // Fade (at the work size, where it is cheaper): the feathered coverage of the photos
   // (the chart's own holes do not count as gaps) times the head-border ramp. The coarse
   // grid is the same at every work size, so the two ramps line up.

@@ -114,9 +114,9 @@ struct TextureResult {
   cv::Vec3b skin, teeth{200, 222, 235}, gums{120, 110, 200};
   cv::Vec3b skin_median;  // the person's median skin colour (frontal view)
   TextureMethod method = TextureMethod::kProjective;
-  // Build time, and the parts of it: the views' z-buffers (projective only), the texel
-  // loop, and the skin tone, feathering and compositing.
-  double seconds = 0, seconds_views = 0, seconds_texels = 0, seconds_compose = 0;
+  // Build time, and the parts of it: the exposure compensation, the views' z-buffers
+  // (projective only), the texel loop, and the skin tone, feathering and compositing.
+  double seconds = 0, seconds_exposure = 0, seconds_views = 0, seconds_texels = 0, seconds_compose = 0;
   // Per view, the BGR gains applied before blending (all 1 without compensation).
   std::vector<cv::Vec3f> view_gains;
 };
