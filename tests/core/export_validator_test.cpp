@@ -145,7 +145,7 @@ TEST_F(ExportValidator, AllSeventeenPartsWithBlendedLayersHaveNoErrors) {
   validate(build_export_mesh(model(), model().shape({1.5f, -1.0f}, {}), o), "all_parts");
 }
 
-TEST(ExportSize, DefaultHeadWithA2048JpegIsUnder10MB) {
+TEST(ExportSize, DefaultHeadWithA2048JpegIsUnder10MBAndTheAvatarUnder8MB) {
   ASSERT_GT(jpeg_2048().size(), 1000000u) << "the test texture should weigh like a real one";
   ExportOptions plain;
   plain.include_morph_targets = false;
@@ -157,6 +157,13 @@ TEST(ExportSize, DefaultHeadWithA2048JpegIsUnder10MB) {
             << ", + 2048 JPEG (" << jpeg_2048().size() << ") " << textured << ", both " << full
             << "\n";
   EXPECT_LT(full, 10u * 1000 * 1000);
+  // Issue 11's budget: the finished avatar (53 targets, 2048 skin texture, eyelash strands)
+  // at most 8 MB.
+  ExportMesh avatar = textured_head(true);
+  attach_eyelash_strands(avatar, model());
+  const size_t with_lashes = encode_glb(avatar).size();
+  std::cout << "[ export   ] + eyelash strands " << with_lashes << "\n";
+  EXPECT_LE(with_lashes, 8u * 1000 * 1000);
 }
 
 }  // namespace
