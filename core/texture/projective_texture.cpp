@@ -10,6 +10,7 @@
 #include "core/database/head_render.h"  // visible_surface_mask
 #include "core/model/face_model.h"
 #include "core/texture/depth_buffer.h"
+#include "core/texture/skin_mask.h"
 #include "core/texture/view_blend.h"
 
 namespace headcast {
@@ -111,6 +112,18 @@ void project_views(const MeshView& surface, const std::vector<cv::Point2f>& texe
       throw Error("texture: view " + std::to_string(k) + "'s camera is not the size of its image");
     ViewVisibility& vis = scratch[k];
     view_visibility(occluders, cam, params, vis);
+    if (params.skin_only) {
+      try {
+        // Softened by a 3x3 box so that the weight does not step at the mask's edge.
+        cv::Mat skin = skin_mask(views[k], vis.depth, params.skin), soft;
+        cv::blur(skin, skin, cv::Size(3, 3));
+        skin.convertTo(soft, CV_32F, 1.0 / 255);
+        cv::multiply(vis.pixel_weight, soft, vis.pixel_weight);
+      } catch (const Error&) {
+        // Too little clean cheek to learn the skin colour from (a tiny or overexposed
+        // face): this view keeps the mesh's own weights rather than losing the texture.
+      }
+    }
     in.images.push_back({views[k].image, vis.depth, vis.pixel_weight});
     centre[k] = -cam.R.transpose() * cam.t;
   }

@@ -44,6 +44,13 @@ struct PaperParams {
   int sharpness = 0;        // as ProjectiveParams::sharpness; 0: the plain weighted mean
 };
 
+// Which pixels of a view are skin (skin_mask.h).
+struct SkinMaskParams {
+  float max_chroma_sigma = 3.5f;
+  float min_luma = 0.4f, max_luma = 1.7f;  // times the cheeks' median luma
+  int clip_level = 250;                    // any channel at or above: a highlight, no colour
+};
+
 struct ProjectiveParams {
   // Weight per view = ramp(cos(angle between the normal and the direction to the
   // camera)): 0 below cos_floor, ((cos - floor) / (1 - floor)) ^ cos_power above.
@@ -67,6 +74,10 @@ struct ProjectiveParams {
   // z > d * (1 + depth_tolerance_rel) + depth_tolerance_cm.
   float depth_tolerance_cm = 0.3f, depth_tolerance_rel = 0.005f;
   float saturation = 0.25f;  // best view's weight that counts as fully covered
+  // Only skin pixels texture the face (skin_mask.h): hair, background and clothing off
+  // the landmark hull get weight 0. false: every pixel on the mesh counts.
+  bool skin_only = true;
+  SkinMaskParams skin;
 };
 
 // Gain and white balance between the views (exposure_compensation.h).
