@@ -62,7 +62,7 @@ TEST_F(ReconstructViewsCli, ThreeViewsGiveATexturedGlbThatTheValidatorAccepts) {
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("left "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("right "), std::string::npos) << r.out;
-  EXPECT_EQ(glb_json()["images"].size(), 3u);  // face, head, eyes
+  EXPECT_EQ(glb_json()["images"].size(), 4u);  // face, head, eyes, eyelash strands
   const std::string validate = "node " + shell_quoted(HEADCAST_TEST_SOURCE_DIR "/tools/gltf_validator/validate.js") + " " +
                                shell_quoted(path("out.glb")) + " > " + shell_quoted(path("report.json"));
   EXPECT_EQ(std::system(validate.c_str()), 0) << "gltf-validator found errors (or is missing: run scripts/setup.sh)";
