@@ -44,6 +44,13 @@ struct PaperParams {
   int sharpness = 0;        // as ProjectiveParams::sharpness; 0: the plain weighted mean
 };
 
+// Which pixels of a view are skin (skin_mask.h).
+struct SkinMaskParams {
+  float max_chroma_sigma = 3.5f;
+  float min_luma = 0.4f, max_luma = 1.7f;  // times the cheeks' median luma
+  int clip_level = 250;                    // any channel at or above: a highlight, no colour
+};
+
 struct ProjectiveParams {
   // Weight per view = ramp(cos(angle between the normal and the direction to the
   // camera)): 0 below cos_floor, ((cos - floor) / (1 - floor)) ^ cos_power above.
@@ -67,6 +74,23 @@ struct ProjectiveParams {
   // z > d * (1 + depth_tolerance_rel) + depth_tolerance_cm.
   float depth_tolerance_cm = 0.3f, depth_tolerance_rel = 0.005f;
   float saturation = 0.25f;  // best view's weight that counts as fully covered
+  // Only skin pixels texture the face (skin_mask.h): hair, background and clothing off
+  // the landmark hull get weight 0. false: every pixel on the mesh counts.
+  bool skin_only = true;
+  SkinMaskParams skin;
+};
+
+// Gain and white balance between the views (exposure_compensation.h).
+struct ExposureParams {
+  float min_cos = 0.5f;  // both views see a point at least this frontally
+  // A pair sharing fewer points than this is not used (a view with no such pair keeps
+  // gain 1). A 30 degree view of a 640x480 head shares ~1500 face vertices with the
+  // frontal view.
+  int min_points = 200;
+  // Each image is box-blurred over this fraction of the view's eye distance (at least
+  // 3x3) before sampling: the landmarks, and so the cameras, are a few pixels off.
+  float blur_eye_fraction = 0.03f;
+  float max_gain = 2.0f;  // solved gains are clamped to [1 / max_gain, max_gain]
 };
 
 struct TextureParams {
@@ -85,6 +109,10 @@ struct TextureParams {
   int feather_downscale = 8;        // grid of the feather's distance transform
   PaperParams paper;
   ProjectiveParams projective;
+  // Bring every view to the frontal view's exposure and white balance before blending
+  // (exposure_compensation.h).
+  bool compensate_exposure = true;
+  ExposureParams exposure;
   SkinRecipe average;               // the average texture's recipe
   EyeColours eyes;
 };
@@ -97,9 +125,11 @@ struct TextureResult {
   cv::Vec3b skin, teeth{200, 222, 235}, gums{120, 110, 200};
   cv::Vec3b skin_median;  // the person's median skin colour (frontal view)
   TextureMethod method = TextureMethod::kProjective;
-  // Build time, and the parts of it: the views' z-buffers (projective only), the texel
-  // loop, and the skin tone, feathering and compositing.
-  double seconds = 0, seconds_views = 0, seconds_texels = 0, seconds_compose = 0;
+  // Build time, and the parts of it: the exposure compensation, the views' z-buffers
+  // (projective only), the texel loop, and the skin tone, feathering and compositing.
+  double seconds = 0, seconds_exposure = 0, seconds_views = 0, seconds_texels = 0, seconds_compose = 0;
+  // Per view, the BGR gains applied before blending (all 1 without compensation).
+  std::vector<cv::Vec3f> view_gains;
 };
 
 }  // namespace headcast
