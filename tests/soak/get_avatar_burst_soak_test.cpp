@@ -67,7 +67,8 @@ TEST(Soak, HundredConcurrentGetAvatarCallsStreamFromTheFileWithoutGrowingMemory)
   const auto rss = [&] { return rss_mib_of(d.pid()); };
 
   const double rss_idle = rss();
-  double rss_peak = rss_idle, rss_after_first = 0, rss_after_last = 0;
+  double rss_peak = rss_idle;
+  std::vector<double> rss_after;  // after each burst
   for (int b = 0; b < bursts; ++b) {
     std::atomic<int> ready{0};
     std::atomic<bool> go{false}, done{false};
@@ -92,21 +93,26 @@ TEST(Soak, HundredConcurrentGetAvatarCallsStreamFromTheFileWithoutGrowingMemory)
     sampler.join();
     for (int i = 0; i < kCallers; ++i)
       ASSERT_EQ(got[i], glb_size) << "caller " << i << " of burst " << b << " got a partial avatar";
-    (b == 0 ? rss_after_first : rss_after_last) = rss();
+    rss_after.push_back(rss());
   }
-  if (bursts == 1) rss_after_last = rss_after_first;
+  // The first third of the bursts warms gRPC's thread pool and the allocator's arenas up;
+  // after that, memory must stay flat.
+  const double rss_after_warmup = rss_after[std::max(1, bursts / 3) - 1];
+  const double rss_after_last = rss_after.back();
+  std::string trend;
+  for (double r : rss_after) trend += " " + std::to_string(static_cast<int>(r));
   std::printf(
       "soak get_avatar: %d bursts of %d concurrent calls for a %.1f MiB avatar; rss %.1f MiB "
-      "idle, peak %.1f MiB (+%.1f MiB, %.2f avatar copies), %.1f MiB after the first burst, "
-      "%.1f MiB after the last\n",
+      "idle, peak %.1f MiB (+%.1f MiB, %.2f avatar copies), %.1f MiB after the warm-up bursts, "
+      "%.1f MiB after the last; after each burst (MiB):%s\n",
       bursts, kCallers, glb_mib, rss_idle, rss_peak, rss_peak - rss_idle,
-      (rss_peak - rss_idle) / glb_mib, rss_after_first, rss_after_last);
+      (rss_peak - rss_idle) / glb_mib, rss_after_warmup, rss_after_last, trend.c_str());
   // Measured 2026-12-17: without the transfer gate 100 callers cost +175 MiB (30 avatar
   // copies, ~1.75 MiB per sending call); with it (8 at once) +66 MiB. 15 copies' worth
   // sits between the two with margin on both sides.
   EXPECT_LT(rss_peak - rss_idle, 0.15 * kCallers * glb_mib)
       << "100 concurrent GetAvatar calls cost more memory than the transfer gate allows";
-  EXPECT_LE(rss_after_last, rss_after_first * 1.10) << "memory grew from burst to burst";
+  EXPECT_LE(rss_after_last, rss_after_warmup * 1.10) << "memory grew from burst to burst";
 }
 
 }  // namespace
