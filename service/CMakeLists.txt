@@ -36,5 +36,53 @@ add_library(headcast_relay STATIC relay/kiosk_mirror.cpp relay/relay_service.cpp
 target_link_libraries(headcast_relay PUBLIC headcast_wire headcast_nats gRPC::grpc++ gRPC::grpc++_reflection
                                      PRIVATE OpenSSL::Crypto)
 
+# --http: the browser pages and the headcast.v1 calls over WebSockets (service/http/),
+# with OpenSSL for HTTPS and the WebSocket handshake's SHA-1.
+target_sources(headcast_service PRIVATE guidance.cpp http/connection.cpp http/http_request.cpp
+                                        http/http_response.cpp http/websocket.cpp http/web_api.cpp
+                                        http/web_server.cpp)
+target_link_libraries(headcast_service PUBLIC OpenSSL::SSL OpenSSL::Crypto)
+set_source_files_properties(http/web_server.cpp PROPERTIES
+  COMPILE_DEFINITIONS HEADCAST_WEB_DIR="${PROJECT_BINARY_DIR}/web")
+
+# The pages and their assets, copied into build/web at build time from web/ and the npm
+# packages its lock file pins (`npm ci --prefix web`); headcastd serves them from there.
+set(HEADCAST_WEB_SOURCES
+  ${PROJECT_SOURCE_DIR}/web/pages/kiosk.html ${PROJECT_SOURCE_DIR}/web/pages/viewer.html
+  ${PROJECT_SOURCE_DIR}/web/pages/phone.html)
+file(GLOB HEADCAST_WEB_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/src/*.js ${PROJECT_SOURCE_DIR}/web/src/*.css)
+set(HEADCAST_WEB_PACKAGES
+  ${PROJECT_SOURCE_DIR}/web/node_modules/three/build/three.module.js
+  ${PROJECT_SOURCE_DIR}/web/node_modules/three/examples/jsm/webxr/VRButton.js
+  ${PROJECT_SOURCE_DIR}/web/node_modules/protobufjs/dist/protobuf.min.js)
+set(web_outputs)
+foreach(f ${HEADCAST_WEB_SOURCES})
+  get_filename_component(n ${f} NAME)
+  list(APPEND web_outputs ${PROJECT_BINARY_DIR}/web/${n})
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/web/${n} COMMAND ${CMAKE_COMMAND} -E copy ${f} ${PROJECT_BINARY_DIR}/web/${n} DEPENDS ${f})
+endforeach()
+foreach(f ${HEADCAST_WEB_SCRIPTS} ${PROJECT_SOURCE_DIR}/proto/headcast/v1/headcast.proto)
+  get_filename_component(n ${f} NAME)
+  list(APPEND web_outputs ${PROJECT_BINARY_DIR}/web/assets/${n})
+  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/web/assets/${n} COMMAND ${CMAKE_COMMAND} -E copy ${f} ${PROJECT_BINARY_DIR}/web/assets/${n} DEPENDS ${f})
+endforeach()
+set(HEADCAST_WEB_ASSETS_OK TRUE)
+foreach(f ${HEADCAST_WEB_PACKAGES})
+  get_filename_component(n ${f} NAME)
+  if(EXISTS ${f})
+    list(APPEND web_outputs ${PROJECT_BINARY_DIR}/web/assets/${n})
+    add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/web/assets/${n} COMMAND ${CMAKE_COMMAND} -E copy ${f} ${PROJECT_BINARY_DIR}/web/assets/${n} DEPENDS ${f})
+  else()
+    set(HEADCAST_WEB_ASSETS_OK FALSE)
+  endif()
+endforeach()
+if(NOT HEADCAST_WEB_ASSETS_OK)
+  message(WARNING "web/node_modules is missing: run `npm ci --prefix web` (scripts/setup.sh does) and "
+                  "re-run cmake; until then headcastd --http serves its API but not three.js / protobuf.js")
+endif()
+set(HEADCAST_WEB_ASSETS_OK ${HEADCAST_WEB_ASSETS_OK} PARENT_SCOPE)
+add_custom_target(headcast_web ALL DEPENDS ${web_outputs})
+
 add_executable(headcastd main.cpp)
+add_dependencies(headcastd headcast_web)
 target_link_libraries(headcastd PRIVATE headcast_service CLI11::CLI11)

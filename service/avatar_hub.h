@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include "core/avatar/avatar_version.h"
 #include "service/daemon_stats.h"
 #include "service/latest_slot.h"
@@ -35,11 +37,17 @@ struct PoseSample {
   int64_t timestamp_us = 0;
   uint64_t sequence = 0;
   std::string session_id;
+  // Only on the poses given to pose watchers (never stored in session views): the frame
+  // (shared pixels), its 68 landmarks as x, y pairs, and when its tracking began.
+  cv::Mat image;
+  std::vector<float> landmarks_px;
+  int64_t tracked_unix_us = 0;
 };
 
 struct SlotInfo {
   bool filled = false;
   double score = 0, yaw_deg = 0;
+  cv::Mat thumbnail;  // the slot's frame, 160 px wide (the kiosk page's slot pictures)
 };
 
 // A version as it goes on the wire: encoded once for every encoding, shared by everyone.

@@ -29,6 +29,7 @@
 #include "core/shape/shape_reconstructor.h"
 #include "service/avatar_texturer.h"
 #include "service/headcast_service.h"
+#include "service/http/web_server.h"
 #include "service/log.h"
 #include "service/nats/nats_publisher.h"
 #include "service/metrics_server.h"
@@ -253,6 +254,9 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
       return prometheus_text(s);
     });
   }
+  if (!config.http.empty())
+    http_ = std::make_unique<http::WebServer>(
+        http::WebServerConfig{config.http, config.tls_cert, config.tls_key, ""}, parts_->service);
   parts_->pipeline.start();
   if (config.give_up_after_s > 0)
     watchdog_ = std::thread([this, s = config.give_up_after_s] { watch_for_frames(s); });
@@ -296,6 +300,7 @@ void Daemon::watch_for_frames(double give_up_after_s) {
 }
 
 int Daemon::metrics_port() const { return metrics_ ? metrics_->port() : 0; }
+int Daemon::http_port() const { return http_ ? http_->port() : 0; }
 
 void Daemon::wait() { server_->Wait(); }
 
@@ -315,6 +320,7 @@ void Daemon::shutdown() {
   parts_->pipeline.stop();  // the live session's avatar is written before streams close
   if (parts_->publisher) parts_->publisher->stop();  // ... and published
   parts_->hub.shutdown();
+  if (http_) http_->stop();  // after the hub: browser streams have had the final state
   if (metrics_) metrics_->stop();
   server_->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(2));
   HC_LOG_INFO("stopped");

@@ -19,6 +19,9 @@ class Server;
 namespace headcast::service {
 
 class MetricsServer;
+namespace http {
+class WebServer;
+}
 
 class Daemon {
  public:
@@ -30,6 +33,7 @@ class Daemon {
 
   int port() const { return port_; }  // the bound port (useful with listen "host:0")
   int metrics_port() const;           // the --metrics port (0: none)
+  int http_port() const;              // the --http port (0: none)
   // Blocks until shutdown() is called from another thread (or a signal handler's helper).
   void wait();
   // Stops taking frames, finishes and writes the live session, then stops the server
@@ -46,6 +50,7 @@ class Daemon {
   std::unique_ptr<Parts> parts_;
   std::unique_ptr<grpc::Server> server_;
   std::unique_ptr<MetricsServer> metrics_;
+  std::unique_ptr<http::WebServer> http_;
   int port_ = 0;
   std::mutex watchdog_mutex_;
   std::condition_variable watchdog_cv_;

@@ -89,6 +89,10 @@ const std::vector<DaemonOption>& daemon_options() {
       {"reflection", "Serve gRPC server reflection (off by default)", &C::reflection},
       {"metrics", "Serve Prometheus metrics over plain HTTP at host:port (e.g. 127.0.0.1:9464)",
        &C::metrics},
+      {"http",
+       "Serve the browser pages (kiosk /, /viewer, /phone) and the API over WebSockets at "
+       "host:port (e.g. 127.0.0.1:8080); HTTPS with --tls-cert/--tls-key",
+       &C::http},
   };
   return options;
 }

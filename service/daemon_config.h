@@ -40,6 +40,7 @@ struct DaemonConfig {
   int max_push_streams_per_peer = 2;   // concurrent PushFrames streams per host
   bool reflection = false;             // gRPC server reflection (off: it lists the API to anyone)
   std::string metrics;                 // host:port of the Prometheus endpoint; empty: off
+  std::string http;                    // host:port of the browser pages (service/http/); empty: off
 
   // Merges the keys of a JSON object file over this. Throws headcast::Error naming the
   // file and the key on a missing file, bad JSON, an unknown key (listing the valid ones)

@@ -27,7 +27,7 @@ grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "headcastd
 // protocol promises (status, topology once per session, mesh, texture).
 class SubscriberStream {
  public:
-  SubscriberStream(grpc::ServerWriter<v1::AvatarUpdate>* writer, const v1::Topology& topology, wire::Encoding encoding,
+  SubscriberStream(const HeadcastService::Writer<v1::AvatarUpdate>& writer, const v1::Topology& topology, wire::Encoding encoding,
                    bool skip_texture, size_t chunk_bytes, DaemonStats& stats)
       : writer_(writer), topology_(topology), encoding_(encoding), skip_texture_(skip_texture),
         chunk_bytes_(chunk_bytes), stats_(stats), subscribed_us_(unix_us()) {}
@@ -92,12 +92,12 @@ class SubscriberStream {
     return write(u);
   }
   bool write(const v1::AvatarUpdate& u) {
-    if (!writer_->Write(u)) return false;
+    if (!writer_(u)) return false;
     ++stats_.updates_sent;
     return true;
   }
 
-  grpc::ServerWriter<v1::AvatarUpdate>* writer_;
+  const HeadcastService::Writer<v1::AvatarUpdate>& writer_;
   const v1::Topology& topology_;
   wire::Encoding encoding_;
   bool skip_texture_;
@@ -174,22 +174,35 @@ grpc::Status HeadcastService::over_peer_limit(const char* what, const std::strin
 }
 
 grpc::Status HeadcastService::authorise(const grpc::ServerContext* ctx) const {
-  if (token_.empty()) return grpc::Status::OK;
   const auto& md = ctx->client_metadata();
   auto it = md.find("authorization");
-  if (it == md.end()) return {grpc::StatusCode::UNAUTHENTICATED, "missing 'authorization: Bearer <token>' metadata"};
-  if (!same_secret(std::string(it->second.data(), it->second.size()), "Bearer " + token_))
+  if (it == md.end()) return check_token(nullptr);
+  const std::string presented(it->second.data(), it->second.size());
+  return check_token(&presented);
+}
+
+grpc::Status HeadcastService::check_token(const std::string* authorization) const {
+  if (token_.empty()) return grpc::Status::OK;
+  if (authorization == nullptr)
+    return {grpc::StatusCode::UNAUTHENTICATED, "missing 'authorization: Bearer <token>' metadata"};
+  if (!same_secret(*authorization, "Bearer " + token_))
     return {grpc::StatusCode::UNAUTHENTICATED, "wrong token"};
   return grpc::Status::OK;
 }
 
 grpc::Status HeadcastService::Subscribe(grpc::ServerContext* ctx, const v1::SubscribeRequest* req,
                                         grpc::ServerWriter<v1::AvatarUpdate>* writer) {
-  return guarded("Subscribe", ctx, [&] { return subscribe(ctx, req, writer); });
+  return guarded("Subscribe", ctx, [&] {
+    return subscribe_stream(*req, ctx->peer(), [ctx] { return ctx->IsCancelled(); },
+                            [writer](const v1::AvatarUpdate& u) { return writer->Write(u); });
+  });
 }
 
-grpc::Status HeadcastService::subscribe(grpc::ServerContext* ctx, const v1::SubscribeRequest* req,
-                                        grpc::ServerWriter<v1::AvatarUpdate>* writer) {
+grpc::Status HeadcastService::subscribe_stream(const v1::SubscribeRequest& request,
+                                               const std::string& peer_name,
+                                               const Cancelled& cancelled,
+                                               const Writer<v1::AvatarUpdate>& writer) {
+  const v1::SubscribeRequest* req = &request;
   wire::Encoding encoding = wire::Encoding::kInt16Delta;
   switch (req->encoding()) {
     case v1::POSITION_ENCODING_UNSPECIFIED: break;
@@ -202,10 +215,10 @@ grpc::Status HeadcastService::subscribe(grpc::ServerContext* ctx, const v1::Subs
   SessionPtr found;
   if (!wanted.empty())
     if (grpc::Status s = find_session(wanted, found); !s.ok()) return s;
-  const PeerSlot peer(peers_, "Subscribe", peer_host(ctx->peer()),
+  const PeerSlot peer(peers_, "Subscribe", peer_host(peer_name),
                       limits_.max_subscribers_per_peer);
   if (!peer.held())
-    return over_peer_limit("Subscribe", ctx->peer(), limits_.max_subscribers_per_peer);
+    return over_peer_limit("Subscribe", peer_name, limits_.max_subscribers_per_peer);
 
   AvatarHub::Subscriber slot = hub_.subscribe();
   struct Leave {
@@ -213,10 +226,10 @@ grpc::Status HeadcastService::subscribe(grpc::ServerContext* ctx, const v1::Subs
     const AvatarHub::Subscriber& slot;
     ~Leave() { hub.unsubscribe(slot); }
   } leave{hub_, slot};
-  HC_LOG_INFO("subscriber %s joined (%s)", ctx->peer().c_str(), wanted.empty() ? "following the kiosk" : wanted.c_str());
+  HC_LOG_INFO("subscriber %s joined (%s)", peer_name.c_str(), wanted.empty() ? "following the kiosk" : wanted.c_str());
 
   SubscriberStream stream(writer, topology_message_, encoding, req->skip_texture(), limits_.chunk_bytes, stats_);
-  while (!ctx->IsCancelled()) {
+  while (!cancelled()) {
     std::optional<SessionPtr> woke = slot->take(kWake);
     if (slot->closed()) return shutting_down();
     if (!woke) continue;
@@ -225,22 +238,28 @@ grpc::Status HeadcastService::subscribe(grpc::ServerContext* ctx, const v1::Subs
     const SessionPtr view = wanted.empty() ? *woke : hub_.find(wanted);
     if (!view) return {grpc::StatusCode::NOT_FOUND, "session '" + quote(wanted) + "' was dropped"};
     if (!stream.send(*view)) {
-      HC_LOG_INFO("subscriber %s left", ctx->peer().c_str());
+      HC_LOG_INFO("subscriber %s left", peer_name.c_str());
       return {grpc::StatusCode::CANCELLED, "client went away"};
     }
     if (!wanted.empty() && view->state != SessionState::kLive) return grpc::Status::OK;
   }
-  HC_LOG_INFO("subscriber %s cancelled", ctx->peer().c_str());
+  HC_LOG_INFO("subscriber %s cancelled", peer_name.c_str());
   return {grpc::StatusCode::CANCELLED, "cancelled"};
 }
 
 grpc::Status HeadcastService::GetAvatar(grpc::ServerContext* ctx, const v1::GetAvatarRequest* req,
                                         grpc::ServerWriter<v1::AvatarChunk>* writer) {
-  return guarded("GetAvatar", ctx, [&] { return get_avatar(ctx, req, writer); });
+  return guarded("GetAvatar", ctx, [&] {
+    return get_avatar_stream(*req, ctx->peer(), [ctx] { return ctx->IsCancelled(); },
+                             [writer](const v1::AvatarChunk& c) { return writer->Write(c); });
+  });
 }
 
-grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::GetAvatarRequest* req,
-                                         grpc::ServerWriter<v1::AvatarChunk>* writer) {
+grpc::Status HeadcastService::get_avatar_stream(const v1::GetAvatarRequest& request,
+                                                const std::string& peer_name,
+                                                const Cancelled& cancelled,
+                                                const Writer<v1::AvatarChunk>& writer) {
+  const v1::GetAvatarRequest* req = &request;
   SessionPtr view;
   if (req->session_id().empty()) {
     for (const SessionPtr& s : hub_.sessions())
@@ -249,9 +268,9 @@ grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::Get
     return s;
   }
   if (!view || !view->version) return {grpc::StatusCode::NOT_FOUND, "no avatar yet"};
-  const PeerSlot peer(peers_, "GetAvatar", peer_host(ctx->peer()), limits_.max_get_avatar_per_peer);
+  const PeerSlot peer(peers_, "GetAvatar", peer_host(peer_name), limits_.max_get_avatar_per_peer);
   if (!peer.held())
-    return over_peer_limit("GetAvatar", ctx->peer(), limits_.max_get_avatar_per_peer);
+    return over_peer_limit("GetAvatar", peer_name, limits_.max_get_avatar_per_peer);
   // The last of a burst of calls hands the chunk buffers back to the system: glibc keeps
   // freed memory in its arenas otherwise, and resident memory would stay raised.
   ++get_avatar_active_;
@@ -270,7 +289,7 @@ grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::Get
     c.set_total_size(total);
     c.set_offset(off);
     c.set_data(std::move(data));
-    return writer->Write(c);
+    return writer(c);
   };
   // A finished session's avatar is streamed from its file, one chunk in memory at a time;
   // a live one from the version's GLB, encoded once and shared by every call.
@@ -280,7 +299,7 @@ grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::Get
       const uint64_t total = static_cast<uint64_t>(in.tellg());
       in.seekg(0);
       for (uint64_t off = 0; off < total; off += limits_.chunk_bytes) {
-        if (ctx->IsCancelled())
+        if (cancelled())
           return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
         std::string data(std::min<uint64_t>(limits_.chunk_bytes, total - off), '\0');
         if (!in.read(data.data(), static_cast<std::streamsize>(data.size())))
@@ -294,7 +313,7 @@ grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::Get
   }
   const auto glb = view->version->glb(model_);
   for (size_t off = 0; off < glb->size(); off += limits_.chunk_bytes) {
-    if (ctx->IsCancelled()) return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
+    if (cancelled()) return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
     const size_t n = std::min(limits_.chunk_bytes, glb->size() - off);
     if (!chunk(glb->size(), off, std::string(reinterpret_cast<const char*>(glb->data()) + off, n)))
       return {grpc::StatusCode::CANCELLED, "client went away"};
@@ -304,23 +323,28 @@ grpc::Status HeadcastService::get_avatar(grpc::ServerContext* ctx, const v1::Get
 
 grpc::Status HeadcastService::PushFrames(grpc::ServerContext* ctx,
                                          grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream) {
-  return guarded("PushFrames", ctx, [&] { return push_frames(ctx, stream); });
+  return guarded("PushFrames", ctx, [&] {
+    return push_frames_stream(
+        ctx->peer(), [stream](v1::PushedFrame& f) { return stream->Read(&f); },
+        [stream](const v1::FrameAck& a) { return stream->Write(a); });
+  });
 }
 
-grpc::Status HeadcastService::push_frames(
-    grpc::ServerContext* ctx, grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream) {
-  const PeerSlot peer(peers_, "PushFrames", peer_host(ctx->peer()),
+grpc::Status HeadcastService::push_frames_stream(const std::string& peer_name,
+                                                 const Reader<v1::PushedFrame>& read,
+                                                 const Writer<v1::FrameAck>& write) {
+  const PeerSlot peer(peers_, "PushFrames", peer_host(peer_name),
                       limits_.max_push_streams_per_peer);
   if (!peer.held())
-    return over_peer_limit("PushFrames", ctx->peer(), limits_.max_push_streams_per_peer);
-  HC_LOG_INFO("phone %s started pushing frames", ctx->peer().c_str());
+    return over_peer_limit("PushFrames", peer_name, limits_.max_push_streams_per_peer);
+  HC_LOG_INFO("phone %s started pushing frames", peer_name.c_str());
   // The camera path's decoder (capture/frame_decode.h): header first, pixel limit before
   // allocation, truncated data refused; its refusals are counted per reason here.
   PushFrameFilter filter({limits_.max_push_frame_bytes, limits_.max_push_fps, limits_.push_decode},
                          &stats_.push_refusals);
   v1::PushedFrame frame;
   uint64_t accepted = 0, rejected = 0;
-  while (stream->Read(&frame)) {
+  while (read(frame)) {
     v1::FrameAck ack;
     ack.set_sequence(frame.sequence());
     try {
@@ -333,9 +357,9 @@ grpc::Status HeadcastService::push_frames(
     }
     if (ack.code() == grpc::StatusCode::OK) ++accepted, ++stats_.frames_pushed;
     else ++rejected, ++stats_.frames_rejected;
-    if (!stream->Write(ack)) break;
+    if (!write(ack)) break;
   }
-  HC_LOG_INFO("phone %s stopped pushing (%llu frames accepted, %llu refused)", ctx->peer().c_str(),
+  HC_LOG_INFO("phone %s stopped pushing (%llu frames accepted, %llu refused)", peer_name.c_str(),
               static_cast<unsigned long long>(accepted), static_cast<unsigned long long>(rejected));
   return grpc::Status::OK;
 }
@@ -362,26 +386,34 @@ void HeadcastService::push_one(const v1::PushedFrame& frame, PushFrameFilter& fi
 grpc::Status HeadcastService::WatchPose(grpc::ServerContext* ctx, const v1::WatchPoseRequest*,
                                         grpc::ServerWriter<v1::Pose>* writer) {
   return guarded("WatchPose", ctx, [&]() -> grpc::Status {
-    const PeerSlot peer(peers_, "WatchPose", peer_host(ctx->peer()),
-                        limits_.max_subscribers_per_peer);
-    if (!peer.held())
-      return over_peer_limit("WatchPose", ctx->peer(), limits_.max_subscribers_per_peer);
-    AvatarHub::PoseWatcher slot = hub_.watch_pose();
-    struct Leave {
-      AvatarHub& hub;
-      const AvatarHub::PoseWatcher& slot;
-      ~Leave() { hub.unwatch_pose(slot); }
-    } leave{hub_, slot};
-    while (!ctx->IsCancelled()) {
-      std::optional<PoseSample> p = slot->take(kWake);
-      if (slot->closed()) return shutting_down();
-      if (!p) continue;
-      v1::Pose msg;
-      fill_pose(*p, &msg);
-      if (!writer->Write(msg)) return {grpc::StatusCode::CANCELLED, "client went away"};
-    }
-    return {grpc::StatusCode::CANCELLED, "cancelled"};
+    return watch_pose_stream(ctx->peer(), [ctx] { return ctx->IsCancelled(); },
+                             [writer](const PoseSample& p) {
+                               v1::Pose msg;
+                               fill_pose(p, &msg);
+                               return writer->Write(msg);
+                             });
   });
+}
+
+grpc::Status HeadcastService::watch_pose_stream(const std::string& peer_name,
+                                                const Cancelled& cancelled,
+                                                const Writer<PoseSample>& writer) {
+  const PeerSlot peer(peers_, "WatchPose", peer_host(peer_name), limits_.max_subscribers_per_peer);
+  if (!peer.held())
+    return over_peer_limit("WatchPose", peer_name, limits_.max_subscribers_per_peer);
+  AvatarHub::PoseWatcher slot = hub_.watch_pose();
+  struct Leave {
+    AvatarHub& hub;
+    const AvatarHub::PoseWatcher& slot;
+    ~Leave() { hub.unwatch_pose(slot); }
+  } leave{hub_, slot};
+  while (!cancelled()) {
+    std::optional<PoseSample> p = slot->take(kWake);
+    if (slot->closed()) return shutting_down();
+    if (!p) continue;
+    if (!writer(*p)) return {grpc::StatusCode::CANCELLED, "client went away"};
+  }
+  return {grpc::StatusCode::CANCELLED, "cancelled"};
 }
 
 grpc::Status HeadcastService::ListSessions(grpc::ServerContext* ctx, const v1::ListSessionsRequest*,

@@ -4,6 +4,7 @@
 // subscriber write at its own pace (see AvatarHub). Modelled on gRPC's route_guide.
 #include <array>
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -47,6 +48,33 @@ class HeadcastService final : public v1::Headcast::Service {
                                v1::SessionInfo* resp) override;
   grpc::Status GetStats(grpc::ServerContext* ctx, const v1::GetStatsRequest* req, v1::Stats* resp) override;
 
+  // The streaming calls without gRPC around them, so that the browser transport
+  // (service/http/, a WebSocket per call) runs the very same code: the same checks,
+  // per-peer limits, hub slots and counters. `peer` is named as gRPC names peers
+  // ("ipv4:127.0.0.1:5555"), `cancelled` is polled while waiting, and a Writer returns
+  // false once the client has gone; a Reader false at the end of the client's stream.
+  using Cancelled = std::function<bool()>;
+  template <typename M>
+  using Writer = std::function<bool(const M&)>;
+  template <typename M>
+  using Reader = std::function<bool(M&)>;
+  // The token check of every call: `authorization` is the presented header value
+  // ("Bearer <token>"), null when none came.
+  grpc::Status check_token(const std::string* authorization) const;
+  grpc::Status subscribe_stream(const v1::SubscribeRequest& req, const std::string& peer,
+                                const Cancelled& cancelled, const Writer<v1::AvatarUpdate>& write);
+  grpc::Status get_avatar_stream(const v1::GetAvatarRequest& req, const std::string& peer,
+                                 const Cancelled& cancelled, const Writer<v1::AvatarChunk>& write);
+  grpc::Status push_frames_stream(const std::string& peer, const Reader<v1::PushedFrame>& read,
+                                  const Writer<v1::FrameAck>& write);
+  // Poses as the hub has them (with the frame, for the kiosk page's camera view).
+  grpc::Status watch_pose_stream(const std::string& peer, const Cancelled& cancelled,
+                                 const Writer<PoseSample>& write);
+  // Where the browser transport reports what its handlers throw (the same counter).
+  ErrorBoundary& error_boundary() { return boundary_; }
+  // A finished or live session by id, or (empty id) the newest one; null if unknown.
+  SessionPtr session(const std::string& id) const { return id.empty() ? hub_.latest() : hub_.find(id); }
+
  private:
   grpc::Status authorise(const grpc::ServerContext* ctx) const;
   // Every handler's boundary: the deadline, then `body`; whatever it throws becomes
@@ -56,12 +84,6 @@ class HeadcastService final : public v1::Headcast::Service {
   // Finds a session by a client's id: NOT_FOUND / INVALID_ARGUMENT quoting at most 64 characters.
   grpc::Status find_session(const std::string& id, SessionPtr& out);
   grpc::Status over_peer_limit(const char* what, const std::string& peer, int limit);
-  grpc::Status subscribe(grpc::ServerContext* ctx, const v1::SubscribeRequest* req,
-                         grpc::ServerWriter<v1::AvatarUpdate>* writer);
-  grpc::Status get_avatar(grpc::ServerContext* ctx, const v1::GetAvatarRequest* req,
-                          grpc::ServerWriter<v1::AvatarChunk>* writer);
-  grpc::Status push_frames(grpc::ServerContext* ctx,
-                           grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream);
   void push_one(const v1::PushedFrame& frame, PushFrameFilter& filter, v1::FrameAck& ack);
 
   const FaceModel& model_;

@@ -1,5 +1,9 @@
 #include "service/pipeline.h"
 
+#include <opencv2/imgproc.hpp>
+
+#include "service/guidance.h"
+
 #include <cstdio>
 #include <ctime>
 
@@ -35,10 +39,17 @@ std::string make_session_id(uint64_t counter) {
 
 // What a person in front of the kiosk should do next.
 std::string guidance(const AvatarSlots& slots) {
-  if (!slots.best[0]) return "look straight at the camera";
-  if (!slots.best[1]) return "turn your head slowly to your right";
-  if (!slots.best[2]) return "turn your head slowly to your left";
-  return "all views captured; refining";
+  return guidance_for({bool(slots.best[0]), bool(slots.best[1]), bool(slots.best[2])}, false).text;
+}
+
+// The kiosk page's slot picture (service/http/): small, so that the 33 session views kept
+// hold kilobytes, not full frames.
+cv::Mat slot_thumbnail(const cv::Mat& image) {
+  if (image.empty()) return {};
+  cv::Mat small;
+  const double s = 160.0 / image.cols;
+  cv::resize(image, small, cv::Size(), s, s, cv::INTER_AREA);
+  return small;
 }
 
 }  // namespace
@@ -175,6 +186,9 @@ void Pipeline::tracking_loop() {
 }
 
 void Pipeline::track_frame(const capture::Frame& f, Clock::time_point now) {
+  const int64_t tracked_unix_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                                      std::chrono::system_clock::now().time_since_epoch())
+                                      .count();
   TrackedFace face;
   try {
     face = tracker_.track(f.bgr, f.timestamp_us, f.sequence);
@@ -189,6 +203,12 @@ void Pipeline::track_frame(const capture::Frame& f, Clock::time_point now) {
     handle_frame_locked(f, face, now);
     pose = last_pose_;
   }
+  // For the browser kiosk (service/http/): the frame (shared, not copied: capture cloned
+  // it) and its landmarks travel with the published pose only, never into session views.
+  pose.image = f.bgr;
+  pose.tracked_unix_us = tracked_unix_us;
+  if (face.found)
+    for (const cv::Point2f& p : face.landmarks.points) pose.landmarks_px.insert(pose.landmarks_px.end(), {p.x, p.y});
   hub_.publish_pose(pose);
 }
 
@@ -251,7 +271,12 @@ void Pipeline::handle_frame_locked(const capture::Frame& frame, const TrackedFac
   const PoseSample pose = last_pose_;
   update_view(live_id_, [&](SessionView& v) {
     for (int s = 0; s < kNumAvatarSlots; ++s)
-      if (slots.best[s]) v.slots[s] = {true, slots.best[s]->score, slots.best[s]->pose.yaw_deg};
+      if (slots.best[s]) {
+        v.slots[s].filled = true;
+        v.slots[s].score = slots.best[s]->score;
+        v.slots[s].yaw_deg = slots.best[s]->pose.yaw_deg;
+        v.slots[s].thumbnail = slot_thumbnail(slots.best[s]->image);
+      }
     v.pose = pose;
     v.message = guidance(slots);
     for (const uint64_t seq : entered) v.slot_frame_sequences.push_back(seq);

@@ -1,5 +1,7 @@
 #include "service/session_messages.h"
 
+#include "service/guidance.h"
+
 namespace headcast::service {
 
 void fill_pose(const PoseSample& p, v1::Pose* out) {
@@ -11,6 +13,12 @@ void fill_pose(const PoseSample& p, v1::Pose* out) {
   out->set_timestamp_us(p.timestamp_us);
   out->set_sequence(p.sequence);
   out->set_session_id(p.session_id);
+  out->mutable_landmarks_px()->Add(p.landmarks_px.begin(), p.landmarks_px.end());
+  if (!p.image.empty()) {
+    out->set_frame_width(static_cast<uint32_t>(p.image.cols));
+    out->set_frame_height(static_cast<uint32_t>(p.image.rows));
+  }
+  out->set_tracked_unix_us(p.tracked_unix_us);
 }
 
 void fill_status(const SessionView& s, v1::SessionStatus* out) {
@@ -29,6 +37,10 @@ void fill_status(const SessionView& s, v1::SessionStatus* out) {
   }
   fill_pose(s.pose, out->mutable_pose());
   out->set_message(s.message);
+  const Guidance g = guidance_for({s.slots[0].filled, s.slots[1].filled, s.slots[2].filled},
+                                  s.state == SessionState::kFinished);
+  out->set_guidance_arrow(static_cast<v1::GuidanceArrow>(g.arrow));
+  out->set_guidance(g.text);
 }
 
 void fill_info(const SessionView& s, v1::SessionInfo* out) {

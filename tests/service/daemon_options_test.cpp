@@ -36,7 +36,8 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
                                           "max-get-avatar-per-peer",
                                           "max-push-streams-per-peer",
                                           "reflection",
-                                          "metrics"};
+                                          "metrics",
+                                          "http"};
   ASSERT_EQ(daemon_options().size(), flags.size());
   for (size_t i = 0; i < flags.size(); ++i) {
     EXPECT_EQ(daemon_options()[i].flag, flags[i]);
