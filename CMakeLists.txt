@@ -95,3 +95,8 @@ target_link_libraries(make_ict_correspondence PRIVATE headcast_eval)
 # true pose) out of the sample video (see the tool's header).
 add_executable(cut_side_stills tools/cut_side_stills.cpp)
 target_link_libraries(cut_side_stills PRIVATE headcast_core)
+
+# The phone page's browser test films the bundled sample through Chromium's fake camera,
+# which reads Y4M (tests/web/).
+add_executable(make_fake_camera tools/make_fake_camera.cpp)
+target_link_libraries(make_fake_camera PRIVATE headcast_core)

@@ -267,6 +267,10 @@ void WebServer::handle(Connection& c, const HttpRequest& req) {
 }
 
 void WebServer::serve_file(Connection& c, const HttpRequest& req) {
+  if (req.path == "/favicon.ico") {  // browsers ask; there is none
+    respond(c, 204, "image/x-icon", "");
+    return;
+  }
   std::string rel;
   if (req.path == "/" || req.path == "/kiosk") rel = "kiosk.html";
   else if (req.path == "/viewer") rel = "viewer.html";

@@ -1,0 +1,86 @@
+// The kiosk page and the viewer in headless Chromium against headcastd on the bundled
+// sample (a rendered head turning +-40 degrees): the camera shows with its landmarks, the
+// three slot pictures fill, the avatar canvas shows a head, a new mesh version changes the
+// rendered vertices, the GLB is offered at the session's end; a viewer that joins late gets
+// the current avatar at once and follows the session to its end.
+// Usage: node kiosk_viewer_test.mjs HEADCASTD   (HEADCAST_SCREENSHOTS=DIR: page pictures;
+// HEADCAST_WEB_METRICS=FILE: the latencies measured, as JSON)
+import { loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, summary } from './harness.mjs';
+import fs from 'node:fs';
+import path from 'node:path';
+
+const puppeteer = loadPuppeteer();
+const headcastd = process.argv[2];
+const shots = process.env.HEADCAST_SCREENSHOTS;
+// Chromium draws WebGL in software here (SwiftShader, 2 shared cores): the turning head is
+// redrawn 4 times a second, so that the daemon keeps its CPU; new versions draw at once.
+const renderFps = 4;
+let daemon, browser;
+try {
+  daemon = await startDaemon(headcastd, ['--texture-size', '256']);
+  browser = await launch(puppeteer);
+  const kiosk = await browser.newPage();
+  logPageErrors(kiosk, 'kiosk');
+  await kiosk.setViewport({ width: 1280, height: 720 });
+  await kiosk.goto(`${daemon.url}/?render_fps=${renderFps}`);
+
+  await waitFor(kiosk, 'the camera shows frames with landmarks', () => window.__hc.camera && window.__hc.camera.landmarkFrames >= 5);
+  const lit = await kiosk.evaluate(() => {
+    const c = document.getElementById('camera');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i] + d[i + 1] + d[i + 2] > 60) ++n;
+    return n / (c.width * c.height);
+  });
+  check(lit > 0.05, `the camera canvas shows a picture (${(100 * lit).toFixed(1)} % lit pixels)`);
+
+  const first = await waitFor(kiosk, 'a first mesh version is rendered', () => window.__hc.view.state.renderedMeshVersion >= 1 && window.__hc.view.state);
+  const session = first.session, v1 = first.renderedMeshVersion;
+  const coverage = await kiosk.evaluate(() => window.__hc.view.centreCoverage());
+  check(coverage > 0.5, `the avatar canvas shows a head in its centre (${(100 * coverage).toFixed(0)} % of the centre differs from the background)`);
+  const baseHash = await kiosk.evaluate(() => { const b = window.__hc.view.base; let h = 0; for (let i = 0; i < b.length; i += 97) h = (h * 31 + Math.round(b[i] * 1e5)) | 0; return h; });
+  check(first.vertexHash !== baseHash, 'the rendered vertices are the version\'s, not the neutral base head');
+
+  // The viewer joins late (pinned to this session): the current avatar at once, then
+  // every update to the session's end.
+  const viewer = await browser.newPage();
+  logPageErrors(viewer, 'viewer');
+  await viewer.setViewport({ width: 640, height: 480 });
+  await viewer.goto(`${daemon.url}/viewer?session=${encodeURIComponent(session)}&render_fps=${renderFps}`);
+  const joined = await waitFor(viewer, 'the late viewer shows the current avatar', () => window.__hc.view && window.__hc.view.state.renderedMeshVersion >= 1 && window.__hc.view.state);
+  check(joined.session === session && joined.renderedMeshVersion >= v1, `the late viewer starts at the current version (${joined.renderedMeshVersion} >= ${v1})`);
+
+  const next = await waitFor(viewer, 'a newer mesh version is rendered', (v) => window.__hc.view.state.renderedMeshVersion > v && window.__hc.view.state, joined.renderedMeshVersion);
+  check(next.vertexHash !== joined.vertexHash, `mesh version ${next.renderedMeshVersion} changed the rendered vertices of version ${joined.renderedMeshVersion}`);
+
+  const filledIn = await waitFor(kiosk, 'the three slot pictures fill', () => window.__hc.slotsFilledIn && window.__hc.slotsFilledIn[0], undefined, 60000);
+  const slotsLoaded = await kiosk.evaluate(() => [0, 1, 2].map((i) => document.querySelector(`#slot-${i} img`).naturalWidth));
+  check(slotsLoaded.every((w) => w === 160), `the slot pictures of session ${filledIn} are the daemon's 160 px slot frames (${slotsLoaded})`);
+  if (shots) { fs.mkdirSync(shots, { recursive: true }); await kiosk.screenshot({ path: path.join(shots, 'kiosk.png') }); }
+
+  const ended = await waitFor(viewer, 'the viewer follows the session to its end', () => window.__hc.ended && window.__hc.ended, undefined, 60000);
+  check(ended.code === 1000, `the viewer's stream ended OK after the session (${ended.text})`);
+  const final = await viewer.evaluate(() => ({ state: window.__hc.status.state, mesh: window.__hc.status.mesh_version, shown: window.__hc.view.state.renderedMeshVersion }));
+  check(final.state === 2 && final.shown === final.mesh, `the viewer shows the finished session's final mesh (v${final.shown} of v${final.mesh})`);
+  if (shots) await viewer.screenshot({ path: path.join(shots, 'viewer.png') });
+
+  const ready = await waitFor(kiosk, 'the kiosk offers the finished avatar', (id) => (window.__hc.readyHistory || []).find((r) => r.session === id), session, 30000);
+  check(ready.bytes > 100000, `"your avatar is ready" offered ${ready.bytes} bytes for session ${session}`);
+  if (shots) await kiosk.screenshot({ path: path.join(shots, 'kiosk-ready.png') });
+  const magic = await kiosk.evaluate(async () => {
+    const a = document.getElementById('download');
+    if (!a.href) return '';
+    const b = await (await fetch(a.href)).arrayBuffer();
+    return String.fromCharCode(...new Uint8Array(b, 0, 4));
+  });
+  check(magic === 'glTF', `the download is a GLB (magic '${magic}')`);
+
+  const k = await kiosk.evaluate(() => window.__hc.latency);
+  const v = await viewer.evaluate(() => window.__hc.latency);
+  const metrics = { camera_to_kiosk: summary(k.camera_ms), mesh_ready_to_rendered_kiosk: summary(k.mesh_ms), mesh_ready_to_rendered_viewer: summary(v.mesh_ms) };
+  console.log(`measured: ${JSON.stringify(metrics)}`);
+  if (process.env.HEADCAST_WEB_METRICS) fs.writeFileSync(process.env.HEADCAST_WEB_METRICS, JSON.stringify(metrics, null, 2));
+} finally {
+  if (browser) await browser.close();
+  await stopDaemon(daemon);
+}

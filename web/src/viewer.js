@@ -1,0 +1,42 @@
+// The viewer `/viewer?session=ID` (no session: follow the kiosk): the avatar as a remote
+// client embeds it. It joins late and gets the current state, follows every update, and
+// with a headset browser enters VR (three.js VRButton).
+import { VRButton } from '/assets/VRButton.js';
+import { proto, call, decode, closeReason, ensureToken, showError } from './headcast.js';
+import { AvatarView } from './avatar_view.js';
+import { subscribeAvatar } from './avatar_stream.js';
+
+const session = new URLSearchParams(location.search).get('session') || '';
+const renderFps = Number(new URLSearchParams(location.search).get('render_fps') || 30);
+const view = new AvatarView(document.getElementById('avatar'), { spin: 0, xr: true, renderFps });
+window.__hc.view = view;
+document.body.appendChild(VRButton.createButton(view.renderer));
+let current = '';
+
+async function start() {
+  const P = await proto();
+  await subscribeAvatar(view, {
+    session,
+    onStatus: (s, id) => {
+      current = id;
+      window.__hc.status = s;
+      const state = { 1: 'live', 2: 'finished', 3: 'discarded' }[s.state] || '';
+      document.getElementById('status').textContent = `session ${id} (${state}) · mesh v${s.mesh_version} · texture v${s.texture_version}`;
+    },
+    onEnd: (text, ev) => {
+      window.__hc.ended = { code: ev.code, text };
+      if (ev.code === 1000) document.getElementById('status').textContent += ' · the session has ended';
+      else showError(text);
+    },
+    onError: showError,
+  });
+  // Live expression: the weights of every tracked frame of this session (latest-wins).
+  call('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
+    onMessage: (data) => {
+      const pose = decode(P.Pose, data);
+      if (pose.session_id === current) view.setExpression(pose.expression_weights);
+    },
+  });
+}
+
+ensureToken(start).catch((e) => showError(`cannot reach headcastd: ${e.message}`));
