@@ -97,3 +97,27 @@ if(TARGET headcast_relay)
     add_dependencies(fleet_tests headcast headcastd)
   endif()
 endif()
+
+# The browser pages (tests/web/): headless Chromium driven by puppeteer-core from
+# web/node_modules against headcastd --http; they skip (exit 77) where Chromium or the npm
+# packages are missing. Labelled `web`; together they take about a minute on 2 idle cores.
+find_program(HEADCAST_NODE node)
+if(HEADCAST_NODE AND TARGET headcastd)
+  add_test(NAME web_positions_decoder COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/positions_test.mjs)
+  add_test(NAME web_kiosk_viewer_token
+           COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/kiosk_viewer_test.mjs
+                   $<TARGET_FILE:headcastd> ${PROJECT_BINARY_DIR}/web_test/kiosk)
+  set(fake_camera ${PROJECT_BINARY_DIR}/web_test/head_turn.y4m)
+  add_custom_command(OUTPUT ${fake_camera}
+                     COMMAND make_fake_camera ${HEADCAST_DATA_DIR}/samples/head_turn.avi ${fake_camera}
+                     DEPENDS make_fake_camera ${HEADCAST_DATA_DIR}/samples/head_turn.avi)
+  add_custom_target(headcast_web_fake_camera ALL DEPENDS ${fake_camera})
+  add_test(NAME web_phone
+           COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/phone_test.mjs
+                   $<TARGET_FILE:headcastd> ${fake_camera} ${PROJECT_BINARY_DIR}/web_test/tls)
+  set_tests_properties(web_positions_decoder web_kiosk_viewer_token web_phone PROPERTIES
+                       LABELS web SKIP_RETURN_CODE 77 TIMEOUT 180
+                       ENVIRONMENT "HEADCAST_DATA_DIR=${HEADCAST_DATA_DIR}")
+  # Two browser tests at once on 2 cores would starve each other's daemon.
+  set_tests_properties(web_kiosk_viewer_token web_phone PROPERTIES RESOURCE_LOCK headcast_browser)
+endif()

@@ -55,6 +55,7 @@ export async function launch(puppeteer, extraArgs = []) {
   return puppeteer.launch({
     executablePath: chromium,
     headless: true,
+    protocolTimeout: 90000,
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
            '--disable-dev-shm-usage', '--autoplay-policy=no-user-gesture-required', ...extraArgs],
   });

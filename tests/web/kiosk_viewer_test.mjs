@@ -3,26 +3,56 @@
 // three slot pictures fill, the avatar canvas shows a head, a new mesh version changes the
 // rendered vertices, the GLB is offered at the session's end; a viewer that joins late gets
 // the current avatar at once and follows the session to its end.
-// Usage: node kiosk_viewer_test.mjs HEADCASTD   (HEADCAST_SCREENSHOTS=DIR: page pictures;
+// The daemon runs with --token-file (one daemon for all, to keep the test short): the
+// pages ask for the token and no data flows without it; a wrong one shows the daemon's
+// "wrong token" and nothing arrives; the right one, typed into the form, lets it all through
+// (so the check is not simply always refusing). The plain GET calls answer 401 likewise.
+// Usage: node kiosk_viewer_test.mjs HEADCASTD WORK_DIR  (HEADCAST_SCREENSHOTS=DIR: page pictures;
 // HEADCAST_WEB_METRICS=FILE: the latencies measured, as JSON)
 import { loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, summary } from './harness.mjs';
 import fs from 'node:fs';
 import path from 'node:path';
 
 const puppeteer = loadPuppeteer();
-const headcastd = process.argv[2];
+const [headcastd, work] = process.argv.slice(2);
+fs.mkdirSync(work, { recursive: true });
+const tokenFile = path.join(work, 'token');
+const token = 'the-right-token';
+fs.writeFileSync(tokenFile, `${token}\n`);
 const shots = process.env.HEADCAST_SCREENSHOTS;
 // Chromium draws WebGL in software here (SwiftShader, 2 shared cores): the turning head is
 // redrawn 4 times a second, so that the daemon keeps its CPU; new versions draw at once.
 const renderFps = 4;
 let daemon, browser;
 try {
-  daemon = await startDaemon(headcastd, ['--texture-size', '256']);
+  daemon = await startDaemon(headcastd, ['--texture-size', '256', '--token-file', tokenFile]);
   browser = await launch(puppeteer);
+
+  // A wrong token: the daemon's reason, and no update.
+  const wrong = await browser.newPage();
+  logPageErrors(wrong, 'wrong token');
+  await wrong.evaluateOnNewDocument(() => sessionStorage.setItem('headcast.token', 'a-wrong-token'));
+  await wrong.goto(`${daemon.url}/viewer`);
+  const error = await waitFor(wrong, 'a wrong token shows an error', () => !document.getElementById('error').hidden && document.getElementById('error').textContent);
+  check(/wrong token/.test(error), `a wrong token says so: "${error}"`);
+  const received = await wrong.evaluate(() => ({ updates: window.__hc.updates || 0, mesh: window.__hc.view.state.meshVersion }));
+  check(received.updates === 0 && received.mesh === 0, 'with a wrong token no avatar update arrives');
+  await wrong.close();
+  const glb = await fetch(`${daemon.url}/api/avatar.glb`);
+  check(glb.status === 401 && /missing/.test(await glb.text()), 'GET /api/avatar.glb without a token is 401');
+  const bad = await fetch(`${daemon.url}/api/slot.jpg?session=x&slot=0`, { headers: { Authorization: 'Bearer nope' } });
+  check(bad.status === 401 && /wrong token/.test(await bad.text()), 'GET /api/slot.jpg with a wrong token is 401');
+
+  // No token: the kiosk asks for it and receives nothing; then the right one is typed in.
   const kiosk = await browser.newPage();
   logPageErrors(kiosk, 'kiosk');
   await kiosk.setViewport({ width: 1280, height: 720 });
   await kiosk.goto(`${daemon.url}/?render_fps=${renderFps}`);
+  await waitFor(kiosk, 'the kiosk asks for the token', () => !document.getElementById('token-form').hidden);
+  const nothing = await kiosk.evaluate(() => ({ frames: window.__hc.camera.frames, updates: window.__hc.updates || 0 }));
+  check(nothing.frames === 0 && nothing.updates === 0, 'without a token the kiosk asks for it and receives nothing');
+  await kiosk.type('#token-input', token);
+  await kiosk.click('#token-form button');
 
   await waitFor(kiosk, 'the camera shows frames with landmarks', () => window.__hc.camera && window.__hc.camera.landmarkFrames >= 5);
   const lit = await kiosk.evaluate(() => {
@@ -46,12 +76,19 @@ try {
   const viewer = await browser.newPage();
   logPageErrors(viewer, 'viewer');
   await viewer.setViewport({ width: 640, height: 480 });
+  await viewer.evaluateOnNewDocument((t) => sessionStorage.setItem('headcast.token', t), token);
   await viewer.goto(`${daemon.url}/viewer?session=${encodeURIComponent(session)}&render_fps=${renderFps}`);
   const joined = await waitFor(viewer, 'the late viewer shows the current avatar', () => window.__hc.view && window.__hc.view.state.renderedMeshVersion >= 1 && window.__hc.view.state);
   check(joined.session === session && joined.renderedMeshVersion >= v1, `the late viewer starts at the current version (${joined.renderedMeshVersion} >= ${v1})`);
 
-  const next = await waitFor(viewer, 'a newer mesh version is rendered', (v) => window.__hc.view.state.renderedMeshVersion > v && window.__hc.view.state, joined.renderedMeshVersion);
-  check(next.vertexHash !== joined.vertexHash, `mesh version ${next.renderedMeshVersion} changed the rendered vertices of version ${joined.renderedMeshVersion}`);
+  // Two versions of one session drawn one after the other on the kiosk (which follows the
+  // kiosk through its sessions): the second changed the vertices drawn.
+  const pair = await waitFor(kiosk, 'a newer mesh version of a session is rendered', () => {
+    const h = window.__hc.renderedHistory || [];
+    for (let i = 1; i < h.length; ++i) if (h[i].session === h[i - 1].session && h[i].version > h[i - 1].version) return [h[i - 1], h[i]];
+    return null;
+  }, undefined, 90000);
+  check(pair[1].hash !== pair[0].hash, `mesh version ${pair[1].version} changed the rendered vertices of version ${pair[0].version}`);
 
   const filledIn = await waitFor(kiosk, 'the three slot pictures fill', () => window.__hc.slotsFilledIn && window.__hc.slotsFilledIn[0], undefined, 60000);
   const slotsLoaded = await kiosk.evaluate(() => [0, 1, 2].map((i) => document.querySelector(`#slot-${i} img`).naturalWidth));
