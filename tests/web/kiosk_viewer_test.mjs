@@ -10,6 +10,7 @@
 // Usage: node kiosk_viewer_test.mjs HEADCASTD WORK_DIR  (HEADCAST_SCREENSHOTS=DIR: page pictures;
 // HEADCAST_WEB_METRICS=FILE: the latencies measured, as JSON)
 import { loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, summary } from './harness.mjs';
+import { checkMorphTargets } from './morph_check.mjs';
 import fs from 'node:fs';
 import path from 'node:path';
 
@@ -27,6 +28,7 @@ let daemon, browser;
 try {
   daemon = await startDaemon(headcastd, ['--texture-size', '256', '--token-file', tokenFile]);
   browser = await launch(puppeteer);
+  await checkMorphTargets(browser, daemon.url);
 
   // A wrong token: the daemon's reason, and no update.
   const wrong = await browser.newPage();

@@ -80,9 +80,10 @@ export class AvatarView {
     this.pivot.add(this.mesh);
     this.applyPositions(base);  // the neutral head until the first version
     this.state.meshVersion = 0;
-    // Frame the head: the camera looks down -z at the base head's centre.
-    g.computeBoundingSphere();
-    const s = g.boundingSphere;
+    // Frame the head: the camera looks down -z at the base head's centre (three.js's own
+    // bounding sphere would include every morph target's full extent).
+    const s = new THREE.Sphere();
+    s.setFromPoints(Array.from({ length: t.num_positions }, (_, i) => new THREE.Vector3(base[3 * i], base[3 * i + 1], base[3 * i + 2])));
     this.pivot.position.set(-s.center.x, -s.center.y, -s.center.z);
     this.camera.position.set(0, 0, s.radius / Math.sin(THREE.MathUtils.degToRad(15)) * 1.1);
     this.camera.lookAt(0, 0, 0);
