@@ -31,8 +31,8 @@
 #include "service/headcast_service.h"
 #include "service/http/web_server.h"
 #include "service/log.h"
-#include "service/nats/nats_publisher.h"
 #include "service/metrics_server.h"
+#include "service/nats/nats_publisher.h"
 #include "service/stats_report.h"
 
 namespace headcast::service {

@@ -7,7 +7,13 @@
 
 namespace headcast::service {
 
-enum class GuidanceArrow { kLookAtCamera = 1, kTurnLeft = 2, kTurnRight = 3, kHoldStill = 4, kDone = 5 };
+enum class GuidanceArrow {
+  kLookAtCamera = 1,
+  kTurnLeft = 2,
+  kTurnRight = 3,
+  kHoldStill = 4,
+  kDone = 5
+};
 
 struct Guidance {
   GuidanceArrow arrow;

@@ -27,10 +27,16 @@ grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "headcastd
 // protocol promises (status, topology once per session, mesh, texture).
 class SubscriberStream {
  public:
-  SubscriberStream(const HeadcastService::Writer<v1::AvatarUpdate>& writer, const v1::Topology& topology, wire::Encoding encoding,
-                   bool skip_texture, size_t chunk_bytes, DaemonStats& stats)
-      : writer_(writer), topology_(topology), encoding_(encoding), skip_texture_(skip_texture),
-        chunk_bytes_(chunk_bytes), stats_(stats), subscribed_us_(unix_us()) {}
+  SubscriberStream(const HeadcastService::Writer<v1::AvatarUpdate>& writer,
+                   const v1::Topology& topology, wire::Encoding encoding, bool skip_texture,
+                   size_t chunk_bytes, DaemonStats& stats)
+      : writer_(writer),
+        topology_(topology),
+        encoding_(encoding),
+        skip_texture_(skip_texture),
+        chunk_bytes_(chunk_bytes),
+        stats_(stats),
+        subscribed_us_(unix_us()) {}
 
   // False once the client is gone.
   bool send(const SessionView& view) {
@@ -193,8 +199,9 @@ grpc::Status HeadcastService::check_token(const std::string* authorization) cons
 grpc::Status HeadcastService::Subscribe(grpc::ServerContext* ctx, const v1::SubscribeRequest* req,
                                         grpc::ServerWriter<v1::AvatarUpdate>* writer) {
   return guarded("Subscribe", ctx, [&] {
-    return subscribe_stream(*req, ctx->peer(), [ctx] { return ctx->IsCancelled(); },
-                            [writer](const v1::AvatarUpdate& u) { return writer->Write(u); });
+    return subscribe_stream(
+        *req, ctx->peer(), [ctx] { return ctx->IsCancelled(); },
+        [writer](const v1::AvatarUpdate& u) { return writer->Write(u); });
   });
 }
 
@@ -215,8 +222,7 @@ grpc::Status HeadcastService::subscribe_stream(const v1::SubscribeRequest& reque
   SessionPtr found;
   if (!wanted.empty())
     if (grpc::Status s = find_session(wanted, found); !s.ok()) return s;
-  const PeerSlot peer(peers_, "Subscribe", peer_host(peer_name),
-                      limits_.max_subscribers_per_peer);
+  const PeerSlot peer(peers_, "Subscribe", peer_host(peer_name), limits_.max_subscribers_per_peer);
   if (!peer.held())
     return over_peer_limit("Subscribe", peer_name, limits_.max_subscribers_per_peer);
 
@@ -226,7 +232,8 @@ grpc::Status HeadcastService::subscribe_stream(const v1::SubscribeRequest& reque
     const AvatarHub::Subscriber& slot;
     ~Leave() { hub.unsubscribe(slot); }
   } leave{hub_, slot};
-  HC_LOG_INFO("subscriber %s joined (%s)", peer_name.c_str(), wanted.empty() ? "following the kiosk" : wanted.c_str());
+  HC_LOG_INFO("subscriber %s joined (%s)", peer_name.c_str(),
+              wanted.empty() ? "following the kiosk" : wanted.c_str());
 
   SubscriberStream stream(writer, topology_message_, encoding, req->skip_texture(), limits_.chunk_bytes, stats_);
   while (!cancelled()) {
@@ -250,8 +257,9 @@ grpc::Status HeadcastService::subscribe_stream(const v1::SubscribeRequest& reque
 grpc::Status HeadcastService::GetAvatar(grpc::ServerContext* ctx, const v1::GetAvatarRequest* req,
                                         grpc::ServerWriter<v1::AvatarChunk>* writer) {
   return guarded("GetAvatar", ctx, [&] {
-    return get_avatar_stream(*req, ctx->peer(), [ctx] { return ctx->IsCancelled(); },
-                             [writer](const v1::AvatarChunk& c) { return writer->Write(c); });
+    return get_avatar_stream(
+        *req, ctx->peer(), [ctx] { return ctx->IsCancelled(); },
+        [writer](const v1::AvatarChunk& c) { return writer->Write(c); });
   });
 }
 
@@ -269,8 +277,7 @@ grpc::Status HeadcastService::get_avatar_stream(const v1::GetAvatarRequest& requ
   }
   if (!view || !view->version) return {grpc::StatusCode::NOT_FOUND, "no avatar yet"};
   const PeerSlot peer(peers_, "GetAvatar", peer_host(peer_name), limits_.max_get_avatar_per_peer);
-  if (!peer.held())
-    return over_peer_limit("GetAvatar", peer_name, limits_.max_get_avatar_per_peer);
+  if (!peer.held()) return over_peer_limit("GetAvatar", peer_name, limits_.max_get_avatar_per_peer);
   // The last of a burst of calls hands the chunk buffers back to the system: glibc keeps
   // freed memory in its arenas otherwise, and resident memory would stay raised.
   ++get_avatar_active_;
@@ -299,8 +306,7 @@ grpc::Status HeadcastService::get_avatar_stream(const v1::GetAvatarRequest& requ
       const uint64_t total = static_cast<uint64_t>(in.tellg());
       in.seekg(0);
       for (uint64_t off = 0; off < total; off += limits_.chunk_bytes) {
-        if (cancelled())
-          return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
+        if (cancelled()) return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
         std::string data(std::min<uint64_t>(limits_.chunk_bytes, total - off), '\0');
         if (!in.read(data.data(), static_cast<std::streamsize>(data.size())))
           return {grpc::StatusCode::UNAVAILABLE, "the avatar's file could not be read; try again"};
@@ -386,12 +392,13 @@ void HeadcastService::push_one(const v1::PushedFrame& frame, PushFrameFilter& fi
 grpc::Status HeadcastService::WatchPose(grpc::ServerContext* ctx, const v1::WatchPoseRequest*,
                                         grpc::ServerWriter<v1::Pose>* writer) {
   return guarded("WatchPose", ctx, [&]() -> grpc::Status {
-    return watch_pose_stream(ctx->peer(), [ctx] { return ctx->IsCancelled(); },
-                             [writer](const PoseSample& p) {
-                               v1::Pose msg;
-                               fill_pose(p, &msg);
-                               return writer->Write(msg);
-                             });
+    return watch_pose_stream(
+        ctx->peer(), [ctx] { return ctx->IsCancelled(); },
+        [writer](const PoseSample& p) {
+          v1::Pose msg;
+          fill_pose(p, &msg);
+          return writer->Write(msg);
+        });
   });
 }
 

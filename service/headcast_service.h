@@ -73,7 +73,9 @@ class HeadcastService final : public v1::Headcast::Service {
   // Where the browser transport reports what its handlers throw (the same counter).
   ErrorBoundary& error_boundary() { return boundary_; }
   // A finished or live session by id, or (empty id) the newest one; null if unknown.
-  SessionPtr session(const std::string& id) const { return id.empty() ? hub_.latest() : hub_.find(id); }
+  SessionPtr session(const std::string& id) const {
+    return id.empty() ? hub_.latest() : hub_.find(id);
+  }
 
  private:
   grpc::Status authorise(const grpc::ServerContext* ctx) const;

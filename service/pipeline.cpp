@@ -208,7 +208,8 @@ void Pipeline::track_frame(const capture::Frame& f, Clock::time_point now) {
   pose.image = f.bgr;
   pose.tracked_unix_us = tracked_unix_us;
   if (face.found)
-    for (const cv::Point2f& p : face.landmarks.points) pose.landmarks_px.insert(pose.landmarks_px.end(), {p.x, p.y});
+    for (const cv::Point2f& p : face.landmarks.points)
+      pose.landmarks_px.insert(pose.landmarks_px.end(), {p.x, p.y});
   hub_.publish_pose(pose);
 }
 

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "make_fake_camera: no frames written to '%s'\n", argv[2]);
     return 1;
   }
-  std::fprintf(stderr, "make_fake_camera: %d frames %dx%d at %d fps -> %s\n", frames, w, h, fps, argv[2]);
+  std::fprintf(stderr, "make_fake_camera: %d frames %dx%d at %d fps -> %s\n", frames, w, h, fps,
+               argv[2]);
   return 0;
 }

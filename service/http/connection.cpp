@@ -9,7 +9,8 @@
 
 namespace headcast::service::http {
 
-Connection::Connection(int fd, SSL* ssl, std::string peer) : fd_(fd), ssl_(ssl), peer_(std::move(peer)) {}
+Connection::Connection(int fd, SSL* ssl, std::string peer)
+    : fd_(fd), ssl_(ssl), peer_(std::move(peer)) {}
 
 Connection::~Connection() {
   if (ssl_) {
@@ -48,7 +49,8 @@ bool Connection::write_all(const char* data, size_t n) {
   size_t sent = 0;
   while (sent < n) {
     if (ssl_) {
-      const int r = SSL_write(ssl_, data + sent, static_cast<int>(std::min<size_t>(n - sent, 1 << 30)));
+      const int r =
+          SSL_write(ssl_, data + sent, static_cast<int>(std::min<size_t>(n - sent, 1 << 30)));
       if (r <= 0) return false;
       sent += static_cast<size_t>(r);
     } else {

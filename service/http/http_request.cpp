@@ -48,7 +48,8 @@ bool url_decode(const std::string& in, std::string& out) {
 
 ParseError parse_request_head(const std::string& head, HttpRequest& out) {
   if (head.size() > kMaxRequestHead)
-    return bad(431, "the request head is larger than " + std::to_string(kMaxRequestHead) + " bytes");
+    return bad(431,
+               "the request head is larger than " + std::to_string(kMaxRequestHead) + " bytes");
   const size_t line_end = head.find("\r\n");
   if (line_end == std::string::npos) return bad(400, "the request line does not end in CRLF");
   const std::string line = head.substr(0, line_end);

@@ -9,7 +9,7 @@ namespace headcast::service::http {
 constexpr size_t kMaxRequestHead = 16 * 1024;
 
 struct HttpRequest {
-  std::string method, target, path;       // target = path + "?" + query, as sent
+  std::string method, target, path;            // target = path + "?" + query, as sent
   std::map<std::string, std::string> query;    // decoded (%XX and '+')
   std::map<std::string, std::string> headers;  // names lower-cased; repeated ones joined with ", "
   // The header's value, or "" when absent.

@@ -18,7 +18,7 @@ namespace headcast::service::http {
 namespace {
 
 constexpr size_t kMaxMessage = size_t{16} << 20;  // as gRPC's smallest receive limit here
-constexpr int kFirstMessageMs = 10000;             // a page sends its request at once
+constexpr int kFirstMessageMs = 10000;            // a page sends its request at once
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -42,13 +42,20 @@ bool has_token(const std::string& header, const std::string& word) {
 
 int http_status(const grpc::Status& s) {
   switch (s.error_code()) {
-    case grpc::StatusCode::OK: return 200;
-    case grpc::StatusCode::INVALID_ARGUMENT: return 400;
-    case grpc::StatusCode::UNAUTHENTICATED: return 401;
-    case grpc::StatusCode::NOT_FOUND: return 404;
-    case grpc::StatusCode::RESOURCE_EXHAUSTED: return 429;
-    case grpc::StatusCode::UNAVAILABLE: return 503;
-    default: return 500;
+    case grpc::StatusCode::OK:
+      return 200;
+    case grpc::StatusCode::INVALID_ARGUMENT:
+      return 400;
+    case grpc::StatusCode::UNAUTHENTICATED:
+      return 401;
+    case grpc::StatusCode::NOT_FOUND:
+      return 404;
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return 429;
+    case grpc::StatusCode::UNAVAILABLE:
+      return 503;
+    default:
+      return 500;
   }
 }
 
@@ -83,13 +90,21 @@ class Socket {
     for (int waited = 0; !c_.readable(200); waited += 200) {
       if (stopping()) return code = 1001, why = "headcastd is shutting down", false;
       if (timeout_ms > 0 && waited >= timeout_ms)
-        return code = 4004, why = "no request came within " + std::to_string(timeout_ms / 1000) + " s", false;
+        return code = 4004,
+               why = "no request came within " + std::to_string(timeout_ms / 1000) + " s", false;
     }
     switch (read_message(c_, kMaxMessage, m, why)) {
-      case ReadResult::kMessage: return true;
-      case ReadResult::kClosed: closed_ = true; return false;
-      case ReadResult::kTooLarge: code = 1009; return false;
-      case ReadResult::kProtocolError: code = 1002; return false;
+      case ReadResult::kMessage:
+        return true;
+      case ReadResult::kClosed:
+        closed_ = true;
+        return false;
+      case ReadResult::kTooLarge:
+        code = 1009;
+        return false;
+      case ReadResult::kProtocolError:
+        code = 1002;
+        return false;
     }
     return false;
   }
@@ -97,6 +112,19 @@ class Socket {
     if (closed_) return;
     c_.write_all(encode_frame(Opcode::kClose, close_payload(code, reason)));
     closed_ = true;
+    // Wait (2 s at most) for the client's answering close, reading what it sent before:
+    // closing the socket with unread data would reset the connection, and the page would
+    // see "connection lost" (1006) instead of our code and reason.
+    for (int waited = 0; waited < 2000;) {
+      if (!c_.readable(200)) {
+        waited += 200;
+        continue;
+      }
+      WsMessage m;
+      std::string error;
+      if (read_message(c_, kMaxMessage, m, error, /*answer_close=*/false) != ReadResult::kMessage)
+        break;
+    }
   }
   void close(const grpc::Status& s) {
     close(s.ok() ? 1000 : static_cast<uint16_t>(4000 + s.error_code()), s.error_message());
@@ -132,8 +160,10 @@ bool WebApi::handle(Connection& c, const HttpRequest& req) {
     const std::string prefix = "/ws/headcast.v1.Headcast/";
     const std::string method = p.rfind(prefix, 0) == 0 ? p.substr(prefix.size()) : "";
     if (method != "Subscribe" && method != "WatchPose" && method != "PushFrames") {
-      respond_error(c, 404, "no call '" + quote(p) +
-                                "' (WebSocket calls: /ws/headcast.v1.Headcast/Subscribe, WatchPose, PushFrames)");
+      respond_error(
+          c, 404,
+          "no call '" + quote(p) +
+              "' (WebSocket calls: /ws/headcast.v1.Headcast/Subscribe, WatchPose, PushFrames)");
       return true;
     }
     websocket(c, req, method);
@@ -146,13 +176,15 @@ bool WebApi::handle(Connection& c, const HttpRequest& req) {
   }
   if (p == "/api/config") {
     const bool required = !service_.check_token(nullptr).ok();
-    respond(c, 200, "application/json", std::string("{\"token_required\":") + (required ? "true" : "false") + "}\n");
+    respond(c, 200, "application/json",
+            std::string("{\"token_required\":") + (required ? "true" : "false") + "}\n");
   } else if (p == "/api/avatar.glb") {
     avatar_glb(c, req);
   } else if (p == "/api/slot.jpg") {
     slot_jpeg(c, req);
   } else {
-    respond_error(c, 404, "no API '" + quote(p) + "' (/api/config, /api/avatar.glb, /api/slot.jpg)");
+    respond_error(c, 404,
+                  "no API '" + quote(p) + "' (/api/config, /api/avatar.glb, /api/slot.jpg)");
   }
   return true;
 }
@@ -161,7 +193,8 @@ void WebApi::websocket(Connection& c, const HttpRequest& req, const std::string&
   const std::string key = req.header("sec-websocket-key");
   if (req.method != "GET" || !has_token(req.header("upgrade"), "websocket") ||
       !has_token(req.header("connection"), "upgrade")) {
-    respond_error(c, 426, "this is a WebSocket call: connect with a WebSocket (GET, Upgrade: websocket)");
+    respond_error(c, 426,
+                  "this is a WebSocket call: connect with a WebSocket (GET, Upgrade: websocket)");
     return;
   }
   if (req.header("sec-websocket-version") != "13") {
@@ -175,8 +208,10 @@ void WebApi::websocket(Connection& c, const HttpRequest& req, const std::string&
     return;
   }
   const std::string protocols = req.header("sec-websocket-protocol");
-  std::string head = "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-                     "Sec-WebSocket-Accept: " + websocket_accept_key(key) + "\r\n";
+  std::string head =
+      "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+      "Sec-WebSocket-Accept: " +
+      websocket_accept_key(key) + "\r\n";
   if (has_token(protocols, "headcast.v1")) head += "Sec-WebSocket-Protocol: headcast.v1\r\n";
   if (!c.write_all(head + "\r\n")) return;
   Socket ws(c);
@@ -198,13 +233,16 @@ void WebApi::websocket(Connection& c, const HttpRequest& req, const std::string&
     if (method == "Subscribe") {
       v1::SubscribeRequest r;
       if (!ws.next(first, stopping_, kFirstMessageMs, code, why)) return ws.close(code, why);
-      if (!r.ParseFromString(first.payload)) return ws.close(4003, "the first message is not a SubscribeRequest");
-      status = service_.subscribe_stream(r, c.peer(), cancelled,
-                                         [&](const v1::AvatarUpdate& u) { return ws.send(u.SerializeAsString()); });
+      if (!r.ParseFromString(first.payload))
+        return ws.close(4003, "the first message is not a SubscribeRequest");
+      status = service_.subscribe_stream(r, c.peer(), cancelled, [&](const v1::AvatarUpdate& u) {
+        return ws.send(u.SerializeAsString());
+      });
     } else if (method == "WatchPose") {
       v1::WatchPoseRequest r;
       if (!ws.next(first, stopping_, kFirstMessageMs, code, why)) return ws.close(code, why);
-      if (!r.ParseFromString(first.payload)) return ws.close(4003, "the first message is not a WatchPoseRequest");
+      if (!r.ParseFromString(first.payload))
+        return ws.close(4003, "the first message is not a WatchPoseRequest");
       const auto q = req.query.find("camera");
       const bool camera = q != req.query.end() && q->second == "1";
       const std::vector<int> jpeg_params = {cv::IMWRITE_JPEG_QUALITY, 75};
@@ -215,7 +253,8 @@ void WebApi::websocket(Connection& c, const HttpRequest& req, const std::string&
         // skipped frames in its own slot, never time on the tracking thread.
         if (camera && !p.image.empty()) {
           std::vector<uint8_t> jpeg;
-          if (cv::imencode(".jpg", p.image, jpeg, jpeg_params)) m.set_frame_jpeg(jpeg.data(), jpeg.size());
+          if (cv::imencode(".jpg", p.image, jpeg, jpeg_params))
+            m.set_frame_jpeg(jpeg.data(), jpeg.size());
         }
         return ws.send(m.SerializeAsString());
       });
@@ -253,15 +292,17 @@ void WebApi::avatar_glb(Connection& c, const HttpRequest& req) {
       [&](const v1::AvatarChunk& chunk) {
         if (!started) {
           started = true;
-          const std::string head = "HTTP/1.1 200 OK\r\nContent-Type: model/gltf-binary\r\nContent-Length: " +
-                                   std::to_string(chunk.total_size()) +
-                                   "\r\nContent-Disposition: attachment; filename=\"" + chunk.session_id() +
-                                   ".glb\"\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
+          const std::string head =
+              "HTTP/1.1 200 OK\r\nContent-Type: model/gltf-binary\r\nContent-Length: " +
+              std::to_string(chunk.total_size()) +
+              "\r\nContent-Disposition: attachment; filename=\"" + chunk.session_id() +
+              ".glb\"\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
           if (!c.write_all(head)) return false;
         }
         return c.write_all(chunk.data());
       });
-  if (!started) respond_error(c, s.ok() ? 404 : http_status(s), s.ok() ? "no avatar" : s.error_message());
+  if (!started)
+    respond_error(c, s.ok() ? 404 : http_status(s), s.ok() ? "no avatar" : s.error_message());
 }
 
 void WebApi::slot_jpeg(Connection& c, const HttpRequest& req) {
@@ -275,7 +316,8 @@ void WebApi::slot_jpeg(Connection& c, const HttpRequest& req) {
     respond_error(c, 400, "give ?session=ID (A-Z a-z 0-9 . _ -, at most 64 characters)");
     return;
   }
-  if (slot == req.query.end() || slot->second.size() != 1 || slot->second[0] < '0' || slot->second[0] > '2') {
+  if (slot == req.query.end() || slot->second.size() != 1 || slot->second[0] < '0' ||
+      slot->second[0] > '2') {
     respond_error(c, 400, "give &slot=0 (frontal), 1 (left) or 2 (right)");
     return;
   }

@@ -73,10 +73,12 @@ const char* content_type(const std::string& path) {
 
 // Only plain names below the asset folder: no "..", no hidden files, nothing odd.
 bool safe_asset_path(const std::string& p) {
-  if (p.empty() || p.size() > 200 || p.find("..") != std::string::npos || p[0] == '/' || p[0] == '.')
+  if (p.empty() || p.size() > 200 || p.find("..") != std::string::npos || p[0] == '/' ||
+      p[0] == '.')
     return false;
   for (const char c : p)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' || c == '/'))
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ||
+          c == '/'))
       return false;
   return true;
 }
@@ -92,7 +94,8 @@ WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : 
   if (config_.asset_dir.empty()) config_.asset_dir = web_asset_dir();
   if (!config_.tls_cert.empty()) {
     tls_ = SSL_CTX_new(TLS_server_method());
-    if (tls_ == nullptr || SSL_CTX_use_certificate_chain_file(tls_, config_.tls_cert.c_str()) != 1 ||
+    if (tls_ == nullptr ||
+        SSL_CTX_use_certificate_chain_file(tls_, config_.tls_cert.c_str()) != 1 ||
         SSL_CTX_use_PrivateKey_file(tls_, config_.tls_key.c_str(), SSL_FILETYPE_PEM) != 1 ||
         SSL_CTX_check_private_key(tls_) != 1) {
       const std::string why = openssl_error();
@@ -107,13 +110,16 @@ WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : 
   if (colon == std::string::npos) throw Error("--http '" + a + "': expected host:port");
   std::string host = a.substr(0, colon);
   const std::string port = a.substr(colon + 1);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') host = host.substr(1, host.size() - 2);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
+    host = host.substr(1, host.size() - 2);
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
   hints.ai_flags = AI_PASSIVE;
   addrinfo* found = nullptr;
-  if (const int rc = getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found); rc != 0)
+  if (const int rc =
+          getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found);
+      rc != 0)
     throw Error("--http '" + a + "': " + gai_strerror(rc));
   std::string why = "no address";
   for (addrinfo* ai = found; ai != nullptr && listen_fd_ < 0; ai = ai->ai_next) {
@@ -124,7 +130,8 @@ WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : 
     if (::bind(fd, ai->ai_addr, ai->ai_addrlen) == 0 && ::listen(fd, 64) == 0) {
       listen_fd_ = fd;
     } else {
-      why = errno == EADDRINUSE ? "address in use (is another headcastd running?)" : std::strerror(errno);
+      why = errno == EADDRINUSE ? "address in use (is another headcastd running?)"
+                                : std::strerror(errno);
       ::close(fd);
     }
   }
@@ -141,9 +148,10 @@ WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : 
   if (::pipe2(wake_, O_CLOEXEC) != 0) throw Error("--http: cannot create a pipe");
   api_ = std::make_unique<WebApi>(service, [this] { return stop_.load(); });
   if (!std::filesystem::exists(std::filesystem::path(config_.asset_dir) / "kiosk.html"))
-    HC_LOG_WARN("--http: no pages in '%s' (build the headcast_web target; run "
-                "`npm ci --prefix web` first): the API works, the pages answer 404",
-                config_.asset_dir.c_str());
+    HC_LOG_WARN(
+        "--http: no pages in '%s' (build the headcast_web target; run "
+        "`npm ci --prefix web` first): the API works, the pages answer 404",
+        config_.asset_dir.c_str());
   accept_thread_ = std::thread([this] { accept_loop(); });
   HC_LOG_INFO("pages on %s://%s:%d/ (kiosk), /viewer, /phone", tls_ ? "https" : "http",
               host.empty() ? "0.0.0.0" : host.c_str(), port_);
@@ -200,7 +208,8 @@ void WebServer::accept_loop() {
       try {
         serve(fd, peer);
       } catch (...) {
-        HC_LOG_WARN("http %s: %s", peer.c_str(), describe_exception(std::current_exception()).c_str());
+        HC_LOG_WARN("http %s: %s", peer.c_str(),
+                    describe_exception(std::current_exception()).c_str());
       }
       std::lock_guard<std::mutex> lock(mutex_);
       open_fds_.erase(fd);
@@ -240,7 +249,8 @@ void WebServer::serve(int fd, std::string peer) {
   size_t end;
   while ((end = head.find("\r\n\r\n")) == std::string::npos) {
     if (head.size() > kMaxRequestHead) {
-      respond_error(c, 431, "the request head is larger than " + std::to_string(kMaxRequestHead) + " bytes");
+      respond_error(
+          c, 431, "the request head is larger than " + std::to_string(kMaxRequestHead) + " bytes");
       return;
     }
     const size_t n = c.read_some(buf, sizeof buf);
@@ -272,20 +282,26 @@ void WebServer::serve_file(Connection& c, const HttpRequest& req) {
     return;
   }
   std::string rel;
-  if (req.path == "/" || req.path == "/kiosk") rel = "kiosk.html";
-  else if (req.path == "/viewer") rel = "viewer.html";
-  else if (req.path == "/phone") rel = "phone.html";
-  else if (req.path.rfind("/assets/", 0) == 0) rel = "assets/" + req.path.substr(8);
+  if (req.path == "/" || req.path == "/kiosk")
+    rel = "kiosk.html";
+  else if (req.path == "/viewer")
+    rel = "viewer.html";
+  else if (req.path == "/phone")
+    rel = "phone.html";
+  else if (req.path.rfind("/assets/", 0) == 0)
+    rel = "assets/" + req.path.substr(8);
   if (rel.empty() || !safe_asset_path(rel)) {
-    respond_error(c, 404, "no page '" + quote(req.path) +
-                              "' (pages: / the kiosk, /viewer?session=ID, /phone)");
+    respond_error(
+        c, 404,
+        "no page '" + quote(req.path) + "' (pages: / the kiosk, /viewer?session=ID, /phone)");
     return;
   }
   const std::filesystem::path file = std::filesystem::path(config_.asset_dir) / rel;
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    respond_error(c, 404, "'" + quote(req.path) + "' is not here (assets: '" + config_.asset_dir +
-                              "'; build the headcast_web target after `npm ci --prefix web`)");
+    respond_error(c, 404,
+                  "'" + quote(req.path) + "' is not here (assets: '" + config_.asset_dir +
+                      "'; build the headcast_web target after `npm ci --prefix web`)");
     return;
   }
   std::ostringstream body;

@@ -44,7 +44,8 @@ std::string close_payload(uint16_t code, const std::string& reason) {
   return p;
 }
 
-ReadResult read_message(Connection& c, size_t max_payload, WsMessage& out, std::string& error) {
+ReadResult read_message(Connection& c, size_t max_payload, WsMessage& out, std::string& error,
+                        bool answer_close) {
   out.payload.clear();
   bool in_message = false;
   for (;;) {
@@ -89,7 +90,8 @@ ReadResult read_message(Connection& c, size_t max_payload, WsMessage& out, std::
       case Opcode::kPong:
         continue;
       case Opcode::kClose:
-        c.write_all(encode_frame(Opcode::kClose, data.size() >= 2 ? data.substr(0, 2) : ""));
+        if (answer_close)
+          c.write_all(encode_frame(Opcode::kClose, data.size() >= 2 ? data.substr(0, 2) : ""));
         return ReadResult::kClosed;
       case Opcode::kText:
       case Opcode::kBinary:
@@ -123,12 +125,18 @@ bool base64url_decode(const std::string& in, std::string& out) {
   for (; i < in.size() && in[i] != '='; ++i) {
     const char c = in[i];
     int v;
-    if (c >= 'A' && c <= 'Z') v = c - 'A';
-    else if (c >= 'a' && c <= 'z') v = c - 'a' + 26;
-    else if (c >= '0' && c <= '9') v = c - '0' + 52;
-    else if (c == '-' || c == '+') v = 62;
-    else if (c == '_' || c == '/') v = 63;
-    else return false;
+    if (c >= 'A' && c <= 'Z')
+      v = c - 'A';
+    else if (c >= 'a' && c <= 'z')
+      v = c - 'a' + 26;
+    else if (c >= '0' && c <= '9')
+      v = c - '0' + 52;
+    else if (c == '-' || c == '+')
+      v = 62;
+    else if (c == '_' || c == '/')
+      v = 63;
+    else
+      return false;
     acc = (acc << 6) | static_cast<uint32_t>(v);
     bits += 6;
     if (bits >= 8) {

@@ -37,7 +37,9 @@ struct Pair {
     server = std::make_unique<Connection>(fds[0], nullptr, "test");
   }
   ~Pair() { close(fds[1]); }
-  void client_sends(const std::string& bytes) { ASSERT_EQ(write(fds[1], bytes.data(), bytes.size()), ssize_t(bytes.size())); }
+  void client_sends(const std::string& bytes) {
+    ASSERT_EQ(write(fds[1], bytes.data(), bytes.size()), ssize_t(bytes.size()));
+  }
   std::string client_reads(size_t n) {
     std::string s(n, '\0');
     size_t got = 0;
@@ -113,7 +115,9 @@ TEST(WebSocket, TokenComesFromTheBearerSubprotocol) {
 TEST(HttpRequest, ParsesPathQueryAndHeaders) {
   HttpRequest r;
   const ParseError e = parse_request_head(
-      "GET /viewer?session=2026%2D1&x=a+b HTTP/1.1\r\nHost: k\r\nUpgrade: websocket\r\nX-A: 1\r\nx-a: 2\r\n\r\n", r);
+      "GET /viewer?session=2026%2D1&x=a+b HTTP/1.1\r\nHost: k\r\nUpgrade: websocket\r\nX-A: "
+      "1\r\nx-a: 2\r\n\r\n",
+      r);
   ASSERT_EQ(e.status, 0) << e.message;
   EXPECT_EQ(r.method, "GET");
   EXPECT_EQ(r.path, "/viewer");
@@ -148,8 +152,11 @@ TEST(HttpRequest, MalformedRequestsGetAStatusAndAReason) {
     EXPECT_NE(e.message.find(c.says), std::string::npos) << c.head << " -> " << e.message;
   }
   HttpRequest r;
-  EXPECT_EQ(parse_request_head("GET / HTTP/1.1\r\nHost: k\r\nX: " + std::string(kMaxRequestHead, 'a') + "\r\n\r\n", r).status,
-            431);
+  EXPECT_EQ(
+      parse_request_head(
+          "GET / HTTP/1.1\r\nHost: k\r\nX: " + std::string(kMaxRequestHead, 'a') + "\r\n\r\n", r)
+          .status,
+      431);
 }
 
 }  // namespace
