@@ -7,6 +7,7 @@
 #include <netinet/tcp.h>
 #include <openssl/err.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -91,6 +92,9 @@ std::string web_asset_dir() {
 }
 
 WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : config_(config) {
+  // OpenSSL writes with write(), not send(MSG_NOSIGNAL): a browser that closes a TLS
+  // connection mid-write would otherwise kill the daemon with SIGPIPE.
+  ::signal(SIGPIPE, SIG_IGN);
   if (config_.asset_dir.empty()) config_.asset_dir = web_asset_dir();
   if (!config_.tls_cert.empty()) {
     tls_ = SSL_CTX_new(TLS_server_method());

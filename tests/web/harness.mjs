@@ -46,8 +46,14 @@ export function startDaemon(headcastd, args, { timeoutMs = 60000 } = {}) {
 }
 
 export function stopDaemon(d) {
-  if (!d || d.proc.exitCode !== null) return Promise.resolve();
-  return new Promise((resolve) => { d.proc.on('exit', resolve); d.proc.kill('SIGTERM'); });
+  if (!d) return Promise.resolve();
+  if (d.proc.exitCode !== null || d.proc.signalCode !== null)
+    fail(`headcastd died during the test (${d.proc.signalCode || 'exit ' + d.proc.exitCode})`);
+  return new Promise((resolve) => {
+    const hard = setTimeout(() => d.proc.kill('SIGKILL'), 15000);  // SIGTERM finishes the live session first
+    d.proc.on('exit', () => { clearTimeout(hard); resolve(); });
+    d.proc.kill('SIGTERM');
+  });
 }
 
 export async function launch(puppeteer, extraArgs = []) {
@@ -59,6 +65,13 @@ export async function launch(puppeteer, extraArgs = []) {
     args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
            '--disable-dev-shm-usage', '--autoplay-policy=no-user-gesture-required', ...extraArgs],
   });
+}
+
+// Chromium with a fake camera sometimes never answers the close; give it 10 s, then kill it.
+export async function closeBrowser(browser) {
+  const proc = browser.process();
+  const timer = new Promise((r) => setTimeout(() => r('timeout'), 10000));
+  if ((await Promise.race([browser.close().then(() => 'closed'), timer])) !== 'closed' && proc) proc.kill('SIGKILL');
 }
 
 // Waits until fn (run in the page) returns a truthy value; fails naming `what`.

@@ -9,7 +9,7 @@
 // (so the check is not simply always refusing). The plain GET calls answer 401 likewise.
 // Usage: node kiosk_viewer_test.mjs HEADCASTD WORK_DIR  (HEADCAST_SCREENSHOTS=DIR: page pictures;
 // HEADCAST_WEB_METRICS=FILE: the latencies measured, as JSON)
-import { loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, summary } from './harness.mjs';
+import { closeBrowser, loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, summary } from './harness.mjs';
 import { checkMorphTargets } from './morph_check.mjs';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -26,7 +26,9 @@ const shots = process.env.HEADCAST_SCREENSHOTS;
 const renderFps = 4;
 let daemon, browser;
 try {
-  daemon = await startDaemon(headcastd, ['--texture-size', '256', '--token-file', tokenFile]);
+  // --gone-timeout 3 (default 2): a session survives tracking that stalls on a loaded
+  // machine, and still ends in the sample's 4 s of empty room.
+  daemon = await startDaemon(headcastd, ['--texture-size', '256', '--token-file', tokenFile, '--gone-timeout', '3']);
   browser = await launch(puppeteer);
   await checkMorphTargets(browser, daemon.url);
 
@@ -120,6 +122,7 @@ try {
   console.log(`measured: ${JSON.stringify(metrics)}`);
   if (process.env.HEADCAST_WEB_METRICS) fs.writeFileSync(process.env.HEADCAST_WEB_METRICS, JSON.stringify(metrics, null, 2));
 } finally {
-  if (browser) await browser.close();
+  if (browser) await closeBrowser(browser);
   await stopDaemon(daemon);
 }
+process.exit(process.exitCode ?? 0);

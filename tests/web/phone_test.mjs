@@ -4,13 +4,13 @@
 // page shows the daemon's guidance. Runs over HTTPS (a phone's browser allows the camera
 // only in a secure context) with a certificate made by scripts/make-cert.sh.
 // Usage: node phone_test.mjs HEADCASTD FAKE_CAMERA.y4m CERT_DIR
-import { loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, skip } from './harness.mjs';
+import { closeBrowser, loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, skip } from './harness.mjs';
 import fs from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import path from 'node:path';
 
 const puppeteer = loadPuppeteer();
-const [headcastd, y4m, certDir] = process.argv.slice(2);
+const [headcastd, y4m, certDir] = process.argv.slice(2).map((a) => path.resolve(a));  // Chromium wants an absolute clip path
 if (!fs.existsSync(y4m)) skip(`no fake camera clip at ${y4m}`);
 const here = path.dirname(new URL(import.meta.url).pathname);
 if (!fs.existsSync(path.join(certDir, 'cert.pem')))
@@ -36,6 +36,7 @@ try {
   check(push.ok >= 10, `${push.ok} of ${push.sent} frames taken, ${push.refused} refused${push.lastRefusal ? ' (' + push.lastRefusal + ')' : ''}`);
   if (process.env.HEADCAST_SCREENSHOTS) await phone.screenshot({ path: path.join(process.env.HEADCAST_SCREENSHOTS, 'phone.png') });
 } finally {
-  if (browser) await browser.close();
+  if (browser) await closeBrowser(browser);
   await stopDaemon(daemon);
 }
+process.exit(process.exitCode ?? 0);
