@@ -87,6 +87,7 @@ try {
 
   // Two versions of one session drawn one after the other on the kiosk (which follows the
   // kiosk through its sessions): the second changed the vertices drawn.
+  await kiosk.bringToFront();  // a background tab gets no animation frames: nothing is drawn
   const pair = await waitFor(kiosk, 'a newer mesh version of a session is rendered', () => {
     const h = window.__hc.renderedHistory || [];
     for (let i = 1; i < h.length; ++i) if (h[i].session === h[i - 1].session && h[i].version > h[i - 1].version) return [h[i - 1], h[i]];

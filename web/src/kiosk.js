@@ -29,6 +29,8 @@ async function loadSlot(i, key) {
   const img = $(`slot-${i}`).querySelector('img');
   if (img.src) URL.revokeObjectURL(img.src);
   img.src = URL.createObjectURL(await r.blob());
+  await img.decode();  // shown (and its size known) before it counts as filled
+  if (slotKeys[i] !== key) return;
   $(`slot-${i}`).classList.add('filled');
   window.__hc.slots[i] = true;
   if (window.__hc.slots.every(Boolean)) (window.__hc.slotsFilledIn = window.__hc.slotsFilledIn || []).push(session);
