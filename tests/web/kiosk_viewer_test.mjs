@@ -102,6 +102,8 @@ try {
 
   const ended = await waitFor(viewer, 'the viewer follows the session to its end', () => window.__hc.ended && window.__hc.ended, undefined, 60000);
   check(ended.code === 1000, `the viewer's stream ended OK after the session (${ended.text})`);
+  await viewer.bringToFront();  // drawn only in the front tab
+  await waitFor(viewer, 'the viewer draws the final version', () => window.__hc.view.state.renderedMeshVersion === window.__hc.status.mesh_version);
   const final = await viewer.evaluate(() => ({ state: window.__hc.status.state, mesh: window.__hc.status.mesh_version, shown: window.__hc.view.state.renderedMeshVersion }));
   check(final.state === 2 && final.shown === final.mesh, `the viewer shows the finished session's final mesh (v${final.shown} of v${final.mesh})`);
   if (shots) await viewer.screenshot({ path: path.join(shots, 'viewer.png') });
