@@ -37,7 +37,8 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
                                           "max-push-streams-per-peer",
                                           "max-avatar-transfers",
                                           "reflection",
-                                          "metrics"};
+                                          "metrics",
+                                          "http"};
   ASSERT_EQ(daemon_options().size(), flags.size());
   for (size_t i = 0; i < flags.size(); ++i) {
     EXPECT_EQ(daemon_options()[i].flag, flags[i]);
