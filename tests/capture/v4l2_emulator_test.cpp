@@ -105,7 +105,10 @@ void expect_stream(FrameSource& src) {
     ASSERT_TRUE(src.read(f, 2s)) << src.last_error();
     const int64_t age = testing::steady_now_us() - f.timestamp_us;
     EXPECT_GE(age, 0);
-    EXPECT_LT(age, 200000);  // timestamps are the device's CLOCK_MONOTONIC
+    // Timestamps are the device's CLOCK_MONOTONIC, not CLOCK_REALTIME (decades away) nor
+    // the time since the stream started: the same clock as steady_clock, up to how long
+    // the frame waited. 10 s is generous on a loaded machine and still tells them apart.
+    EXPECT_LT(age, 10'000'000);
     expect_pattern(f);
     if (!frames.empty()) {
       EXPECT_GT(f.sequence, frames.back().sequence);

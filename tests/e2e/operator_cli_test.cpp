@@ -163,9 +163,21 @@ TEST(OperatorCli, SessionsFinaliseAndResetTheLiveSession) {
     if (next.empty()) std::this_thread::sleep_for(100ms);
   }
   ASSERT_FALSE(next.empty());
+  // The clip loops, and each pass is a new person (a new track): by the time --reset runs
+  // on a loaded machine, `next` may already have given way to the one after it. So the
+  // reset session is the one the command names, and the daemon must list it as discarded.
   const CommandResult reset = run_headcast("sessions " + address(d.port()) + " --reset");
   ASSERT_EQ(reset.exit_code, 0) << reset.err;
-  EXPECT_NE(reset.out.find("reset " + next + " (discarded)"), std::string::npos) << reset.out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(reset.out, m, std::regex("reset (\\S+) \\(discarded\\)"))) << reset.out;
+  const std::string reset_id = m[1];
+  EXPECT_NE(reset_id, live) << "the finalised session cannot be reset";
+  const CommandResult after = run_headcast("sessions " + address(d.port()) + " --json");
+  bool discarded = false;
+  const nlohmann::json listed = nlohmann::json::parse(after.out);
+  for (const auto& s : listed["sessions"])
+    if (s["session"] == reset_id) discarded = s["state"] == "discarded";
+  EXPECT_TRUE(discarded) << "reset " << reset_id << ":\n" << reset.out << "\nlisted:\n" << after.out;
 }
 
 TEST(OperatorCli, WatchPrintsReadableLinesOrCompleteJson) {
