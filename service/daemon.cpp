@@ -33,6 +33,7 @@
 #include "service/log.h"
 #include "service/metrics_server.h"
 #include "service/nats/nats_publisher.h"
+#include "service/listen_address.h"
 #include "service/stats_report.h"
 
 namespace headcast::service {
@@ -41,21 +42,9 @@ namespace {
 // gRPC says only that it could not bind; binding a socket the same way says why
 // ("Address already in use", "Cannot assign requested address", ...).
 std::string why_cannot_listen(const std::string& listen) {
-  const size_t colon = listen.rfind(':');
-  if (colon == std::string::npos) return "expected host:port";
-  std::string host = listen.substr(0, colon);
-  const std::string port = listen.substr(colon + 1);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
-    host = host.substr(1, host.size() - 2);
-  addrinfo hints{};
-  hints.ai_family = AF_UNSPEC;
-  hints.ai_socktype = SOCK_STREAM;
-  hints.ai_flags = AI_PASSIVE;
-  addrinfo* found = nullptr;
-  if (const int rc =
-          getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found);
-      rc != 0)
-    return gai_strerror(rc);
+  std::string unresolved;
+  addrinfo* found = resolve_listen_address(listen, unresolved);
+  if (found == nullptr) return unresolved;
   std::string why = "gRPC refused it";
   for (addrinfo* a = found; a != nullptr; a = a->ai_next) {
     const int fd = socket(a->ai_family, a->ai_socktype, a->ai_protocol);

@@ -1,5 +1,7 @@
 #include "service/http/web_server.h"
 
+#include "service/listen_address.h"
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
@@ -110,21 +112,9 @@ WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : 
     SSL_CTX_set_min_proto_version(tls_, TLS1_2_VERSION);
   }
   const std::string& a = config_.address;
-  const size_t colon = a.rfind(':');
-  if (colon == std::string::npos) throw Error("--http '" + a + "': expected host:port");
-  std::string host = a.substr(0, colon);
-  const std::string port = a.substr(colon + 1);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']')
-    host = host.substr(1, host.size() - 2);
-  addrinfo hints{};
-  hints.ai_family = AF_UNSPEC;
-  hints.ai_socktype = SOCK_STREAM;
-  hints.ai_flags = AI_PASSIVE;
-  addrinfo* found = nullptr;
-  if (const int rc =
-          getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &found);
-      rc != 0)
-    throw Error("--http '" + a + "': " + gai_strerror(rc));
+  std::string unresolved;
+  addrinfo* found = resolve_listen_address(a, unresolved);
+  if (found == nullptr) throw Error("--http '" + a + "': " + unresolved);
   std::string why = "no address";
   for (addrinfo* ai = found; ai != nullptr && listen_fd_ < 0; ai = ai->ai_next) {
     const int fd = ::socket(ai->ai_family, ai->ai_socktype | SOCK_CLOEXEC, ai->ai_protocol);
@@ -157,6 +147,7 @@ WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : 
         "`npm ci --prefix web` first): the API works, the pages answer 404",
         config_.asset_dir.c_str());
   accept_thread_ = std::thread([this] { accept_loop(); });
+  const std::string host = a.substr(0, a.rfind(':'));  // as given ("[::1]" stays a URL host)
   HC_LOG_INFO("pages on %s://%s:%d/ (kiosk), /viewer, /phone", tls_ ? "https" : "http",
               host.empty() ? "0.0.0.0" : host.c_str(), port_);
 }

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
-#include "core/database/head_render.h"  // visible_surface_mask
+#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/render/rasterizer.h"
 #include "core/texture/face_uv.h"
 #include "core/texture/skin_mask.h"
