@@ -1,5 +1,7 @@
 // headcastd: the kiosk daemon. Reads a camera, reconstructs whoever stands in front of it
 // and streams every improvement to subscribed clients over gRPC (headcast.v1).
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -48,6 +50,11 @@ void add_options(CLI::App& app, headcast::service::DaemonConfig& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // glibc gives each of up to 8 x cores threads its own malloc arena; gRPC's sync server
+  // runs a thread per busy call, so a burst of 100 GetAvatar calls spread chunk buffers over
+  // 16 arenas, and the freed memory stayed resident between bursts (tests/soak,
+  // get_avatar_burst). Two arenas keep it compact; the threads rarely contend on malloc.
+  mallopt(M_ARENA_MAX, 2);
   using headcast::service::DaemonConfig;
   CLI::App app{"headcastd: live head reconstruction streamed to VR clients over gRPC"};
   DaemonConfig c;

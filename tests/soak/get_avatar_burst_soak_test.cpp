@@ -108,8 +108,8 @@ TEST(Soak, HundredConcurrentGetAvatarCallsStreamFromTheFileWithoutGrowingMemory)
       bursts, kCallers, glb_mib, rss_idle, rss_peak, rss_peak - rss_idle,
       (rss_peak - rss_idle) / glb_mib, rss_after_warmup, rss_after_last, trend.c_str());
   // Measured 2026-12-17: without the transfer gate 100 callers cost +175 MiB (30 avatar
-  // copies, ~1.75 MiB per sending call); with it (8 at once) +66 MiB in 3 bursts, +84 MiB
-  // at the most over 30. 20 copies' worth sits between the two with margin on both sides.
+  // copies, ~1.75 MiB per sending call); with it (8 at once) +66-84 MiB; with two malloc
+  // arenas as well (service/main.cpp) +2 MiB. 20 copies' worth fails the ungated daemon.
   EXPECT_LT(rss_peak - rss_idle, 0.20 * kCallers * glb_mib)
       << "100 concurrent GetAvatar calls cost more memory than the transfer gate allows";
   EXPECT_LE(rss_after_last, rss_after_warmup * 1.10) << "memory grew from burst to burst";

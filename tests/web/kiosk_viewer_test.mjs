@@ -96,7 +96,12 @@ try {
   check(pair[1].hash !== pair[0].hash, `mesh version ${pair[1].version} changed the rendered vertices of version ${pair[0].version}`);
 
   const filledIn = await waitFor(kiosk, 'the three slot pictures fill', () => window.__hc.slotsFilledIn && window.__hc.slotsFilledIn[0], undefined, 60000);
-  const slotsLoaded = await kiosk.evaluate(() => [0, 1, 2].map((i) => document.querySelector(`#slot-${i} img`).naturalWidth));
+  // The slot events arrive before the pictures have loaded: wait for all three images to
+  // have decoded (naturalWidth > 0), then check their size.
+  const slotsLoaded = await waitFor(kiosk, 'the three slot pictures load', () => {
+    const w = [0, 1, 2].map((i) => { const img = document.querySelector(`#slot-${i} img`); return img && img.complete ? img.naturalWidth : 0; });
+    return w.every((x) => x > 0) && w;
+  }, undefined, 30000);
   check(slotsLoaded.every((w) => w === 160), `the slot pictures of session ${filledIn} are the daemon's 160 px slot frames (${slotsLoaded})`);
   if (shots) { fs.mkdirSync(shots, { recursive: true }); await kiosk.screenshot({ path: path.join(shots, 'kiosk.png') }); }
 
