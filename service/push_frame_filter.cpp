@@ -7,7 +7,10 @@
 namespace headcast::service {
 
 PushFrameFilter::PushFrameFilter(PushFrameLimits limits, capture::DecodeCounts* counts)
-    : limits_(limits), decoder_(limits.decode, counts) {
+    : limits_(limits),
+      decoder_(limits.decode, counts),
+      burst_(push_burst_frames(limits.max_fps)),
+      tokens_(burst_) {
   decoder_.set_logging(false);  // the service logs refusals, rate-limited across streams
 }
 
@@ -24,7 +27,7 @@ bool PushFrameFilter::check(const v1::PushedFrame& frame, Clock::time_point now,
   }
   if (started_) {
     const double elapsed = std::chrono::duration<double>(now - refilled_).count();
-    tokens_ = std::min(kPushBurstFrames, tokens_ + std::max(0.0, elapsed) * limits_.max_fps);
+    tokens_ = std::min(burst_, tokens_ + std::max(0.0, elapsed) * limits_.max_fps);
   }
   started_ = true;
   refilled_ = now;

@@ -20,11 +20,13 @@ struct PushFrameLimits {
   capture::DecodeLimits decode;
 };
 
-// The rate limit is a token bucket: max_fps on average, with room for this many frames at
-// once. A phone that sends below the limit on average but whose frames bunch up on the
-// network (one late, the next on time) is not refused for it; a client that sends faster
-// than the limit for longer than the burst is.
-constexpr double kPushBurstFrames = 2.0;
+// The rate limit is a token bucket: max_fps on average, with room for a quarter second's
+// worth of frames at once (at least 2). The rate is measured when the handler reads a
+// frame, not when it arrived: a handler that a loaded machine stalls for a moment reads
+// the frames queued meanwhile back to back, and a phone that sends below the limit must not
+// be refused for that (nor for frames that bunch up on the network). A client that sends
+// faster than the limit for longer than the burst is refused.
+inline double push_burst_frames(double max_fps) { return max_fps * 0.25 > 2.0 ? max_fps * 0.25 : 2.0; }
 
 class PushFrameFilter {
  public:
@@ -40,7 +42,8 @@ class PushFrameFilter {
  private:
   PushFrameLimits limits_;
   capture::JpegDecoder decoder_;
-  double tokens_ = kPushBurstFrames;  // frames that may be accepted now
+  double burst_;                      // push_burst_frames(max_fps)
+  double tokens_;                     // frames that may be accepted now
   Clock::time_point refilled_{};      // when tokens_ was last brought up to date
   bool started_ = false;
   capture::Refusal decoder_refusal_ = capture::Refusal::kNone;

@@ -1,5 +1,5 @@
-// PushFrames' rate limit on an injected clock: a token bucket of kPushBurstFrames at
-// max_fps. Frames below the rate on average pass even when they bunch up; a client above
+// PushFrames' rate limit on an injected clock: a token bucket of push_burst_frames(max_fps)
+// (a quarter second's worth, at least 2) at max_fps. Frames below the rate on average pass even when they bunch up; a client above
 // the rate gets only the rate (plus the burst) through.
 #include "service/push_frame_filter.h"
 
@@ -69,6 +69,26 @@ TEST_F(RateLimit, AClientAboveTheRateGetsTheRateThrough) {
   for (int i = 0; i <= 80; ++i) accepted += offer(filter, t0_ + milliseconds(50 * i));
   EXPECT_GE(accepted, 21);
   EXPECT_LE(accepted, 22);
+}
+
+TEST(RateLimitBurst, IsAQuarterSecondsWorthAndAtLeastTwo) {
+  EXPECT_DOUBLE_EQ(push_burst_frames(5), 2.0);
+  EXPECT_DOUBLE_EQ(push_burst_frames(60), 15.0);
+}
+
+TEST(RateLimitBurst, AStalledReaderGetsTheQueuedFramesOfAPhoneBelowTheRate) {
+  // 10 fps into a 60 fps limit; the handler stalls 1 s and then reads the 10 queued frames
+  // at once: all accepted (a burst of 2 refused 8 of them in a CI run).
+  PushFrameLimits l;
+  l.max_fps = 60;
+  capture::DecodeCounts counts;
+  PushFrameFilter filter(l, &counts);
+  const v1::PushedFrame f = grey_frame();
+  const Clock::time_point t0 = Clock::time_point{} + std::chrono::hours(1);
+  capture::Frame out;
+  v1::FrameAck ack;
+  EXPECT_TRUE(filter.check(f, t0, out, ack));
+  for (int i = 0; i < 10; ++i) EXPECT_TRUE(filter.check(f, t0 + milliseconds(1000), out, ack)) << i;
 }
 
 TEST_F(RateLimit, RefusedFramesDoNotSpendTheBudget) {
