@@ -1,7 +1,5 @@
 #include "service/metrics_server.h"
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -13,43 +11,21 @@
 
 #include "core/common/error.h"
 #include "service/error_boundary.h"
+#include "service/listen_address.h"
 #include "service/log.h"
 
 namespace headcast::service {
 
 MetricsServer::MetricsServer(const std::string& address, std::function<std::string()> render)
     : render_(std::move(render)) {
-  const size_t colon = address.rfind(':');
-  if (colon == std::string::npos) throw Error("--metrics '" + address + "': expected host:port");
-  std::string host = address.substr(0, colon);
-  const std::string port_text = address.substr(colon + 1);
-  if (host == "localhost") host = "127.0.0.1";
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  char* end = nullptr;
-  const long port = std::strtol(port_text.c_str(), &end, 10);
-  if (port_text.empty() || *end != '\0' || port < 0 || port > 65535 ||
-      inet_pton(AF_INET, host.c_str(), &addr.sin_addr) != 1)
-    throw Error("--metrics '" + address + "': expected an IPv4 host:port such as 127.0.0.1:9464");
-  addr.sin_port = htons(static_cast<uint16_t>(port));
-  listen_fd_ = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  const int one = 1;
-  ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-  if (listen_fd_ < 0 || ::bind(listen_fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
-      ::listen(listen_fd_, 16) != 0) {
-    const std::string e = std::strerror(errno);
-    if (listen_fd_ >= 0) ::close(listen_fd_);
-    throw Error("--metrics: cannot listen on '" + address + "': " + e);
-  }
-  socklen_t len = sizeof addr;
-  ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &len);
-  port_ = ntohs(addr.sin_port);
+  listen_fd_ = listen_tcp("--metrics", address, 16, port_);
   if (::pipe2(wake_, O_CLOEXEC) != 0) {
     ::close(listen_fd_);
     throw Error("--metrics: cannot create a pipe");
   }
   thread_ = std::thread([this] { run(); });
-  HC_LOG_INFO("metrics on http://%s:%d/metrics", host.c_str(), port_);
+  const std::string host = address.substr(0, address.rfind(':'));  // as given ("[::1]" stays a URL host)
+  HC_LOG_INFO("metrics on http://%s:%d/metrics", host.empty() ? "0.0.0.0" : host.c_str(), port_);
 }
 
 MetricsServer::~MetricsServer() { stop(); }

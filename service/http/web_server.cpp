@@ -112,33 +112,12 @@ WebServer::WebServer(const WebServerConfig& config, HeadcastService& service) : 
     SSL_CTX_set_min_proto_version(tls_, TLS1_2_VERSION);
   }
   const std::string& a = config_.address;
-  std::string unresolved;
-  addrinfo* found = resolve_listen_address(a, unresolved);
-  if (found == nullptr) throw Error("--http '" + a + "': " + unresolved);
-  std::string why = "no address";
-  for (addrinfo* ai = found; ai != nullptr && listen_fd_ < 0; ai = ai->ai_next) {
-    const int fd = ::socket(ai->ai_family, ai->ai_socktype | SOCK_CLOEXEC, ai->ai_protocol);
-    if (fd < 0) continue;
-    const int one = 1;
-    setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    if (::bind(fd, ai->ai_addr, ai->ai_addrlen) == 0 && ::listen(fd, 64) == 0) {
-      listen_fd_ = fd;
-    } else {
-      why = errno == EADDRINUSE ? "address in use (is another headcastd running?)"
-                                : std::strerror(errno);
-      ::close(fd);
-    }
-  }
-  freeaddrinfo(found);
-  if (listen_fd_ < 0) {
+  try {
+    listen_fd_ = listen_tcp("--http", a, 64, port_);
+  } catch (...) {
     if (tls_) SSL_CTX_free(tls_);
-    throw Error("--http: cannot listen on '" + a + "': " + why);
+    throw;
   }
-  sockaddr_storage bound{};
-  socklen_t len = sizeof bound;
-  getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&bound), &len);
-  port_ = bound.ss_family == AF_INET ? ntohs(reinterpret_cast<sockaddr_in*>(&bound)->sin_port)
-                                     : ntohs(reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port);
   if (::pipe2(wake_, O_CLOEXEC) != 0) throw Error("--http: cannot create a pipe");
   api_ = std::make_unique<WebApi>(service, [this] { return stop_.load(); });
   if (!std::filesystem::exists(std::filesystem::path(config_.asset_dir) / "kiosk.html"))

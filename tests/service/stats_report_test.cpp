@@ -84,5 +84,30 @@ TEST(MetricsServer, ServesTheTextOnGetMetricsAnd404Otherwise) {
   EXPECT_THROW(MetricsServer("not-an-address", [] { return std::string(); }), std::exception);
 }
 
+// The metrics endpoint takes addresses as --listen and --http do (service/listen_address):
+// a host name, and a clear error for a port that another process holds.
+TEST(MetricsServer, TakesHostNamesAndSaysWhenThePortIsInUse) {
+  const auto render = [] { return std::string("headcast_up 1\n"); };
+  MetricsServer named("localhost:0", render);  // 127.0.0.1 or ::1, as the resolver orders them
+  EXPECT_GT(named.port(), 0);
+  MetricsServer first("127.0.0.1:0", render);
+  ASSERT_GT(first.port(), 0);
+  EXPECT_NE(http_get(first.port(), "/metrics").find("headcast_up 1"), std::string::npos);
+  try {
+    MetricsServer second("127.0.0.1:" + std::to_string(first.port()), render);
+    FAIL() << "a second metrics server bound the same port";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("--metrics: cannot listen on '127.0.0.1:"),
+              std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("address in use"), std::string::npos) << e.what();
+  }
+  try {
+    MetricsServer bad("9464", render);
+    FAIL() << "an address without a port was taken";
+  } catch (const std::exception& e) {
+    EXPECT_STREQ(e.what(), "--metrics '9464': expected host:port");
+  }
+}
+
 }  // namespace
 }  // namespace headcast::service
