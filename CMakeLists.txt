@@ -21,6 +21,9 @@ option(HEADCAST_FUZZ "Build the libFuzzer targets" OFF)
 # OFF builds core/ and capture/ (their libraries, tools and tests) without gRPC or
 # Protobuf: no proto/, service/ or client/.
 option(HEADCAST_WITH_GRPC "Build the daemon, the CLI and everything that speaks gRPC" ON)
+# Precompiled headers for the test suites and the CLI (the front end of gtest, gRPC, OpenCV
+# and Eigen dominated their clean build). OFF for tools that read the sources one by one.
+option(HEADCAST_PCH "Precompile the heavy headers of the tests and the CLI" ON)
 
 add_compile_options(-Wall -Wextra)
 if(HEADCAST_SANITIZE)

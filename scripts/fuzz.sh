@@ -11,7 +11,11 @@ cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-60}
 BUILD_DIR=${BUILD_DIR:-build-fuzz}
 read -r -a TARGETS <<<"${FUZZ_TARGETS:-fuzz_frame_decode fuzz_push_frames fuzz_config fuzz_source_uri fuzz_glb_reader}"
+# -O1 with line tables: libFuzzer's usual build (a crash report names file and line), and
+# about a third less build time than -O2 -g in CI.
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DNDEBUG" \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DHEADCAST_FUZZ=ON \
   -DHEADCAST_BUILD_TESTS=OFF -DHEADCAST_BUILD_BENCH=OFF ${CMAKE_ARGS:-} >/dev/null
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target "${TARGETS[@]}"

@@ -9,11 +9,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-asan}
 # HEADCAST_WITH_GRPC=OFF: these suites build without proto/, service/ and client/, and CI
-# sees that configuration configure and build. -g1 (line tables only): a sanitizer report
-# still names file and line, and the build skips full debug info for Eigen's and OpenCV's
+# sees that configuration configure and build. -O1 -g1: the level AddressSanitizer's
+# documentation recommends, with line tables only, so a report still names file and line
+# while the build skips -O2's inlining and full debug info for Eigen's and OpenCV's
 # templates (the slowest part of it).
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADCAST_SANITIZE=ON \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DHEADCAST_BUILD_BENCH=OFF -DHEADCAST_WITH_GRPC=OFF
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target core_tests regions_tests shape_tests capture_tests headcast_v4l2_emulator
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -17,6 +17,23 @@ function(headcast_test_suite name folder)
   endif()
   add_executable(${name} ${srcs})
   target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gmock ${ARGN})
+  # The test code itself is compiled at -O1 in Release: its translation units (gtest, gRPC
+  # stubs, nlohmann-json) are the largest half of a clean build, and what they run is the
+  # libraries' code, which stays -O3. The sanitizer build sets its own level.
+  if(NOT HEADCAST_SANITIZE)
+    target_compile_options(${name} PRIVATE $<$<CONFIG:Release>:-O1>)
+  endif()
+  # Precompiled headers: parsing gtest, OpenCV (and gRPC with the generated API for
+  # the suites that speak it) was 2.5-6 s of every test translation unit. Only suites with
+  # a few sources gain from a header of their own.
+  list(LENGTH srcs n_srcs)
+  if(HEADCAST_PCH AND n_srcs GREATER_EQUAL 3)
+    set(pch <gtest/gtest.h> <opencv2/core.hpp> <filesystem> <string> <vector>)
+    if("headcast_service" IN_LIST ARGN)
+      list(APPEND pch <grpcpp/grpcpp.h> <headcast/v1/headcast.grpc.pb.h>)
+    endif()
+    target_precompile_headers(${name} PRIVATE ${pch})
+  endif()
   target_compile_definitions(${name} PRIVATE
     HEADCAST_TEST_DATA_DIR="${HEADCAST_DATA_DIR}"
     HEADCAST_TEST_SHARED_DIR="${HEADCAST_SHARED_DIR}"
