@@ -4,6 +4,7 @@
 // and texture from the views.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
@@ -32,7 +33,7 @@ struct ReconstructOptions {
   ViewOptions views;
   std::string output, obj, db, preview;
   double focal_px = 0;
-  bool no_morph_targets = false, png_texture = false, no_texture = false;
+  bool no_morph_targets = false, png_texture = false, no_texture = false, build_db = false;
   int texture_size = 2048;
   std::string texture_method = "projective";
   std::string method = shape_method_name(kDefaultShapeMethod);
@@ -88,9 +89,16 @@ void print_summary(const InputViews& views, const MethodShape& shape, ShapeMetho
 
 void run_reconstruct(const ReconstructOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
+  const ShapeMethod method = parse_shape_method(o.method);
+  // The daemon's rule (service/daemon.cpp): a --db that is not there is a typo until the
+  // user says otherwise, not a 79 MB database built at the typo's path. Checked before the
+  // photos are read, so the answer comes at once.
+  if (shape_method_needs_database(method) && !o.db.empty() && !o.build_db &&
+      !std::filesystem::exists(o.db))
+    throw Error("--db '" + o.db + "' does not exist (build it with `headcast db build -o " + o.db +
+                "`, or add --build-db to build it now)");
   InputViews views = load_views(o.views);
 
-  const ShapeMethod method = parse_shape_method(o.method);
   const FaceModel model = FaceModel::load_default();
   // Only the methods that match against the database load it (and build it on first use).
   std::optional<HeadDatabase> db;
@@ -154,7 +162,9 @@ CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("--obj", o->obj, "Also write OBJ + MTL + texture here");
   cmd->add_option("--db", o->db,
                   "Head database cache for the methods that use it (mean, regions, regions-fit; default: "
-                  "$HEADCAST_DB or data/cache/heads-217.hcdb, built if missing)");
+                  "$HEADCAST_DB or data/cache/heads-217.hcdb, built if missing); a --db that does "
+                  "not exist is an error unless --build-db");
+  cmd->add_flag("--build-db", o->build_db, "Build the --db file if it does not exist (~5 s, 79 MB)");
   cmd->add_option("--landmark-model", o->views.landmark_model, "dlib 68-point shape predictor file");
   cmd->add_option("--landmarker", o->views.landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
       ->check(CLI::IsMember({"dlib", "mesh"}))

@@ -39,7 +39,7 @@ class ReconstructCli : public ::testing::Test {
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
   CliResult reconstruct(const std::string& image, const std::string& extra = "", const std::string& db = kDb) const {
     return testing::run_headcast("reconstruct --frontal " + shell_quoted(image) + " -o " + shell_quoted(path("out.glb")) +
-                                     " --db " + shell_quoted(db) + " " + extra,
+                                     " --db " + shell_quoted(db) + " --build-db " + extra,
                                  path("stderr.txt"));
   }
   static int lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
@@ -206,6 +206,23 @@ TEST_F(ReconstructCli, CorruptOrForeignDatabaseCachesAreOneLineErrors) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("corrupt"), std::string::npos) << r.err;
   EXPECT_EQ(lines(r.err), 1) << r.err;
+}
+
+// Issue 17, finding 6: a --db that is not there is a typo, as in the daemon: an error that
+// says how to build one, and nothing written at that path.
+TEST_F(ReconstructCli, AMistypedDatabasePathIsAnErrorNotANewDatabase) {
+  const std::string typo = path("caches/heads-271.hcdb");
+  const CliResult r = testing::run_headcast("reconstruct --frontal " + shell_quoted(kSample) + " -o " +
+                                                shell_quoted(path("out.glb")) + " --method regions --db " +
+                                                shell_quoted(typo),
+                                            path("stderr.txt"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("--db '" + typo + "' does not exist"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("headcast db build -o " + typo), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--build-db"), std::string::npos) << r.err;
+  EXPECT_EQ(lines(r.err), 1) << r.err;
+  EXPECT_FALSE(fs::exists(typo)) << "a database was built at the mistyped path";
+  EXPECT_FALSE(fs::exists(path("out.glb")));
 }
 
 TEST_F(ReconstructCli, DbBuildWritesACacheThatReconstructLoads) {

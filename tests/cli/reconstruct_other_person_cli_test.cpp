@@ -66,7 +66,7 @@ class ReconstructOtherPersonCli : public ::testing::Test {
   static CliResult reconstruct(const std::string& left, const std::string& right) {
     fs::remove(path("out.glb"));
     return testing::run_headcast(
-        "reconstruct --db " + shell_quoted(kDb) + " -o " + shell_quoted(path("out.glb")) +
+        "reconstruct --db " + shell_quoted(kDb) + " --build-db -o " + shell_quoted(path("out.glb")) +
             " --texture-size 1024 --frontal " + shell_quoted(path("a_front.png")) + " --left " +
             shell_quoted(path(left)) + " --right " + shell_quoted(path(right)),
         path("stderr.txt"));

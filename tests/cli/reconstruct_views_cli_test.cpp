@@ -46,7 +46,7 @@ class ReconstructViewsCli : public ::testing::Test {
   static void TearDownTestSuite() { fs::remove_all(dir_); }
   static std::string path(const std::string& name) { return (dir_ / name).string(); }
   static CliResult reconstruct(const std::string& args) {
-    return testing::run_headcast("reconstruct --db " + shell_quoted(kDb) + " -o " + shell_quoted(path("out.glb")) +
+    return testing::run_headcast("reconstruct --db " + shell_quoted(kDb) + " --build-db -o " + shell_quoted(path("out.glb")) +
                                      " " + args,
                                  path("stderr.txt"));
   }
