@@ -183,20 +183,24 @@ void KioskMirror::handle(natsMsg* msg) {
   } else if (!u.ParseFromString(data)) {
     throw Error("not an AvatarUpdate");
   }
-  std::shared_ptr<const v1::Topology> topology;
+  std::shared_ptr<const v1::Topology> topology, topology_without_rig;
   std::shared_ptr<const AvatarTopology> topology_decoded;
   if (what == "topology") {
     std::string bytes = u.topology().SerializeAsString();
     std::lock_guard<std::mutex> lock(mutex_);
     if (bytes == last_topology_bytes_) {  // the same model: one copy for all sessions
       topology = last_topology_;
+      topology_without_rig = last_topology_without_rig_;
       topology_decoded = last_topology_decoded_;
     }
     if (!topology) {
       auto decoded =
           std::make_shared<const AvatarTopology>(wire::topology_from_proto(u.topology()));
+      auto without_rig = std::make_shared<v1::Topology>(u.topology());
+      without_rig->clear_expression_basis();
       topology = last_topology_ =
           std::make_shared<const v1::Topology>(std::move(*u.mutable_topology()));
+      topology_without_rig = last_topology_without_rig_ = std::move(without_rig);
       topology_decoded = last_topology_decoded_ = decoded;
       last_topology_bytes_ = std::move(bytes);
     }
@@ -213,6 +217,7 @@ void KioskMirror::handle(natsMsg* msg) {
     s->status = std::make_shared<const v1::SessionStatus>(std::move(*u.mutable_status()));
   } else if (what == "topology") {
     s->topology = topology;
+    s->topology_without_rig = topology_without_rig;
     s->topology_decoded = topology_decoded;
   } else if (what == "mesh") {
     if (s->mesh && s->mesh->version() >= u.mesh().version())

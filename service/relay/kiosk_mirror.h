@@ -45,6 +45,9 @@ struct RelaySession {
   v1::SessionInfo info;                             // state, times, versions
   std::shared_ptr<const v1::SessionStatus> status;  // null until the first status came
   std::shared_ptr<const v1::Topology> topology;     // shared between sessions with equal topology
+  // The same without expression_basis (the rig, ~2.6 MB), made once per distinct topology:
+  // what a stream that has already sent this topology's rig sends for a later session.
+  std::shared_ptr<const v1::Topology> topology_without_rig;
   std::shared_ptr<const AvatarTopology> topology_decoded;
   std::shared_ptr<const RelayMesh> mesh;  // null before the first mesh
   std::map<std::string, std::shared_ptr<const v1::TextureChunk>>
@@ -104,6 +107,7 @@ class KioskMirror {
   std::list<Subscriber> subscribers_;
   std::string last_topology_bytes_;
   std::shared_ptr<const v1::Topology> last_topology_;
+  std::shared_ptr<const v1::Topology> last_topology_without_rig_;
   std::shared_ptr<const AvatarTopology> last_topology_decoded_;
   std::mutex sub_mutex_;  // guards sub_ against resubscribe() racing the destructor
   natsSubscription* sub_ = nullptr;

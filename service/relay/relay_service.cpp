@@ -76,9 +76,14 @@ class RelayStream {
       if (!v.topology) return true;  // nothing can be drawn before it
       v1::AvatarUpdate u;
       u.set_session_id(v.id);
-      *u.mutable_topology() = *v.topology;
+      // The rig goes in the first Topology of a stream only, as the daemon sends it
+      // (headcast.proto, Topology.expression_basis): a later session of the same model gets
+      // the topology without its 2.6 MB, and the client keeps the rig it has.
+      const bool rig_sent = rig_sent_for_ == v.topology && v.topology_without_rig;
+      *u.mutable_topology() = rig_sent ? *v.topology_without_rig : *v.topology;
       if (!write(u)) return false;
       topology_sent_ = true;
+      if (v.topology->has_expression_basis()) rig_sent_for_ = v.topology;
     }
     if (v.mesh && v.mesh->version() > mesh_version_ && v.topology_decoded) {
       v1::AvatarUpdate u;
@@ -143,6 +148,7 @@ class RelayStream {
   std::string session_;
   RelaySession current_;
   bool topology_sent_ = false;
+  std::shared_ptr<const v1::Topology> rig_sent_for_;  // the topology whose rig this stream sent
   uint64_t mesh_version_ = 0;
   std::map<std::string, uint64_t> texture_versions_;
   std::string status_;

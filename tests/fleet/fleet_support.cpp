@@ -183,6 +183,7 @@ void FleetSubscriber::run() {
     switch (u.kind_case()) {
       case v1::AvatarUpdate::kTopology:
         s.topology = true;
+        topology_rig_targets_.push_back(u.topology().expression_basis().targets_size());
         break;
       case v1::AvatarUpdate::kMesh:
         s.mesh_version = u.mesh().version();
@@ -217,6 +218,11 @@ void FleetSubscriber::run() {
 std::map<std::string, FleetSubscriber::Session> FleetSubscriber::sessions() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return sessions_;
+}
+
+std::vector<int> FleetSubscriber::topology_rig_targets() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return topology_rig_targets_;
 }
 
 std::vector<double> FleetSubscriber::latencies_ms() const {

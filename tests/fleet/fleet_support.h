@@ -78,6 +78,8 @@ class FleetSubscriber {
                   const std::string& token = "", const std::string& session = "");
   ~FleetSubscriber();
   std::map<std::string, Session> sessions() const;
+  // expression_basis targets of every Topology this stream received, in order.
+  std::vector<int> topology_rig_targets() const;
   std::vector<double> latencies_ms() const;  // ready -> received, meshes made after subscribing
   void cancel();
   grpc::Status finish();
@@ -91,6 +93,7 @@ class FleetSubscriber {
   mutable std::mutex mutex_;
   std::map<std::string, Session> sessions_;
   std::vector<double> latencies_;
+  std::vector<int> topology_rig_targets_;
   int64_t subscribed_us_;
   grpc::Status status_;
   std::atomic<bool> done_{false};

@@ -59,9 +59,11 @@ std::string get_avatar(const std::string& address, const std::string& session,
 }
 
 // The first finished session of a kiosk with a textured mesh, read from the kiosk itself.
-std::optional<v1::SessionInfo> finished_session(int kiosk_port) {
+std::optional<v1::SessionInfo> finished_session(int kiosk_port, const std::string& other_than = "") {
   for (const v1::SessionInfo& s : list_sessions(e2e::address(kiosk_port)))
-    if (s.state() == v1::FINISHED && s.mesh_version() > 0 && s.texture_version() > 0) return s;
+    if (s.state() == v1::FINISHED && s.mesh_version() > 0 && s.texture_version() > 0 &&
+        s.session_id() != other_than)
+      return s;
   return std::nullopt;
 }
 
@@ -94,7 +96,7 @@ bool kiosk_known(const std::string& relay, const std::string& kiosk,
 // A phone pushes the clip (one person: one session) until the kiosk has finished a
 // textured avatar from it: on a loaded machine the tracker can miss the one good frontal
 // frame of a pass, so up to three passes.
-std::optional<v1::SessionInfo> push_until_finished(int kiosk_port) {
+std::optional<v1::SessionInfo> push_until_finished(int kiosk_port, const std::string& other_than = "") {
   std::optional<v1::SessionInfo> final;
   for (int pass = 0; pass < 3 && !final; ++pass) {
     std::string out;
@@ -104,7 +106,7 @@ std::optional<v1::SessionInfo> push_until_finished(int kiosk_port) {
                          out),
         0)
         << out;
-    wait_until([&] { return (final = finished_session(kiosk_port)).has_value(); }, 20s);
+    wait_until([&] { return (final = finished_session(kiosk_port, other_than)).has_value(); }, 20s);
   }
   return final;
 }
@@ -357,6 +359,36 @@ TEST(Fleet, ALateJoinerThroughARelayGetsTopologyLatestMeshAndTextures) {
   const std::string direct = get_avatar(e2e::address(kiosk.port()), final->session_id());
   ASSERT_FALSE(direct.empty());
   EXPECT_EQ(get_avatar(addr, final->session_id(), "late"), direct);
+}
+
+// Issue 12: the rig (Topology.expression_basis, ~2.6 MB) goes in the first Topology of a
+// Subscribe stream only, through a relay as from the daemon: a subscriber that follows the
+// kiosk through two sessions gets it once, and a new stream starts with it again.
+TEST(Fleet, ARelaySendsTheRigInTheFirstTopologyOfAStreamOnly) {
+  REQUIRE_NATS();
+  NatsServer nats;
+  service::DaemonConfig c = kiosk_config(nats.url(), "rig");
+  c.source = "images:" + e2e::scratch_dir() + "/no_camera?fps=2&loop=1";
+  service::Daemon kiosk(c);
+  relay::Relay relay(relay_config(nats));
+  const std::string addr = e2e::address(relay.port());
+  ASSERT_TRUE(kiosk_known(addr, "rig"));
+  FleetSubscriber follower(addr, "rig");
+  const std::optional<v1::SessionInfo> first = push_until_finished(kiosk.port());
+  ASSERT_TRUE(first) << "the kiosk made no textured avatar from the first push";
+  const std::optional<v1::SessionInfo> second = push_until_finished(kiosk.port(), first->session_id());
+  ASSERT_TRUE(second) << "the kiosk made no textured avatar from the second push";
+  ASSERT_TRUE(wait_until([&] { return has_final(follower, *first) && has_final(follower, *second); }, 60s))
+      << "the follower did not get both sessions' final versions";
+  const std::vector<int> targets = follower.topology_rig_targets();
+  ASSERT_GE(targets.size(), 2u);
+  EXPECT_EQ(targets[0], 53) << "the first Topology of the stream carries the 53 targets";
+  for (size_t i = 1; i < targets.size(); ++i)
+    EXPECT_EQ(targets[i], 0) << "Topology " << i << " of the stream repeated the rig";
+  FleetSubscriber fresh(addr, "rig", "", second->session_id());
+  ASSERT_TRUE(wait_until([&] { return fresh.done(); }, 30s));
+  ASSERT_FALSE(fresh.topology_rig_targets().empty());
+  EXPECT_EQ(fresh.topology_rig_targets()[0], 53) << "a new stream starts with the rig";
 }
 
 TEST(Fleet, WrongCredentialsOrAWrongTokenAreRefusedWithAClearError) {
