@@ -12,6 +12,8 @@ add_test(NAME check_layers_catches_wrong_way_includes
 # Every test runs with HEADCAST_DATA_DIR pointing at the repository's data/.
 function(headcast_test_suite name folder)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  # The end-to-end helpers are one library (headcast_e2e_support), not a source of each suite.
+  list(FILTER srcs EXCLUDE REGEX "/e2e/(e2e_support|daemon_process)\\.cpp$")
   if(NOT srcs)
     return()
   endif()
@@ -84,27 +86,35 @@ if(HEADCAST_WITH_GRPC)
   # The codec's golden test inflates the wire bytes itself.
   find_package(ZLIB REQUIRED)
   target_link_libraries(service_tests PRIVATE ZLIB::ZLIB)
-  headcast_test_suite(e2e_tests e2e headcast_service headcast_eval_subjects)
+  # The end-to-end helpers (headcastd in-process or as a process, gRPC stubs, clips), shared
+  # by the e2e, V4L2, soak and fleet suites: compiled once instead of once per suite.
+  add_library(headcast_e2e_support STATIC e2e/e2e_support.cpp e2e/daemon_process.cpp)
+  target_link_libraries(headcast_e2e_support PUBLIC headcast_service GTest::gtest)
+  target_compile_definitions(headcast_e2e_support PRIVATE
+    HEADCAST_TEST_DATA_DIR="${HEADCAST_DATA_DIR}"
+    HEADCAST_TEST_SHARED_DIR="${HEADCAST_SHARED_DIR}"
+    HEADCAST_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    HEADCAST_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(NOT HEADCAST_SANITIZE)
+    target_compile_options(headcast_e2e_support PRIVATE $<$<CONFIG:Release>:-O1>)
+  endif()
+  headcast_test_suite(e2e_tests e2e headcast_e2e_support headcast_service headcast_eval_subjects)
   add_dependencies(e2e_tests headcast headcastd)
   # headcastd on the emulated V4L2 camera: preloaded like the capture suite.
   set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}")
-  headcast_test_suite(e2e_v4l2_tests e2e/v4l2 headcast_service)
+  headcast_test_suite(e2e_v4l2_tests e2e/v4l2 headcast_e2e_support headcast_service)
   unset(HEADCAST_TEST_EXTRA_PROPERTIES)
-  target_sources(e2e_v4l2_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
   add_dependencies(e2e_v4l2_tests headcast_v4l2_emulator)
   # Soak and fault tests (tests/soak), labelled `soak`: scripts/test.sh leaves them out
   # (ctest -LE soak); CI runs their short form (~2 min) as its own step, scripts/soak.sh
   # the full one (HEADCAST_SOAK_FULL=1, ~10 min of churn). Preloaded like the V4L2 suites.
   set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${preload}" LABELS soak)
-  headcast_test_suite(soak_tests soak headcast_service)
+  headcast_test_suite(soak_tests soak headcast_e2e_support headcast_service)
   unset(HEADCAST_TEST_EXTRA_PROPERTIES)
-  target_sources(soak_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp
-                                    ${CMAKE_CURRENT_SOURCE_DIR}/e2e/daemon_process.cpp)
   add_dependencies(soak_tests headcastd headcast_v4l2_emulator)
   # The fleet (issue 14): kiosks publishing to a nats-server of each test's own, relays,
   # `headcast watch` failing over (tests/fleet).
-  headcast_test_suite(fleet_tests fleet headcast_service headcast_relay)
-  target_sources(fleet_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/e2e/e2e_support.cpp)
+  headcast_test_suite(fleet_tests fleet headcast_e2e_support headcast_service headcast_relay)
   add_dependencies(fleet_tests headcast headcastd)
 endif()
 
