@@ -178,6 +178,12 @@ export class AvatarView {
     this.state.textureVersion = c.version;
   }
 
+  // The weight the mesh is drawn with for one morph target (undefined without a rig).
+  influence(name) {
+    const d = this.morphDictionary, inf = this.mesh && this.mesh.morphTargetInfluences;
+    return d && inf && name in d ? inf[d[name]] : undefined;
+  }
+
   // Pose.expression_weights, in morph_target_names order; ignored without a rig.
   setExpression(weights) {
     if (!this.mesh || !this.mesh.morphTargetInfluences || !weights || weights.length === 0) return;

@@ -34,7 +34,13 @@ async function start() {
   call('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
     onMessage: (data) => {
       const pose = decode(P.Pose, data);
-      if (pose.session_id === current) view.setExpression(pose.expression_weights);
+      if (pose.session_id !== current || pose.expression_weights.length === 0) return;
+      view.setExpression(pose.expression_weights);
+      // What the page drew, by the frame's source time: the browser test of the mouth-open
+      // clip reads it (tests/web/viewer_expression_test.mjs); the newest 2000 are kept.
+      const log = window.__hc.expressionLog || (window.__hc.expressionLog = []);
+      log.push({ t_us: pose.timestamp_us, jawOpen: view.influence('jawOpen') });
+      if (log.length > 2000) log.shift();
     },
   });
 }
