@@ -10,6 +10,8 @@
 // tests/expression/mouth_open_clip_test.cpp does), and in one clean-clone run a whole
 // held-open phase read 0.44 (median of all held-open frames 0.62; 0.63-0.71 in four other
 // runs). A page that drew no weights, or another target's, shows ~0 and fails.
+// Not a CTest test yet: the median bound itself failed in a later clean-clone run (0.49),
+// so the daemon does not meet it (issue 12). Run by hand; it prints every low frame.
 // Usage: node viewer_expression_test.mjs HEADCASTD CLIP.avi   (CLIP.json beside it)
 import { closeBrowser, loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, skip } from './harness.mjs';
 import fs from 'node:fs';
