@@ -151,6 +151,12 @@ service::DaemonConfig kiosk_config(const std::string& nats_url, const std::strin
   return c;
 }
 
+service::DaemonConfig pushed_kiosk_config(const std::string& nats_url, const std::string& kiosk) {
+  service::DaemonConfig c = kiosk_config(nats_url, kiosk);
+  c.source = "images:" + e2e::scratch_dir() + "/no_camera?fps=2&loop=1";
+  return c;
+}
+
 std::unique_ptr<v1::Headcast::Stub> stub_at(const std::string& address) {
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(16 << 20);

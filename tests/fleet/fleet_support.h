@@ -62,6 +62,9 @@ std::string headcast_binary();
 
 // A kiosk config: the e2e test clip as the camera, publishing to `nats` as `kiosk`.
 service::DaemonConfig kiosk_config(const std::string& nats_url, const std::string& kiosk);
+// The same kiosk without a camera of its own (a wall it sees no face in): a phone pushes
+// every face it gets.
+service::DaemonConfig pushed_kiosk_config(const std::string& nats_url, const std::string& kiosk);
 
 std::unique_ptr<v1::Headcast::Stub> stub_at(const std::string& address);
 

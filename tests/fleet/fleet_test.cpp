@@ -125,8 +125,7 @@ TEST(Fleet, TwoKiosksTwoRelaysTwoHundredSubscribersAllEndWithTheFinalVersions) {
   // phone pushes the test clip into it.
   service::DaemonConfig ca = kiosk_config(nats.url(), "a");
   ca.source = "file:" HEADCAST_TEST_DATA_DIR "/samples/head_turn.avi?realtime=1&loop=1";
-  service::DaemonConfig cb = kiosk_config(nats.url(), "b");
-  cb.source = "images:" + e2e::scratch_dir() + "/no_camera?fps=2&loop=1";
+  service::DaemonConfig cb = pushed_kiosk_config(nats.url(), "b");
   service::Daemon a(ca), b(cb);
   relay::Relay r1(relay_config(nats)), r2(relay_config(nats));
   const std::string relays[2] = {e2e::address(r1.port()), e2e::address(r2.port())};
@@ -332,9 +331,7 @@ TEST(Fleet, NatsDiesAndComesBackKiosksKeepReconstructingRelaysResume) {
 TEST(Fleet, ALateJoinerThroughARelayGetsTopologyLatestMeshAndTextures) {
   REQUIRE_NATS();
   NatsServer nats;
-  service::DaemonConfig c = kiosk_config(nats.url(), "late");
-  c.source = "images:" + e2e::scratch_dir() + "/no_camera?fps=2&loop=1";
-  service::Daemon kiosk(c);
+  service::Daemon kiosk(pushed_kiosk_config(nats.url(), "late"));
   const std::optional<v1::SessionInfo> final = push_until_finished(kiosk.port());
   ASSERT_TRUE(final) << "the kiosk made no textured avatar from the pushed clip";
   // Both the session and the relay come after it all happened.
@@ -367,9 +364,7 @@ TEST(Fleet, ALateJoinerThroughARelayGetsTopologyLatestMeshAndTextures) {
 TEST(Fleet, ARelaySendsTheRigInTheFirstTopologyOfAStreamOnly) {
   REQUIRE_NATS();
   NatsServer nats;
-  service::DaemonConfig c = kiosk_config(nats.url(), "rig");
-  c.source = "images:" + e2e::scratch_dir() + "/no_camera?fps=2&loop=1";
-  service::Daemon kiosk(c);
+  service::Daemon kiosk(pushed_kiosk_config(nats.url(), "rig"));
   relay::Relay relay(relay_config(nats));
   const std::string addr = e2e::address(relay.port());
   ASSERT_TRUE(kiosk_known(addr, "rig"));
