@@ -5,7 +5,7 @@
 # crash leaves its input in $BUILD_DIR/crashes/<target>/ and fails the script.
 #   scripts/fuzz.sh [SECONDS]
 # FUZZ_TARGETS="fuzz_frame_decode ..." picks some of them; FUZZ_JOBS how many run at once
-# (default: one per core); FUZZ_BUILD_ONLY=1 only builds them.
+# (default: one per core).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET=${1:-60}
@@ -19,8 +19,6 @@ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DHEADCAST_FUZZ=ON \
   -DHEADCAST_BUILD_TESTS=OFF -DHEADCAST_BUILD_BENCH=OFF ${CMAKE_ARGS:-} >/dev/null
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target "${TARGETS[@]}"
-# FUZZ_BUILD_ONLY=1: build and stop (.ci/run builds in the background during the tests).
-[ "${FUZZ_BUILD_ONLY:-0}" = 1 ] && exit 0
 # One fuzzer per core at a time (each is single-threaded): 60 s per target still, in
 # ceil(targets / cores) minutes of wall time.
 fuzz_one() {

@@ -13,16 +13,10 @@ BUILD_DIR=${BUILD_DIR:-build-asan}
 # documentation recommends, with line tables only, so a report still names file and line
 # while the build skips -O2's inlining and full debug info for Eigen's and OpenCV's
 # templates (the slowest part of it).
-# SANITIZER_STAGE=build or test runs one half (.ci/run builds in the background while the
-# main suite runs); the default runs both.
-STAGE=${SANITIZER_STAGE:-all}
-if [ "$STAGE" != test ]; then
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHEADCAST_SANITIZE=ON \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DHEADCAST_BUILD_BENCH=OFF -DHEADCAST_WITH_GRPC=OFF
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target core_tests regions_tests shape_tests capture_tests headcast_v4l2_emulator
-fi
-[ "$STAGE" = build ] && exit 0
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # Suites not built here register a placeholder test named <suite>_NOT_BUILT: skip those.
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)" --timeout 600 -E '_NOT_BUILT'
