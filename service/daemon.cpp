@@ -84,9 +84,7 @@ std::optional<HeadDatabase> database_for(const DaemonConfig& c, const FaceModel&
                   c.method.c_str());
     return std::nullopt;
   }
-  if (!c.db.empty() && !c.build_db && !std::filesystem::exists(c.db))
-    throw Error("--db '" + c.db + "' does not exist (build it with `headcast db build -o " + c.db +
-                "`, or add --build-db to build it now)");
+  check_database_path(c.db, c.build_db);
   return load_or_build_database(model, c.db.empty() ? default_database_path() : c.db,
                                 /*verbose=*/true);
 }

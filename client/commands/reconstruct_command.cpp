@@ -4,7 +4,6 @@
 // and texture from the views.
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
@@ -90,13 +89,8 @@ void print_summary(const InputViews& views, const MethodShape& shape, ShapeMetho
 void run_reconstruct(const ReconstructOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const ShapeMethod method = parse_shape_method(o.method);
-  // The daemon's rule (service/daemon.cpp): a --db that is not there is a typo until the
-  // user says otherwise, not a 79 MB database built at the typo's path. Checked before the
-  // photos are read, so the answer comes at once.
-  if (shape_method_needs_database(method) && !o.db.empty() && !o.build_db &&
-      !std::filesystem::exists(o.db))
-    throw Error("--db '" + o.db + "' does not exist (build it with `headcast db build -o " + o.db +
-                "`, or add --build-db to build it now)");
+  // The daemon's --db rule, checked before the photos are read so the answer comes at once.
+  if (shape_method_needs_database(method)) check_database_path(o.db, o.build_db);
   InputViews views = load_views(o.views);
 
   const FaceModel model = FaceModel::load_default();

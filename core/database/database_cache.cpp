@@ -34,4 +34,10 @@ HeadDatabase load_or_build_database(const FaceModel& model, const std::string& p
   return db;
 }
 
+void check_database_path(const std::string& path, bool build_db) {
+  if (!path.empty() && !build_db && !std::filesystem::exists(path))
+    throw Error("--db '" + path + "' does not exist (build it with `headcast db build -o " + path +
+                "`, or add --build-db to build it now)");
+}
+
 }  // namespace headcast

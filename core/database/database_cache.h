@@ -14,4 +14,10 @@ std::string default_database_path();
 // Error (it is never silently replaced: the user may have built it from their own heads).
 HeadDatabase load_or_build_database(const FaceModel& model, const std::string& path, bool verbose);
 
+// The rule of the daemon's and the CLI's --db: a path given by the user that does not exist
+// is a typo until --build-db says otherwise. Throws Error ("--db 'PATH' does not exist (build
+// it with `headcast db build -o PATH`, or add --build-db to build it now)") when `path` is
+// set, missing and `build_db` is false; an empty path (the default cache) always passes.
+void check_database_path(const std::string& path, bool build_db);
+
 }  // namespace headcast
