@@ -275,8 +275,11 @@ void Pipeline::handle_frame_locked(const capture::Frame& frame, const TrackedFac
     ++slots_.revision[i];
     entered.push_back(s.sequence);
     if (s.slot == Slot::kFrontal && slots_.revision[i] == 1) first_frontal_ = now;
-    HC_LOG_DEBUG("session %s: better %s view (yaw %.1f, score %.3f)", live_id_.c_str(), slot_name(s.slot),
-                 s.pose.yaw_deg, s.score);
+    HC_LOG_DEBUG("session %s: better %s view (frame %llu at %.2f s, yaw %.1f, score %.3f: sharpness %.2f, "
+                 "eyes %.2f, mouth %.2f, stability %.2f)",
+                 live_id_.c_str(), slot_name(s.slot), static_cast<unsigned long long>(s.sequence),
+                 s.timestamp_us / 1e6, s.pose.yaw_deg, s.score, s.factors.sharpness, s.factors.eyes,
+                 s.factors.mouth, s.factors.stability);
   }
   if (identity_ && identity_mismatches_ >= config_.identity_mismatches) {
     person_changed_locked("slot frames of another person", face.track_id);
