@@ -97,6 +97,12 @@ add_library(headcast_mouth_clip STATIC tools/mouth_open_clip.cpp)
 target_link_libraries(headcast_mouth_clip PUBLIC headcast_core)
 add_executable(make_mouth_open_video tools/make_mouth_open_video.cpp)
 target_link_libraries(make_mouth_open_video PRIVATE headcast_mouth_clip)
+# The clip tracked with dlib and solved as the daemon solves it (tools/mouth_open_solve.h):
+# the expression tests and expression_eval, the live-expression figures of docs/EVALUATION.md.
+add_library(headcast_mouth_solve STATIC tools/mouth_open_solve.cpp)
+target_link_libraries(headcast_mouth_solve PUBLIC headcast_mouth_clip headcast_dlib)
+add_executable(expression_eval tools/expression_eval.cpp)
+target_link_libraries(expression_eval PRIVATE headcast_mouth_solve)
 
 # The input images of the MediaPipe parity fixture tests/data/mediapipe/
 # (tools/mediapipe/make_parity_fixture.sh).

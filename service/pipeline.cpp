@@ -453,9 +453,13 @@ void Pipeline::run_job(ReconstructionJob& job, std::string& session,
       const uint64_t mesh_version = v->mesh_version, texture_version = v->texture_version;
       const double ms = 1e3 * (v->seconds_shape + v->seconds_texture);
       const std::vector<float> positions = topology_.positions_m(*v->vertices_cm);
-      if (new_mesh) {  // live expression solves against this person's shape from now on
+      if (new_mesh) {  // live expression solves against this person's shape from now on,
+                       // measured from the frontal frame the shape was made from
+        std::optional<LiveExpression::NeutralFrame> neutral;
+        if (const auto& f = job.slots.best[static_cast<int>(Slot::kFrontal)])
+          neutral = LiveExpression::NeutralFrame{f->landmarks, f->pose, f->image.size()};
         std::lock_guard<std::mutex> lock(session_mutex_);
-        if (session == live_id_) expression_->set_identity(v->vertices_cm);
+        if (session == live_id_) expression_->set_identity(v->vertices_cm, std::move(neutral));
       }
       auto pub = std::make_shared<const PublishedVersion>(std::move(*v), positions,
                                                           topology_.base_positions_m, unix_us());

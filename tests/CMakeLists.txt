@@ -73,7 +73,7 @@ unset(HEADCAST_TEST_EXTRA_PROPERTIES)
 add_dependencies(capture_tests headcast_v4l2_emulator)
 headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture headcast_eval_subjects)
 # Live expression (core/expression): the solver, and on a rendered clip whose mouth opens.
-headcast_test_suite(expression_tests expression headcast_dlib headcast_mouth_clip)
+headcast_test_suite(expression_tests expression headcast_mouth_solve)
 # The evaluation's pieces (NoW-style metric, Surrey fixture) and its CI subset.
 headcast_test_suite(eval_tests eval headcast_eval headcast_dlib)
 # Everything below speaks gRPC or runs the `headcast` CLI (HEADCAST_WITH_GRPC=OFF: not built).
@@ -135,19 +135,20 @@ if(HEADCAST_NODE AND TARGET headcastd)
   add_test(NAME web_phone
            COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/phone_test.mjs
                    $<TARGET_FILE:headcastd> ${fake_camera} ${PROJECT_BINARY_DIR}/web_test/tls)
-  # The synthetic mouth-open clip (and its sidecar of true jawOpen weights) for
-  # tests/web/viewer_expression_test.mjs, a measurement of issue 12 run by hand (node
-  # tests/web/viewer_expression_test.mjs build/service/headcastd build/web_test/mouth_open.avi):
-  # not a CTest test, because the daemon does not meet its bound yet (the held-open median
-  # jawOpen was 0.49-0.71 over six runs, with the session's reconstructed identity).
+  # Live expression in the page (issue 12): the synthetic mouth-open clip, with a sidecar of
+  # its true jawOpen weights, as the daemon's camera.
   set(mouth_clip ${PROJECT_BINARY_DIR}/web_test/mouth_open.avi)
   add_custom_command(OUTPUT ${mouth_clip}
                      COMMAND make_mouth_open_video ${mouth_clip}
                      DEPENDS make_mouth_open_video)
   add_custom_target(headcast_web_mouth_clip ALL DEPENDS ${mouth_clip})
-  set_tests_properties(web_positions_decoder web_kiosk_viewer_token web_phone PROPERTIES
+  add_test(NAME web_viewer_expression
+           COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_expression_test.mjs
+                   $<TARGET_FILE:headcastd> ${mouth_clip})
+  set_tests_properties(web_positions_decoder web_kiosk_viewer_token web_phone web_viewer_expression PROPERTIES
                        LABELS web SKIP_RETURN_CODE 77 TIMEOUT 180
                        ENVIRONMENT "HEADCAST_DATA_DIR=${HEADCAST_DATA_DIR}")
   # Two browser tests at once on 2 cores would starve each other's daemon.
-  set_tests_properties(web_kiosk_viewer_token web_phone PROPERTIES RESOURCE_LOCK headcast_browser)
+  set_tests_properties(web_kiosk_viewer_token web_phone web_viewer_expression PROPERTIES
+                       RESOURCE_LOCK headcast_browser)
 endif()

@@ -93,6 +93,32 @@ void ExpressionSolver::set_identity(const std::vector<float>& vertices_cm) {
 
 ExpressionResult ExpressionSolver::solve(const std::array<cv::Point2f, 68>& landmarks, const HeadPose& pose,
                                          const PoseIntrinsics& k, const std::vector<cv::Point3f>& mesh468) const {
+  return solve_impl(landmarks, pose, k, mesh468, true);
+}
+
+void ExpressionSolver::calibrate_neutral(const std::array<cv::Point2f, 68>& landmarks,
+                                         const HeadPose& pose, const PoseIntrinsics& k,
+                                         const std::vector<cv::Point3f>& mesh468) {
+  Impl& m = *impl_;
+  // The pose of the neutral frame, with every weight held at 0.
+  const ExpressionResult neutral = solve_impl(landmarks, pose, k, mesh468, false);
+  const Eigen::Matrix3d& R = neutral.pose.camera_from_model;
+  const Eigen::Vector3d& t = neutral.pose.translation_cm;
+  auto move_onto = [&](int point, double x, double y) {
+    const Eigen::Vector3d c = R * m.identity.col(point) + t;
+    // The same depth, moved in the image plane onto the detected point.
+    const Eigen::Vector3d seen((x - k.cx) * c.z() / k.fx, (y - k.cy) * c.z() / k.fy, c.z());
+    m.identity.col(point) = R.transpose() * (seen - t);
+  };
+  for (int i = 0; i < 68; ++i) move_onto(i, landmarks[i].x, landmarks[i].y);
+  if (m.num_mesh > 0 && static_cast<int>(mesh468.size()) == m.num_mesh)
+    for (int i = 0; i < m.num_mesh; ++i) move_onto(68 + i, mesh468[i].x, mesh468[i].y);
+}
+
+ExpressionResult ExpressionSolver::solve_impl(const std::array<cv::Point2f, 68>& landmarks,
+                                              const HeadPose& pose, const PoseIntrinsics& k,
+                                              const std::vector<cv::Point3f>& mesh468,
+                                              bool solve_weights) const {
   const Impl& m = *impl_;
   const ExpressionSolverParams& p = m.params;
   const int ne = m.num_expressions;
@@ -189,7 +215,7 @@ ExpressionResult ExpressionSolver::solve(const std::array<cv::Point2f, 68>& land
     const Eigen::VectorXd lin = gr - Hr * w;
     Eigen::VectorXd v = w;
     Eigen::VectorXd grad = Q * v + lin;
-    for (int sweep = 0; sweep < p.coordinate_sweeps; ++sweep) {
+    for (int sweep = 0; solve_weights && sweep < p.coordinate_sweeps; ++sweep) {
       double moved = 0;
       for (int j = 0; j < ne; ++j) {
         if (Q(j, j) <= 0) continue;

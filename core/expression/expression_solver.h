@@ -53,7 +53,9 @@ struct ExpressionSolverParams {
   // dlib on renders of a jaw opened to 1): with every point at 1 the held-open frames
   // solved as jawOpen ~0.45, because dlib's jaw outline (points 1-17) barely follows an
   // opening jaw and its inner lower lip (61-68) stops short of the real one. At 0.1 / 0.3 /
-  // 0.3 they solve as 0.6-0.9, and the closed frames stay below 0.2.
+  // 0.3 they solve as 0.6-0.9, and the closed frames stay below 0.2. After the neutral
+  // calibration (calibrate_neutral) they matter little: jaw 0.1-0.3, chin and inner lips
+  // 0.3-1.0 moved the mean held-open jawOpen of eight identities by under 0.03.
   double jaw_weight = 0.1;        // points 1-6 and 12-17, the outline of the cheeks
   double chin_weight = 0.3;       // points 7-11, around the chin
   double inner_lip_weight = 0.3;  // points 61-68
@@ -93,10 +95,28 @@ class ExpressionSolver {
                          const PoseIntrinsics& intrinsics,
                          const std::vector<cv::Point3f>& mesh468 = {}) const;
 
+  // Neutral calibration: moves the identity's points (in the image plane of this frame)
+  // onto this frame's landmarks, after refining its pose with every weight at 0. For the
+  // frame the subject's shape was made from (the frontal view, chosen with eyes open and
+  // lips together). Why: the landmarker places its points with a bias of its own (dlib's
+  // mouth corners and brows sit off the ICT landmark vertices by 1-3 px on a neutral face)
+  // that no identity of the model reproduces; uncalibrated, the solve explains that bias
+  // with expressions (a neutral face read as mouthLeft 0.6 + mouthRight 0.6, mouthFrown
+  // 0.5, noseSneer 0.5) and those absorb part of every real movement. After it, the
+  // neutral frame solves as no expression and the weights follow the change from it. Kept
+  // until the next set_identity(). Throws Error as solve() does.
+  void calibrate_neutral(const std::array<cv::Point2f, 68>& landmarks, const HeadPose& pose,
+                         const PoseIntrinsics& intrinsics,
+                         const std::vector<cv::Point3f>& mesh468 = {});
+
   int num_expressions() const;
   const ExpressionSolverParams& params() const;
 
  private:
+  ExpressionResult solve_impl(const std::array<cv::Point2f, 68>& landmarks, const HeadPose& pose,
+                              const PoseIntrinsics& intrinsics,
+                              const std::vector<cv::Point3f>& mesh468, bool solve_weights) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

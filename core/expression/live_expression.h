@@ -6,11 +6,13 @@
 // replaced before any solve used it is simply skipped.
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "core/expression/expression_solver.h"
+#include "core/landmarks/landmark_detector.h"
 #include "core/tracking/tracking_types.h"
 
 namespace headcast {
@@ -22,9 +24,20 @@ class LiveExpression {
   LiveExpression(const FaceModel& model, double focal_px, const MeshIctCorrespondence* mesh = nullptr,
                  const ExpressionSolverParams& params = {});
 
+  // The frame a shape was made from (its frontal view), for the solver's neutral
+  // calibration (ExpressionSolver::calibrate_neutral).
+  struct NeutralFrame {
+    FaceLandmarks landmarks;  // the 68 points, and mesh468 where the landmarker gives them
+    HeadPose pose;            // the tracker's raw pose of that frame
+    cv::Size image_size;
+  };
+
   // Any thread. vertices_cm: V*3 (cm) or null for the model's neutral head (a new session
-  // before its first mesh).
-  void set_identity(std::shared_ptr<const std::vector<float>> vertices_cm);
+  // before its first mesh). neutral: the frame the shape was made from; the solves that
+  // follow measure expressions from that face rather than from the bare shape, so the
+  // landmarker's own bias on it is not read as an expression.
+  void set_identity(std::shared_ptr<const std::vector<float>> vertices_cm,
+                    std::optional<NeutralFrame> neutral = std::nullopt);
 
   // The tracking thread only. The 53 weights of a tracked face (found, with its raw pose),
   // or empty when there is no face or the solve failed (non-finite points, a degenerate
@@ -39,6 +52,7 @@ class LiveExpression {
   double focal_px_;
   std::mutex mutex_;
   std::shared_ptr<const std::vector<float>> pending_;  // under mutex_
+  std::optional<NeutralFrame> pending_neutral_;        // under mutex_
   bool has_pending_ = false;                           // under mutex_
 };
 

@@ -10,6 +10,7 @@
 #include "core/common/error.h"
 #include "core/database/head_sampler.h"
 #include "core/expression/expression_solver.h"
+#include "core/expression/live_expression.h"
 #include "core/model/face_model.h"
 #include "core/render/camera.h"
 
@@ -166,6 +167,92 @@ TEST(ExpressionSolver, UsesTheIdentityItIsGiven) {
   EXPECT_LT(own.rms_eye_distances, 0.5 * other.rms_eye_distances);
 }
 
+// A landmarker's own bias: where it puts the points on every face, expression or not
+// (dlib's mouth corners, brows and chin sit 1-3 px off the ICT landmark vertices). Fixed
+// offsets in pixels, none of them an identity or an expression of the model.
+Scene with_bias(Scene s) {
+  for (int i : {48, 54}) s.landmarks[i].y += 2.0f;                    // mouth corners low
+  s.landmarks[48].x -= 1.5f, s.landmarks[54].x += 1.5f;               // and wide
+  for (int i = 17; i <= 26; ++i) s.landmarks[i].y -= 2.0f;            // brows high
+  s.landmarks[8].y += 1.5f;                                           // chin low
+  for (int i : {31, 35}) s.landmarks[i].x += i == 31 ? -1.0f : 1.0f;  // nostrils wide
+  return s;
+}
+
+float sum_of_weights(const std::vector<float>& w, int except = -1) {
+  float sum = 0;
+  for (int j = 0; j < static_cast<int>(w.size()); ++j)
+    if (j != except) sum += w[j];
+  return sum;
+}
+
+// Neutral calibration: with the bias, the neutral face reads as an expression; calibrated
+// on that neutral frame, it reads as none, and a jaw opened to 0.7 with the same bias comes
+// out at 0.7 with nothing else beside it.
+TEST(ExpressionSolver, NeutralCalibrationTakesOutTheLandmarkersOwnBias) {
+  const Scene neutral = with_bias(scene(identity_shape(), {}));
+  const Scene open = with_bias(scene(identity_shape(), weights_with({{"jawOpen", 0.7f}})));
+  ExpressionSolver solver = identity_solver();
+  const auto before = solve(solver, neutral);
+  EXPECT_GT(sum_of_weights(before), 0.5f)
+      << "the bias alone reads as an expression (else this test shows nothing)";
+  solver.calibrate_neutral(neutral.landmarks, neutral.tracker_pose, neutral.intrinsics);
+  const auto after = solve(solver, neutral);
+  for (int j = 0; j < 53; ++j) EXPECT_LT(after[j], 0.02f) << model().expression_names()[j];
+  const auto w = solve(solver, open);
+  EXPECT_NEAR(w[index_of("jawOpen")], 0.7f, 0.05f);
+  EXPECT_LT(largest_other(w, {"jawOpen"}), 0.1f);
+  EXPECT_LT(sum_of_weights(w, index_of("jawOpen")),
+            0.5f * sum_of_weights(solve(identity_solver(), open), index_of("jawOpen")));
+}
+
+// The calibration moves the points in the neutral frame's image plane only, at their depth:
+// the same face seen turned by 20 degrees still solves as no expression, and the calibration
+// is the shape's: set_identity() drops it.
+TEST(ExpressionSolver, NeutralCalibrationHoldsOnATurnedHeadAndGoesWithANewIdentity) {
+  const Scene neutral = scene(identity_shape(), {});
+  Scene biased = with_bias(neutral);
+  ExpressionSolver solver = identity_solver();
+  solver.calibrate_neutral(biased.landmarks, biased.tracker_pose, biased.intrinsics);
+  HeadRotation turned;
+  turned.yaw_deg = 20;
+  // The exact projections of the turned face, shifted by the calibrated offsets as the
+  // landmarker would shift them (roughly: the same pixel offsets).
+  Scene t = with_bias(scene(identity_shape(), {}, turned));
+  EXPECT_LT(sum_of_weights(solve(solver, t)), 0.5f * sum_of_weights(solve(identity_solver(), t)));
+  solver.set_identity(identity_shape());
+  EXPECT_GT(sum_of_weights(solve(solver, biased)), 0.5f) << "a new identity starts uncalibrated";
+  // Unbiased exact points of the neutral face: a solver calibrated on them changes nothing.
+  ExpressionSolver exact = identity_solver();
+  exact.calibrate_neutral(neutral.landmarks, neutral.tracker_pose, neutral.intrinsics);
+  const auto w = solve(exact, scene(identity_shape(), weights_with({{"jawOpen", 0.7f}})));
+  EXPECT_NEAR(w[index_of("jawOpen")], 0.7f, 0.05f);
+  EXPECT_LT(largest_other(w, {"jawOpen"}), 0.1f);
+}
+
+// The tracking loop's side: LiveExpression calibrates on the frame it is handed with a
+// new shape (the pipeline hands the frontal view the shape was made from), on its next solve.
+TEST(LiveExpression, CalibratesOnTheNeutralFrameOfTheShapeItIsGiven) {
+  const Scene neutral = with_bias(scene(identity_shape(), {}));
+  TrackedFace face;
+  face.found = true;
+  face.landmarks.points = neutral.landmarks;
+  face.pose = neutral.tracker_pose;
+  const cv::Size size(640, 480);
+  const auto shape = std::make_shared<const std::vector<float>>(identity_shape());
+  LiveExpression plain(model(), 0);
+  plain.set_identity(shape);
+  EXPECT_GT(sum_of_weights(plain.solve(face, size)), 0.5f);
+  LiveExpression calibrated(model(), 0);
+  calibrated.set_identity(shape, LiveExpression::NeutralFrame{face.landmarks, face.pose, size});
+  const auto w = calibrated.solve(face, size);
+  ASSERT_EQ(w.size(), 53u);
+  for (int j = 0; j < 53; ++j) EXPECT_LT(w[j], 0.02f) << model().expression_names()[j];
+  // The next shape without a neutral frame starts uncalibrated again.
+  calibrated.set_identity(shape);
+  EXPECT_GT(sum_of_weights(calibrated.solve(face, size)), 0.5f);
+}
+
 TEST(ExpressionSolver, BadInputIsAClearError) {
   ExpressionSolver solver(model());
   Scene s = scene(model().neutral(), {});
@@ -176,6 +263,9 @@ TEST(ExpressionSolver, BadInputIsAClearError) {
   Scene behind = s;
   behind.tracker_pose.translation_cm = -behind.tracker_pose.translation_cm;
   EXPECT_THROW(solver.solve(behind.landmarks, behind.tracker_pose, behind.intrinsics), Error);
+  EXPECT_THROW(solver.calibrate_neutral(nan.landmarks, nan.tracker_pose, nan.intrinsics), Error);
+  EXPECT_THROW(solver.calibrate_neutral(behind.landmarks, behind.tracker_pose, behind.intrinsics),
+               Error);
 }
 
 }  // namespace

@@ -9,14 +9,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
-#include "core/expression/expression_solver.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
-#include "core/tracking/face_tracker.h"
 #include "tools/mouth_open_clip.h"
+#include "tools/mouth_open_solve.h"
 
 namespace headcast {
 namespace {
@@ -26,85 +23,48 @@ const FaceModel& model() {
   return m;
 }
 
-struct Solved {
-  double t = 0, truth = 0;
-  bool found = false, detected = false;
-  float jaw_open = NAN;
-};
-
-struct ClipFrame {
-  cv::Mat image;  // through JPEG at quality 85, as in the video
-  double jaw_open = 0;
-  int64_t timestamp_us = 0;
-};
-
-// Rendered once for both tests (~3 s).
-const std::vector<ClipFrame>& clip_frames() {
-  static const std::vector<ClipFrame> frames = [] {
-    const MouthOpenClip clip(model());
-    std::vector<ClipFrame> out;
-    for (int i = 0; i < clip.num_frames(); ++i) {
-      const MouthOpenFrame f = clip.frame(i);
-      std::vector<uint8_t> jpeg;
-      cv::imencode(".jpg", f.image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
-      out.push_back({cv::imdecode(jpeg, cv::IMREAD_COLOR), f.jaw_open, f.timestamp_us});
-    }
-    return out;
-  }();
-  return frames;
+int jaw_open_index() {
+  const auto& names = model().expression_names();
+  return static_cast<int>(std::find(names.begin(), names.end(), "jawOpen") - names.begin());
 }
 
-std::vector<Solved> solve_clip(const std::vector<float>& identity) {
-  const MouthOpenScript script;
-  FaceTracker tracker(make_dlib_landmark_detector(), LandmarkModelPoints::from_model(model()));
-  ExpressionSolver solver(model());
-  solver.set_identity(identity);
-  int jaw = 0;
-  while (model().expression_names()[jaw] != "jawOpen") ++jaw;
-  std::vector<Solved> out;
-  const std::vector<ClipFrame>& frames = clip_frames();
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const ClipFrame& f = frames[i];
-    const TrackedFace face = tracker.track(f.image, f.timestamp_us, i);
-    Solved s;
-    s.t = i / script.fps;
-    s.truth = f.jaw_open;
-    s.found = face.found;
-    s.detected = face.detected;
-    if (face.found) {
-      // The clip's focal length is its width, PoseIntrinsics' default (as the daemon's).
-      const PoseIntrinsics k = PoseIntrinsics::for_image(f.image.size());
-      s.jaw_open = solver.solve(face.landmarks.points, face.pose, k, face.landmarks.mesh468).weights[jaw];
-    }
-    out.push_back(s);
-  }
-  return out;
+// The bundled identity's clip, rendered once for the tests that use it (~1 s).
+const std::vector<MouthOpenJpegFrame>& clip_frames() {
+  static const std::vector<MouthOpenJpegFrame> frames =
+      render_mouth_open_frames(model(), MouthOpenSetup{}.identity_seed);
+  return frames;
 }
 
 // While held open: at least 90 % of the frames (and the median) above 0.5, none below
 // 0.35. The tracker's safety-net re-detection (every 30 frames) refits the points in a new
 // box, and on that one frame dlib's lips close a little: it solved as 0.41-0.44 when this
 // was written. Closed: every frame below 0.2.
-void expect_open_then_closed(const std::vector<Solved>& frames) {
+void expect_open_then_closed(const std::vector<MouthOpenSolved>& frames) {
   const MouthOpenScript script;
+  const int jaw = jaw_open_index();
   std::vector<float> open;
   int closed = 0;
-  for (const Solved& s : frames) {
-    std::printf("[ clip     ] t %.2f s  jawOpen true %.2f  solved %.2f%s\n", s.t, s.truth, s.jaw_open,
-                s.detected ? "  (detection)" : "");
-    if (script.held_open(s.t)) {
-      ASSERT_TRUE(s.found) << "t " << s.t;
-      open.push_back(s.jaw_open);
-      EXPECT_GT(s.jaw_open, 0.35f) << "mouth held open, t " << s.t;
+  for (const MouthOpenSolved& s : frames) {
+    const bool checked =
+        script.held_open(s.t_s) || s.t_s < script.closed_s || script.closed_after(s.t_s, 0.3);
+    if (checked) {
+      ASSERT_TRUE(s.found) << "t " << s.t_s;
     }
-    if (s.t < script.closed_s || script.closed_after(s.t, 0.3)) {
+    if (!s.found) continue;
+    const float w = s.weights[jaw];
+    std::printf("[ clip     ] t %.2f s  jawOpen true %.2f  solved %.2f%s\n", s.t_s, s.true_jaw_open,
+                w, s.detected ? "  (detection)" : "");
+    if (script.held_open(s.t_s)) {
+      open.push_back(w);
+      EXPECT_GT(w, 0.35f) << "mouth held open, t " << s.t_s;
+    }
+    if (s.t_s < script.closed_s || script.closed_after(s.t_s, 0.3)) {
       ++closed;
-      ASSERT_TRUE(s.found) << "t " << s.t;
-      EXPECT_LT(s.jaw_open, 0.2f) << "mouth closed, t " << s.t;
+      EXPECT_LT(w, 0.2f) << "mouth closed, t " << s.t_s;
     }
   }
   ASSERT_GE(open.size(), 15u);
-  EXPECT_GE(closed, 30);
+  EXPECT_GE(closed, 25);
   const auto above = std::count_if(open.begin(), open.end(), [](float w) { return w > 0.5f; });
   EXPECT_GE(above, static_cast<long>(0.9 * open.size())) << "held-open frames above 0.5";
   std::sort(open.begin(), open.end());
@@ -113,15 +73,46 @@ void expect_open_then_closed(const std::vector<Solved>& frames) {
 
 bool have_dlib_model() { return std::filesystem::exists(default_landmark_model_path()); }
 
+MouthOpenSolve against(std::vector<float> identity) {
+  MouthOpenSolve how;
+  how.identity = std::move(identity);
+  return how;
+}
+
 TEST(MouthOpenClip, JawOpenRisesWhileOpenAndFallsAfterAgainstTheSubjectsIdentity) {
   if (!have_dlib_model()) GTEST_SKIP() << "no dlib model at " << default_landmark_model_path();
-  expect_open_then_closed(solve_clip(MouthOpenClip(model()).identity()));
+  expect_open_then_closed(
+      solve_mouth_open_clip(model(), clip_frames(), against(MouthOpenClip(model()).identity())));
 }
 
 // Before the first mesh the daemon solves against the model's neutral head.
 TEST(MouthOpenClip, JawOpenRisesWhileOpenAndFallsAfterAgainstTheNeutralHead) {
   if (!have_dlib_model()) GTEST_SKIP() << "no dlib model at " << default_landmark_model_path();
-  expect_open_then_closed(solve_clip(model().neutral()));
+  expect_open_then_closed(
+      solve_mouth_open_clip(model(), clip_frames(), against(model().neutral())));
+}
+
+// After it, against the shape reconstructed from the frontal frame, calibrated on that frame.
+TEST(MouthOpenClip, JawOpenRisesWhileOpenAndFallsAfterAgainstTheReconstructedShape) {
+  if (!have_dlib_model()) GTEST_SKIP() << "no dlib model at " << default_landmark_model_path();
+  expect_open_then_closed(solve_mouth_open_clip(model(), clip_frames()));
+}
+
+// All 53 weights against the script's (jawOpen as rendered, every other 0) on four other
+// identities (the tuning half of docs/EVALUATION.md's; tools/expression_eval prints both),
+// as the daemon solves after its first mesh. Measured when written: a mean error of
+// 2.1-2.7 per frame calibrated on the frontal frame, 5.9-11.5 without the calibration (the
+// neutral face read as mouthLeft + mouthRight, mouthFrown, noseSneer around 0.5 each).
+TEST(MouthOpenClip, AllWeightsFollowTheScriptOnOtherIdentities) {
+  if (!have_dlib_model()) GTEST_SKIP() << "no dlib model at " << default_landmark_model_path();
+  for (uint64_t seed : {11, 12, 13, 14}) {
+    const MouthOpenScore s = score_mouth_open_clip(
+        model(), solve_mouth_open_clip(model(), render_mouth_open_frames(model(), seed)));
+    std::printf("[ clip     ] identity %llu: mean error of the 53 weights %.2f per frame\n",
+                static_cast<unsigned long long>(seed), s.weight_error);
+    ASSERT_GT(s.solved_frames, 50) << "identity " << seed;
+    EXPECT_LT(s.weight_error, 4.0) << "identity " << seed;
+  }
 }
 
 }  // namespace

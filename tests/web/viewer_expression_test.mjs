@@ -5,13 +5,13 @@
 // clip's script, by each frame's source time: while the mouth is held open, the median
 // jawOpen the page draws with is above 0.5; once it has closed again, every frame is below
 // 0.2. The first pass of the clip is left out (the session starts and the tracker finds the
-// face in it). What this does not assert: that every held-open frame is above 0.5. The
-// daemon solves with the session's reconstructed identity (not the clip's true one, as
-// tests/expression/mouth_open_clip_test.cpp does), and in one clean-clone run a whole
-// held-open phase read 0.44 (median of all held-open frames 0.62; 0.63-0.71 in four other
-// runs). A page that drew no weights, or another target's, shows ~0 and fails.
-// Not a CTest test yet: the median bound itself failed in a later clean-clone run (0.49),
-// so the daemon does not meet it (issue 12). Run by hand; it prints every low frame.
+// face in it). A page that drew no weights, or another target's, shows ~0 and fails.
+// The daemon solves against the session's reconstructed shape, calibrated on the frontal
+// frame it was made from (ExpressionSolver::calibrate_neutral). Uncalibrated, the held-open
+// median was 0.49-0.71 over six runs and whole held-open phases read 0.44-0.47; calibrated,
+// every held-open frame was above 0.5 in six runs on a loaded machine (median 0.62-0.71,
+// lowest 0.51-0.55, closed again at most 0.13). The bound stays on the median: a frame
+// that dlib refits in a new box (re-detection) can still dip.
 // Usage: node viewer_expression_test.mjs HEADCASTD CLIP.avi   (CLIP.json beside it)
 import { closeBrowser, loadPuppeteer, startDaemon, stopDaemon, launch, waitFor, check, logPageErrors, skip } from './harness.mjs';
 import fs from 'node:fs';
