@@ -17,6 +17,7 @@
 #include "core/common/error.h"
 #include "core/model/face_model.h"
 #include "tools/mouth_open_solve.h"
+#include "tools/tool_main.h"
 
 namespace {
 
@@ -79,11 +80,5 @@ void run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    run(argc, argv);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "expression_eval: %s\n", e.what());
-    return 1;
-  }
+  return headcast::tool_main("expression_eval", [&] { run(argc, argv); });
 }

@@ -20,6 +20,7 @@
 #include "core/common/error.h"
 #include "core/model/face_model.h"
 #include "tools/mouth_open_clip.h"
+#include "tools/tool_main.h"
 
 namespace {
 
@@ -85,11 +86,5 @@ void run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    run(argc, argv);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "make_mouth_open_video: %s\n", e.what());
-    return 1;
-  }
+  return headcast::tool_main("make_mouth_open_video", [&] { run(argc, argv); });
 }
