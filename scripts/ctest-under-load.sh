@@ -2,7 +2,7 @@
 # Flakiness check under load: runs the CI test command (`ctest -j2 -LE soak` on an existing
 # build) RUNS times in a row while a build keeps both cores busy beside it, and stops at the
 # first failing run. Timing-sensitive tests (latency bounds, real-time playback, restarts)
-# must hold on a loaded machine, not only on an idle one. Not part of CI (about 8 min a run).
+# must hold on a loaded machine, not only on an idle one. Not part of CI (about 5 min a run).
 #
 #   bash scripts/ctest-under-load.sh [RUNS]       # default 10
 #   BUILD_DIR=build                               # the build whose tests run
@@ -12,7 +12,8 @@
 #
 # The load: a clean, uncached (CCACHE_DISABLE) -j2 build of this source tree into LOAD_DIR,
 # started again each time it finishes, until the last ctest run ends. Each run's summary and
-# the load average at its end go to $LOAD_DIR/ctest-runs.txt and to stdout.
+# the load average at its end go to $LOAD_DIR/ctest-runs.txt and to stdout; each run's whole
+# ctest output (with a failing test's own output) to $LOAD_DIR/ctest-<run>.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 RUNS=${1:-10}
@@ -52,7 +53,7 @@ trap 'kill -- -$load 2>/dev/null || true' EXIT
 say "ctest-under-load: $RUNS runs of ctest -j2 -LE soak in $BUILD_DIR, $(nproc) cores, $(date -u '+%F %H:%M') UTC"
 for i in $(seq 1 "$RUNS"); do
   start=$SECONDS
-  if ctest --test-dir "$BUILD_DIR" -j 2 --timeout 600 -LE soak >"$LOAD_DIR/ctest-$i.txt" 2>&1; then
+  if ctest --test-dir "$BUILD_DIR" -j 2 --timeout 600 -LE soak --output-on-failure >"$LOAD_DIR/ctest-$i.txt" 2>&1; then
     status=passed
   else
     status=FAILED

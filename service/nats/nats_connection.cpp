@@ -69,6 +69,7 @@ NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state)
     check_ok(natsOptions_SetDisconnectedCB(opts_, &NatsConnection::on_disconnected, this),
              "callback");
     check_ok(natsOptions_SetReconnectedCB(opts_, &NatsConnection::on_connected, this), "callback");
+    check_ok(natsOptions_SetClosedCB(opts_, &NatsConnection::on_closed, this), "callback");
   } catch (...) {
     natsOptions_Destroy(opts_);
     throw;
@@ -88,7 +89,7 @@ NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state)
     outages_ = 1;
   } else {
     const std::string why = nats_error(s, ("connection to " + url_).c_str());
-    natsConnection_Destroy(nc_);
+    close_and_wait();
     natsOptions_Destroy(opts_);
     throw Error(why);
   }
@@ -97,7 +98,7 @@ NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state)
   jo.Wait = 2000;
   if (natsStatus js = natsConnection_JetStream(&js_, nc_, &jo); js != NATS_OK) {
     const std::string why = nats_error(js, "JetStream context");
-    natsConnection_Destroy(nc_);
+    close_and_wait();
     natsOptions_Destroy(opts_);
     throw Error(why);
   }
@@ -105,12 +106,34 @@ NatsConnection::NatsConnection(const NatsOptions& o, StateFn on_state)
 }
 
 NatsConnection::~NatsConnection() {
+  jsCtx_Destroy(js_);
+  close_and_wait();
+  natsOptions_Destroy(opts_);
+}
+
+void NatsConnection::close_and_wait() {
   // No callback may reach the owner while it is being destroyed.
   closing_ = true;
-  jsCtx_Destroy(js_);
+  if (!nc_) return;
+  // Closing posts the disconnection and closed callbacks to cnats' callback thread; one
+  // that ran after this object is freed would read freed memory (seen as an abort at the
+  // end of a fleet test under load). A connection closed already posts none.
+  const bool was_closed = natsConnection_IsClosed(nc_);
   natsConnection_Close(nc_);
+  if (!was_closed) {
+    std::unique_lock<std::mutex> lock(closed_mutex_);
+    if (!closed_cv_.wait_for(lock, std::chrono::seconds(10), [&] { return closed_; }))
+      HC_LOG_WARN("NATS %s: the connection's closed callback did not come within 10 s", url_.c_str());
+  }
   natsConnection_Destroy(nc_);
-  natsOptions_Destroy(opts_);
+  nc_ = nullptr;
+}
+
+void NatsConnection::on_closed(natsConnection*, void* self) {
+  auto* c = static_cast<NatsConnection*>(self);
+  std::lock_guard<std::mutex> lock(c->closed_mutex_);
+  c->closed_ = true;
+  c->closed_cv_.notify_all();
 }
 
 void NatsConnection::on_connected(natsConnection*, void* self) {

@@ -7,7 +7,9 @@
 #include <nats/nats.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <functional>
+#include <mutex>
 #include <string>
 
 #include "service/nats/nats_options.h"
@@ -39,6 +41,11 @@ class NatsConnection {
  private:
   static void on_connected(natsConnection* nc, void* self);
   static void on_disconnected(natsConnection* nc, void* self);
+  // The last callback of a connection: cnats posts it (after the disconnection callback
+  // that closing causes) to its own callback thread, so the destructor waits for it
+  // before this object, which the callbacks use, is freed.
+  static void on_closed(natsConnection* nc, void* self);
+  void close_and_wait();
 
   std::string url_;
   StateFn on_state_;
@@ -47,6 +54,9 @@ class NatsConnection {
   jsCtx* js_ = nullptr;
   std::atomic<bool> connected_{false}, closing_{false};
   std::atomic<uint64_t> outages_{0};
+  std::mutex closed_mutex_;
+  std::condition_variable closed_cv_;
+  bool closed_ = false;  // under closed_mutex_
 };
 
 // Kiosk names and session ids become subject tokens: letters, digits, '-' and '_' only.

@@ -70,11 +70,26 @@ KioskMirror::KioskMirror(natsConnection* nc, jsCtx* js, std::string kiosk, size_
 
 KioskMirror::~KioskMirror() {
   close();
-  std::lock_guard<std::mutex> lock(sub_mutex_);
-  if (sub_) {
-    natsSubscription_Unsubscribe(sub_);
-    natsSubscription_Destroy(sub_);
+  {
+    std::lock_guard<std::mutex> lock(sub_mutex_);
+    if (sub_) {
+      natsSubscription_Unsubscribe(sub_);
+      natsSubscription_Destroy(sub_);
+    }
   }
+  // A message handler still running (or about to, with a message already taken off the
+  // queue) would use this mirror after it is freed: wait for every subscription's last one.
+  // Bounded, so that a library that never calls back cannot hang the relay's shutdown.
+  std::unique_lock<std::mutex> lock(live_mutex_);
+  if (!live_cv_.wait_for(lock, std::chrono::seconds(10), [&] { return live_subscriptions_ == 0; }))
+    HC_LOG_WARN("relay: kiosk '%s': a NATS message handler did not finish within 10 s", kiosk_.c_str());
+}
+
+void KioskMirror::on_complete(void* self) {
+  auto* m = static_cast<KioskMirror*>(self);
+  std::lock_guard<std::mutex> lock(m->live_mutex_);
+  --m->live_subscriptions_;
+  m->live_cv_.notify_all();
 }
 
 void KioskMirror::subscribe_stream() {
@@ -103,6 +118,11 @@ void KioskMirror::subscribe_stream() {
   s = js_Subscribe(&sub, js_, fleet::kiosk_subjects(kiosk_).c_str(), &KioskMirror::on_message, this,
                    nullptr, &so, &jerr);
   if (s != NATS_OK) throw Error(fleet::nats_error(s, ("following stream " + stream).c_str()));
+  {
+    std::lock_guard<std::mutex> lock(live_mutex_);
+    if (natsSubscription_SetOnCompleteCB(sub, &KioskMirror::on_complete, this) == NATS_OK)
+      ++live_subscriptions_;
+  }
   // The backlog of a busy kiosk is tens of MB (topology and textures of every kept
   // session): room for it, so the library never drops messages as a slow consumer.
   natsSubscription_SetPendingLimits(sub, 1 << 20, 1 << 30);

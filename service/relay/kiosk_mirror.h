@@ -90,6 +90,9 @@ class KioskMirror {
 
  private:
   static void on_message(natsConnection*, natsSubscription*, natsMsg* msg, void* self);
+  // cnats: a subscription's message handler may still run once after it was unsubscribed;
+  // this callback comes after its last one has returned.
+  static void on_complete(void* self);
   void handle(natsMsg* msg);
   void subscribe_stream();
   void publish_locked(const RelaySessionPtr& s);
@@ -111,6 +114,11 @@ class KioskMirror {
   std::shared_ptr<const AvatarTopology> last_topology_decoded_;
   std::mutex sub_mutex_;  // guards sub_ against resubscribe() racing the destructor
   natsSubscription* sub_ = nullptr;
+  // Subscriptions whose message handler may still run (their on_complete not yet come):
+  // the destructor waits for none, so that no handler runs on a freed mirror.
+  std::mutex live_mutex_;
+  std::condition_variable live_cv_;
+  int live_subscriptions_ = 0;
   std::atomic<uint64_t> skipped_{0};
 };
 
