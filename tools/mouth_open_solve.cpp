@@ -17,16 +17,12 @@
 
 namespace headcast {
 
-namespace {
-
 int jaw_open_index(const FaceModel& model) {
   const auto& names = model.expression_names();
   const auto it = std::find(names.begin(), names.end(), "jawOpen");
   if (it == names.end()) throw Error("the face model has no jawOpen expression");
   return static_cast<int>(it - names.begin());
 }
-
-}  // namespace
 
 std::vector<MouthOpenJpegFrame> render_mouth_open_frames(const FaceModel& model,
                                                          uint64_t identity_seed) {

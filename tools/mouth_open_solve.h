@@ -18,6 +18,9 @@ struct MouthOpenJpegFrame {
   int64_t timestamp_us = 0;
 };
 
+// Where jawOpen is among the model's expressions; throws Error if it has none.
+int jaw_open_index(const FaceModel& model);
+
 // The clip of one identity (sample_database_heads seed), through JPEG quality 85 (~1 s).
 std::vector<MouthOpenJpegFrame> render_mouth_open_frames(const FaceModel& model,
                                                          uint64_t identity_seed);

@@ -12,31 +12,23 @@ LiveExpression::LiveExpression(const FaceModel& model, double focal_px, const Me
 void LiveExpression::set_identity(std::shared_ptr<const std::vector<float>> vertices_cm,
                                   std::optional<NeutralFrame> neutral) {
   std::lock_guard<std::mutex> lock(mutex_);
-  pending_ = std::move(vertices_cm);
-  pending_neutral_ = std::move(neutral);
-  has_pending_ = true;
+  pending_ = Pending{std::move(vertices_cm), std::move(neutral)};
 }
 
 std::vector<float> LiveExpression::solve(const TrackedFace& face, cv::Size image_size) {
-  std::shared_ptr<const std::vector<float>> identity;
-  std::optional<NeutralFrame> neutral;
-  bool change = false;
+  std::optional<Pending> change;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (has_pending_) {
-      identity = std::move(pending_), neutral = std::move(pending_neutral_), change = true,
-      has_pending_ = false;
-      pending_neutral_.reset();
-    }
+    change.swap(pending_);
   }
   try {
     if (change) {
-      solver_.set_identity(identity ? *identity : neutral_);
+      solver_.set_identity(change->vertices_cm ? *change->vertices_cm : neutral_);
       // A neutral frame the solver cannot use (a degenerate pose) leaves the shape as it is.
-      if (neutral)
-        solver_.calibrate_neutral(neutral->landmarks.points, neutral->pose,
-                                  PoseIntrinsics::for_image(neutral->image_size, focal_px_),
-                                  neutral->landmarks.mesh468);
+      if (const auto& n = change->neutral)
+        solver_.calibrate_neutral(n->landmarks.points, n->pose,
+                                  PoseIntrinsics::for_image(n->image_size, focal_px_),
+                                  n->landmarks.mesh468);
     }
     if (!face.found) return {};
     return solver_.solve(face.landmarks.points, face.pose, PoseIntrinsics::for_image(image_size, focal_px_),

@@ -51,9 +51,12 @@ class LiveExpression {
   std::vector<float> neutral_;
   double focal_px_;
   std::mutex mutex_;
-  std::shared_ptr<const std::vector<float>> pending_;  // under mutex_
-  std::optional<NeutralFrame> pending_neutral_;        // under mutex_
-  bool has_pending_ = false;                           // under mutex_
+  // A shape handed over and not yet picked up by solve(), under mutex_.
+  struct Pending {
+    std::shared_ptr<const std::vector<float>> vertices_cm;  // null: the neutral head
+    std::optional<NeutralFrame> neutral;
+  };
+  std::optional<Pending> pending_;
 };
 
 }  // namespace headcast

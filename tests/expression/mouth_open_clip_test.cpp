@@ -23,11 +23,6 @@ const FaceModel& model() {
   return m;
 }
 
-int jaw_open_index() {
-  const auto& names = model().expression_names();
-  return static_cast<int>(std::find(names.begin(), names.end(), "jawOpen") - names.begin());
-}
-
 // The bundled identity's clip, rendered once for the tests that use it (~1 s).
 const std::vector<MouthOpenJpegFrame>& clip_frames() {
   static const std::vector<MouthOpenJpegFrame> frames =
@@ -41,7 +36,7 @@ const std::vector<MouthOpenJpegFrame>& clip_frames() {
 // was written. Closed: every frame below 0.2.
 void expect_open_then_closed(const std::vector<MouthOpenSolved>& frames) {
   const MouthOpenScript script;
-  const int jaw = jaw_open_index();
+  const int jaw = jaw_open_index(model());
   std::vector<float> open;
   int closed = 0;
   for (const MouthOpenSolved& s : frames) {
