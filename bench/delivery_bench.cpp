@@ -116,7 +116,7 @@ void BM_Delivery(benchmark::State& state) {
     SessionView view;
     view.id = "bench";
     view.state = SessionState::kLive;
-    rig.hub.publish(std::make_shared<const SessionView>(view));
+    rig.hub.update(view.id, [&](SessionView& v) { v = view; }, true);
     while (ready < subscribers) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     for (int v = 1; v <= versions; ++v) {
       std::vector<float> c(40);
@@ -127,7 +127,7 @@ void BM_Delivery(benchmark::State& state) {
       const std::vector<float> positions = rig.topology.positions_m(*av.vertices_cm);
       // Stamped when the shape is ready, before the encodings, as the pipeline does.
       view.version = std::make_shared<const PublishedVersion>(av, positions, rig.topology.base_positions_m, unix_us());
-      rig.hub.publish(std::make_shared<const SessionView>(view));
+      rig.hub.update(view.id, [&](SessionView& v) { v = view; }, true);
       std::this_thread::sleep_for(interval);
     }
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);

@@ -146,7 +146,7 @@ Result deliver(
   view.id = "bench-" + std::to_string(unix_us());
   view.state = SessionState::kLive;
   view.started_unix_ms = unix_us() / 1000;
-  rig.hub.publish(std::make_shared<const SessionView>(view));
+  rig.hub.update(view.id, [&](SessionView& v) { v = view; }, true);
   while (!ready_to_publish()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   for (int i = 0; i < subscribers; ++i) {
     contexts[i] = std::make_unique<grpc::ClientContext>();
@@ -190,7 +190,7 @@ Result deliver(
     const std::vector<float> positions = rig.topology.positions_m(*av.vertices_cm);
     view.version = std::make_shared<const PublishedVersion>(
         av, positions, rig.topology.base_positions_m, unix_us());
-    rig.hub.publish(std::make_shared<const SessionView>(view));
+    rig.hub.update(view.id, [&](SessionView& v) { v = view; }, true);
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);

@@ -19,7 +19,7 @@ struct Fixture {
   HeadDatabase db = HeadDatabase::build(model, sample_database_heads(model, 217, 20190217));
   std::string cache = "/tmp/headcast-bench-db-" + std::to_string(::getpid()) + ".hcdb";
   HeadRender query;
-  std::vector<ShapeView> views;  // the query head at yaw 0, -30, +30
+  std::vector<FaceView> views;  // the query head at yaw 0, -30, +30
   Fixture() {
     db.save(cache);
     // A head that is not in the database, seen by a 640x480 camera.
@@ -33,7 +33,7 @@ struct Fixture {
     for (double yaw : {0.0, -30.0, 30.0}) {
       setup.rotation.yaw_deg = yaw;
       const HeadRender r = render_head(model, head, setup, visible_surface_mask(model));
-      views.push_back({r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}});
+      views.push_back(FaceView::of_points(r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
     }
   }
   ~Fixture() { std::remove(cache.c_str()); }

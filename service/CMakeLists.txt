@@ -16,9 +16,10 @@ target_link_libraries(headcast_log PUBLIC headcast_capture gRPC::grpc++)
 
 # headcast_service: the daemon without main(), so the end-to-end tests can run it in-process.
 add_library(headcast_service STATIC
-  avatar_hub.cpp avatar_store.cpp avatar_texturer.cpp daemon.cpp daemon_config.cpp error_boundary.cpp
+  avatar_hub.cpp avatar_store.cpp daemon.cpp daemon_config.cpp error_boundary.cpp
   listen_address.cpp
-  headcast_service.cpp identity_guard.cpp metrics_server.cpp pipeline.cpp push_frame_filter.cpp request_checks.cpp session_messages.cpp
+  headcast_service.cpp identity_guard.cpp metrics_server.cpp pipeline.cpp push_frame_filter.cpp
+  reconstruction_worker.cpp request_checks.cpp session_archive.cpp session_controller.cpp session_messages.cpp
   stats_report.cpp)
 target_link_libraries(headcast_service PUBLIC headcast_wire headcast_log headcast_capture headcast_dlib
                                               gRPC::grpc++ gRPC::grpc++_reflection)

@@ -25,8 +25,20 @@ void PublishedVersion::release_glb() const {
   glb_.reset();
 }
 
-void AvatarHub::publish(SessionPtr view) {
+SessionPtr AvatarHub::update(const std::string& id, const std::function<void(SessionView&)>& change,
+                             bool create) {
   std::lock_guard<std::mutex> lock(mutex_);
+  auto it = std::find_if(sessions_.begin(), sessions_.end(), [&](const SessionPtr& s) { return s->id == id; });
+  if (it == sessions_.end() && !create) return nullptr;
+  SessionView next = it == sessions_.end() ? SessionView{} : **it;
+  next.id = id;
+  change(next);
+  auto view = std::make_shared<const SessionView>(std::move(next));
+  store_and_send_locked(view);
+  return view;
+}
+
+void AvatarHub::store_and_send_locked(SessionPtr view) {
   auto it = std::find_if(sessions_.begin(), sessions_.end(), [&](const SessionPtr& s) { return s->id == view->id; });
   if (it != sessions_.end()) {
     const SessionPtr& old = *it;

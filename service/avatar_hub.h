@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <list>
 #include <memory>
 #include <mutex>
@@ -95,8 +96,14 @@ class AvatarHub {
 
   AvatarHub(DaemonStats& stats, size_t keep_finished = 32) : stats_(stats), keep_finished_(keep_finished) {}
 
-  // The new view of a session (new or known): stored, and put into every subscriber slot.
-  void publish(SessionPtr view);
+  // The one record of every session (the live one and the last keep_finished finished
+  // ones): `change` is applied to a copy of session `id`'s record, which then replaces it
+  // and goes to every subscriber slot. An id the hub does not know is made a new record
+  // when `create` (a session that starts), else nothing changes and the result is null (a
+  // late change to a session that has fallen out of the records). `change` runs under the
+  // hub's lock: it only sets fields.
+  SessionPtr update(const std::string& id, const std::function<void(SessionView&)>& change,
+                    bool create = false);
   void publish_pose(const PoseSample& pose);
 
   // A new subscriber's slot starts with the live session's view, if there is one.
@@ -113,6 +120,8 @@ class AvatarHub {
   void shutdown();
 
  private:
+  void store_and_send_locked(SessionPtr view);
+
   DaemonStats& stats_;
   size_t keep_finished_;
   mutable std::mutex mutex_;

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "core/common/binary_io.h"
+#include "core/avatar/avatar_builder.h"
 #include "core/common/error.h"
 #include "core/database/database_cache.h"
 #include "core/fitting/landmark_fit.h"
@@ -27,7 +28,6 @@
 #include "core/model/face_model.h"
 #include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
-#include "service/avatar_texturer.h"
 #include "service/headcast_service.h"
 #include "service/http/web_server.h"
 #include "service/log.h"
@@ -119,14 +119,28 @@ capture::DecodeLimits decode_limits(const DaemonConfig& c) {
 PipelineConfig pipeline_config(const DaemonConfig& c, AvatarTextureFn texture,
                                std::function<void(bool)> camera, const LandmarkFitter* fitter) {
   PipelineConfig p;
-  p.gone_timeout_s = c.gone_timeout_s;
-  p.out_dir = c.out_dir;
-  p.texture = std::move(texture);
-  p.method = parse_shape_method(c.method);
-  p.out_max_files = c.out_max_files;
-  p.out_max_bytes = c.out_max_bytes;
+  p.sessions.gone_timeout_s = c.gone_timeout_s;
+  p.sessions.identity_fitter = fitter;
+  p.reconstruction.texture = std::move(texture);
+  p.reconstruction.method = parse_shape_method(c.method);
+  p.store.dir = c.out_dir;
+  p.store.max_files = c.out_max_files;
+  p.store.max_bytes = c.out_max_bytes;
   p.on_camera_state = std::move(camera);
-  p.identity_fitter = fitter;
+  return p;
+}
+
+// The avatar builder that `headcast reconstruct` uses too: the --method shape, and the
+// daemon's own textures at --texture-size (0: none; an embedder's texture function
+// replaces them).
+AvatarBuilderParams builder_params(const DaemonConfig& c, bool texture_given) {
+  AvatarBuilderParams p;
+  p.method = parse_shape_method(c.method);
+  if (texture_given || c.texture_size <= 0) {
+    p.texture.reset();
+  } else {
+    p.texture->size = c.texture_size;
+  }
   return p;
 }
 
@@ -134,7 +148,6 @@ ServiceLimits service_limits(const DaemonConfig& c) {
   ServiceLimits l;
   l.max_push_frame_bytes = c.max_push_frame_bytes;
   l.max_push_fps = c.max_push_fps;
-  l.chunk_bytes = 1 << 20;
   l.push_decode = decode_limits(c);
   l.max_subscribers_per_peer = c.max_subscribers_per_peer;
   l.max_get_avatar_per_peer = c.max_get_avatar_per_peer;
@@ -151,6 +164,7 @@ struct Daemon::Parts {
   std::optional<ShapeReconstructor> regions;
   LandmarkFitter fitter;
   ShapeMethods shape;
+  AvatarBuilder builder;
   AvatarTopology topology;
   DaemonStats stats;
   AvatarHub hub;
@@ -167,13 +181,15 @@ struct Daemon::Parts {
         regions(db ? std::optional<ShapeReconstructor>(std::in_place, model, *db) : std::nullopt),
         fitter(model),
         shape(regions ? ShapeMethods(*regions, fitter) : ShapeMethods(fitter)),
+        builder(model, shape, builder_params(c, bool(texture))),
         topology(AvatarTopology::build(model)),
         hub(stats),
         pipeline(model, shape, topology, make_landmark_detector(parse_landmarker(c.landmarker), c.landmark_model),
                  capture::open_frame_source(c.source.empty() ? default_source() : c.source,
                                             decode_limits(c)),
                  hub, stats,
-                 pipeline_config(c, std::move(texture), std::move(camera_state), &fitter)),
+                 pipeline_config(c, builder.textured() ? builder.slot_textures() : std::move(texture),
+                                 std::move(camera_state), &fitter)),
         service(model, topology, hub, pipeline, stats,
                 c.token_file.empty() ? "" : read_token_file(c.token_file), service_limits(c)) {}
 };
@@ -184,11 +200,6 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   capture::set_capture_log_sink(&capture_to_log);
   FaceModel model = FaceModel::load_default();
   std::optional<HeadDatabase> db = database_for(config, model);
-  // The texturer keeps a reference to the model: it lives in Parts, beside it.
-  const bool builtin_texture = !texture && config.texture_size > 0;
-  auto texturer = std::make_shared<std::unique_ptr<AvatarTexturer>>();
-  if (builtin_texture)
-    texture = [texturer](const std::vector<float>& v, const AvatarSlots& s) { return (**texturer)(v, s); };
   // Health follows the camera: NOT_SERVING while no frame arrives, SERVING once back.
   // Called on the capture thread, which starts after server_ exists.
   auto camera_state = [this](bool ok) {
@@ -198,11 +209,6 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   };
   parts_ = std::make_unique<Parts>(config, std::move(model), std::move(db), std::move(texture),
                                    camera_state);
-  if (builtin_texture) {
-    TextureParams tp;
-    tp.size = config.texture_size;
-    *texturer = std::make_unique<AvatarTexturer>(parts_->model, tp);
-  }
 
   grpc::EnableDefaultHealthCheckService(true);
   // Reflection lists the whole API to anyone who asks (it answers without a token), so it

@@ -9,18 +9,15 @@
 #include "service/same_secret.h"
 #include "service/session_messages.h"
 #include "service/stats_report.h"
+#include "service/unix_time.h"
 #include "service/wire/avatar_messages.h"
+#include "service/wire/chunked_messages.h"
 #include "service/wire/push_limits.h"
 
 namespace headcast::service {
 namespace {
 
 constexpr std::chrono::milliseconds kWake{200};  // how often a waiting stream checks for cancellation
-
-int64_t unix_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "headcastd is shutting down"}; }
 
@@ -79,21 +76,8 @@ class SubscriberStream {
  private:
   bool write_texture(const std::string& session, uint64_t version, const MaterialTexture& t) {
     const std::vector<uint8_t>& bytes = t.texture.bytes;
-    for (size_t off = 0; off < bytes.size(); off += chunk_bytes_) {
-      const size_t n = std::min(chunk_bytes_, bytes.size() - off);
-      v1::AvatarUpdate u;
-      u.set_session_id(session);
-      v1::TextureChunk* c = u.mutable_texture();
-      c->set_version(version);
-      c->set_material(t.material);
-      c->set_mime(t.texture.mime);
-      c->set_total_size(bytes.size());
-      c->set_offset(off);
-      c->set_data(bytes.data() + off, n);
-      c->set_last(off + n >= bytes.size());
-      if (!write(u)) return false;
-    }
-    return true;
+    return wire::write_texture_chunks(session, version, t.material, t.texture.mime, bytes.data(), bytes.size(),
+                                      chunk_bytes_, [this](const v1::AvatarUpdate& u) { return write(u); });
   }
 
   bool write_status(const SessionView& view) {
@@ -333,12 +317,14 @@ grpc::Status HeadcastService::get_avatar_stream(const v1::GetAvatarRequest& requ
     // The file is gone (retention, an operator): fall back to the version in memory.
   }
   const auto glb = view->version->glb(model_);
-  for (size_t off = 0; off < glb->size(); off += limits_.chunk_bytes) {
-    if (cancelled()) return {grpc::StatusCode::CANCELLED, "cancelled or past its deadline"};
-    const size_t n = std::min(limits_.chunk_bytes, glb->size() - off);
-    if (!chunk(glb->size(), off, std::string(reinterpret_cast<const char*>(glb->data()) + off, n)))
-      return {grpc::StatusCode::CANCELLED, "client went away"};
-  }
+  bool gave_up = false;  // cancelled or past the deadline, rather than gone
+  const bool sent = wire::send_in_chunks(glb->data(), glb->size(), limits_.chunk_bytes,
+                                         [&](size_t off, const char* piece, size_t n) {
+                                           if (cancelled()) return !(gave_up = true);
+                                           return chunk(glb->size(), off, std::string(piece, n));
+                                         });
+  if (!sent)
+    return {grpc::StatusCode::CANCELLED, gave_up ? "cancelled or past its deadline" : "client went away"};
   return grpc::Status::OK;
 }
 

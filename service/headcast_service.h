@@ -16,13 +16,14 @@
 #include "service/push_frame_filter.h"
 #include "service/request_checks.h"
 #include "service/transfer_gate.h"
+#include "service/wire/chunked_messages.h"
 
 namespace headcast::service {
 
 struct ServiceLimits {
   size_t max_push_frame_bytes = kDefaultMaxPushFrameBytes;
   double max_push_fps = 60;               // faster frames are refused, not queued
-  size_t chunk_bytes = 1 << 20;           // texture and GLB chunks (gRPC's limit is 4 MiB)
+  size_t chunk_bytes = wire::kChunkBytes;  // texture and GLB pieces (service/wire/chunked_messages.h)
   capture::DecodeLimits push_decode;      // pixel limit of pushed frames (4096x4096)
   // Concurrent streams per peer host (0: no limit); over it: RESOURCE_EXHAUSTED.
   int max_subscribers_per_peer = 200, max_get_avatar_per_peer = 4, max_push_streams_per_peer = 2;

@@ -26,7 +26,7 @@ TextureView IdentityGuard::view_of(const cv::Mat& image, const Landmarks2d& land
 void IdentityGuard::set_reference(const cv::Mat& image, const Landmarks2d& landmarks) {
   // The head is fitted to the reference's landmarks alone: no other frame shapes the head
   // it is judged by (as headcast reconstruct's drop_other_people does).
-  const FitView fit{landmarks, PoseIntrinsics::for_image(image.size(), focal_px_)};
+  const FaceView fit = FaceView::of_points(image, landmarks, PoseIntrinsics::for_image(image.size(), focal_px_));
   mesh_ = fitter_.shape(fitter_.fit({fit}, {}).coeffs);
   reference_ = view_of(image, landmarks);
 }

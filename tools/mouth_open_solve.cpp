@@ -60,7 +60,7 @@ std::vector<MouthOpenSolved> solve_mouth_open_clip(const FaceModel& model,
         if (!face.found)
           throw Error("mouth-open clip: no face in the neutral frame " + std::to_string(i));
         solver.set_identity(
-            methods.reconstruct(kDefaultShapeMethod, {{f.image, face.landmarks.points, k}})
+            methods.reconstruct(kDefaultShapeMethod, {FaceView::of_points(f.image, face.landmarks.points, k)})
                 .vertices);
         if (how.calibrate)
           solver.calibrate_neutral(face.landmarks.points, face.pose, k, face.landmarks.mesh468);

@@ -10,20 +10,19 @@
 
 #include "client/command_registry.h"
 #include "client/commands/reconstruct_views.h"
+#include "core/avatar/avatar_builder.h"
+#include "core/avatar/avatar_glb.h"
 #include "core/common/binary_io.h"
+#include "core/io/glb_writer.h"
 #include "core/common/error.h"
 #include "core/database/database_cache.h"
 #include "core/render/head_render.h"
-#include "core/io/glb_writer.h"
-#include "core/io/material_names.h"
 #include "core/io/mesh_export.h"
 #include "core/io/obj_writer.h"
 #include "core/model/face_model.h"
 #include "core/fitting/landmark_fit.h"
 #include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
-#include "core/texture/texture_builder.h"
-#include "core/texture/texture_encoding.h"
 
 namespace headcast::cli {
 namespace {
@@ -31,7 +30,6 @@ namespace {
 struct ReconstructOptions {
   ViewOptions views;
   std::string output, obj, db, preview;
-  double focal_px = 0;
   bool no_morph_targets = false, png_texture = false, no_texture = false, build_db = false;
   int texture_size = 2048;
   std::string texture_method = "projective";
@@ -55,13 +53,6 @@ void write_preview(const std::string& path, const FaceModel& model, const std::v
   std::vector<uchar> png;
   if (!cv::imencode(".png", strip, png)) throw Error("cannot encode the preview image");
   write_file_atomic(path, png.data(), png.size());
-}
-
-void attach_textures(ExportMesh& mesh, const TextureResult& tex, bool png) {
-  const std::string mime = png ? "image/png" : "image/jpeg";
-  attach_texture(mesh, kSkinMaterial, {mime, encode_texture(tex.face_bgr, png)});
-  attach_texture(mesh, kHeadMaterial, {mime, encode_texture(tex.head_bgr, png)});
-  attach_texture(mesh, kEyesMaterial, {mime, encode_texture(tex.eyes_bgr, png)});
 }
 
 void print_summary(const InputViews& views, const MethodShape& shape, ShapeMethod method, const HeadDatabase* db) {
@@ -102,29 +93,37 @@ void run_reconstruct(const ReconstructOptions& o) {
     reconstructor.emplace(model, *db);
   }
   const LandmarkFitter fitter(model);
-  drop_other_people(views, fitter, model, o.focal_px);
-  std::vector<ShapeView> shape_views;
-  for (const InputView* v : {&views.frontal, views.left ? &*views.left : nullptr, views.right ? &*views.right : nullptr})
-    if (v) shape_views.push_back({v->image, v->face.points, PoseIntrinsics::for_image(v->image.size(), o.focal_px)});
+  drop_other_people(views, fitter, model);
   const ShapeMethods methods = reconstructor ? ShapeMethods(*reconstructor, fitter) : ShapeMethods(fitter);
-  const MethodShape shape = methods.reconstruct(method, shape_views);
+  // The daemon's avatar builder: the same views give the same head and textures.
+  AvatarBuilderParams bp;
+  bp.method = method;
+  bp.png_textures = o.png_texture;
+  if (o.no_texture) {
+    bp.texture.reset();
+  } else {
+    bp.texture->size = o.texture_size;
+    bp.texture->method = o.texture_method == "paper" ? TextureMethod::kPaper : TextureMethod::kProjective;
+  }
+  const AvatarBuilder builder(model, methods, bp);
+  const std::vector<FaceView> input = face_views(views);
+  const MethodShape shape = builder.shape(input);
 
+  AvatarVersion avatar;
+  avatar.mesh_version = 1;
+  avatar.vertices_cm = std::make_shared<const std::vector<float>>(shape.vertices);
+  double texture_ms = 0;
+  if (builder.textured()) {
+    const auto t = std::chrono::steady_clock::now();
+    if (auto tex = builder.textures(shape.vertices, input)) {
+      avatar.textures = std::make_shared<const AvatarTextures>(std::move(*tex));
+      avatar.texture_version = 1;
+    }
+    texture_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  }
   ExportOptions eo;
   eo.include_morph_targets = !o.no_morph_targets;
-  ExportMesh mesh = build_export_mesh(model, shape.vertices, eo);
-  double texture_ms = 0;
-  if (!o.no_texture) {
-    TextureParams tp;
-    tp.size = o.texture_size;
-    tp.method = o.texture_method == "paper" ? TextureMethod::kPaper : TextureMethod::kProjective;
-    std::vector<TextureView> tviews{texture_view(views.frontal, shape.vertices, model, o.focal_px)};
-    for (const auto* side : {&views.left, &views.right})
-      if (*side) tviews.push_back(texture_view(**side, shape.vertices, model, o.focal_px));
-    const TextureResult tex = build_texture(model, shape.vertices, tviews, tp);
-    texture_ms = 1e3 * tex.seconds;
-    attach_textures(mesh, tex, o.png_texture);
-    attach_eyelash_strands(mesh, model);
-  }
+  const ExportMesh mesh = avatar_export_mesh(model, avatar, eo);
   // Every file is written to a temporary name and renamed: never a half-finished file.
   write_glb(o.output, mesh);
   if (!o.obj.empty()) write_obj(o.obj, mesh);
@@ -163,7 +162,7 @@ CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_option("--landmarker", o->views.landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
       ->check(CLI::IsMember({"dlib", "mesh"}))
       ->capture_default_str();
-  cmd->add_option("--focal", o->focal_px, "Camera focal length in pixels (default: the image width)");
+  cmd->add_option("--focal", o->views.focal_px, "Camera focal length in pixels (default: the image width)");
   cmd->add_option("--min-face", o->views.min_face_px, "Smallest usable face width in pixels")->capture_default_str();
   cmd->add_option("--texture-size", o->texture_size, "Face texture size in texels")
       ->check(CLI::Range(256, 8192))

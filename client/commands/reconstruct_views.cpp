@@ -8,7 +8,7 @@
 #include "core/common/error.h"
 #include "core/io/image_input.h"
 #include "core/model/face_model.h"
-#include "core/shape/landmark_targets.h"
+#include "core/avatar/avatar_builder.h"
 #include "core/texture/view_consistency.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
@@ -19,33 +19,34 @@ namespace {
 void warn(const std::string& s) { std::fprintf(stderr, "headcast: warning: %s\n", s.c_str()); }
 
 InputView detect_view(LandmarkDetector& detector, const LandmarkModelPoints& points, const std::string& path,
-                      int min_face_px) {
+                      int min_face_px, double focal_px) {
   InputView v;
   v.name = path;
   v.image = read_image_or_throw(path);
+  v.intrinsics = PoseIntrinsics::for_image(v.image.size(), focal_px);
   const std::vector<FaceLandmarks> faces = detector.detect(v.image);
   if (faces.empty()) throw Error("no face found in '" + path + "'");
   if (faces.size() > 1) warn(std::to_string(faces.size()) + " faces in '" + path + "'; using the largest");
-  v.face = faces.front();
-  if (v.face.box.width < min_face_px)
-    throw Error("the face in '" + path + "' is too small (" + std::to_string(static_cast<int>(v.face.box.width)) +
+  v.landmarks = faces.front();
+  if (v.landmarks.box.width < min_face_px)
+    throw Error("the face in '" + path + "' is too small (" + std::to_string(static_cast<int>(v.landmarks.box.width)) +
                 " px wide; at least " + std::to_string(min_face_px) + " px are needed)");
-  v.pose = estimate_head_pose(v.face.points, points, PoseIntrinsics::for_image(v.image.size()));
+  v.pose = estimate_head_pose(v.landmarks.points, points, v.intrinsics);
   return v;
 }
 
 InputView from_selected(const SelectedFrame& f, const std::string& video) {
   InputView v;
+  static_cast<FaceView&>(v) = f;
   v.name = video + " frame " + std::to_string(f.sequence);
-  v.image = f.image;
-  v.face = f.landmarks;
-  v.pose = f.pose;
   return v;
 }
 
 InputViews views_from_video(const ViewOptions& o, const LandmarkModelPoints& points) {
   auto source = capture::open_frame_source("file:" + o.video + "?realtime=0");
-  FaceTracker tracker(make_landmark_detector(parse_landmarker(o.landmarker), o.landmark_model), points);
+  TrackerParams tracking;
+  tracking.focal_px = o.focal_px;
+  FaceTracker tracker(make_landmark_detector(parse_landmarker(o.landmarker), o.landmark_model), points, tracking);
   FrameSelector selector;
   capture::Frame frame;
   int frames = 0;
@@ -83,7 +84,7 @@ InputViews load_views(const ViewOptions& o) {
   if (o.frontal.empty()) throw Error("give --frontal IMAGE (or --video VIDEO)");
   auto detector = make_landmark_detector(parse_landmarker(o.landmarker), o.landmark_model);
   InputViews views;
-  views.frontal = detect_view(*detector, points, o.frontal, o.min_face_px);
+  views.frontal = detect_view(*detector, points, o.frontal, o.min_face_px, o.focal_px);
   if (std::abs(views.frontal.pose.yaw_deg) > 15)
     warn("the frontal view '" + o.frontal + "' is turned by " + std::to_string(int(std::round(views.frontal.pose.yaw_deg))) +
          " degrees; the shape will suffer");
@@ -91,7 +92,7 @@ InputViews load_views(const ViewOptions& o) {
   for (const std::string* path : {&o.left, &o.right}) {
     if (path->empty()) continue;
     try {
-      sides.push_back(detect_view(*detector, points, *path, o.min_face_px));
+      sides.push_back(detect_view(*detector, points, *path, o.min_face_px, o.focal_px));
     } catch (const Error& e) {
       warn(std::string(e.what()) + "; going on without this view");
     }
@@ -121,23 +122,14 @@ InputViews load_views(const ViewOptions& o) {
   return views;
 }
 
-TextureView texture_view(const InputView& v, const std::vector<float>& vertices, const FaceModel& model,
-                         double focal_px) {
-  const LandmarkTargets t = landmark_targets(vertices, model.landmark_vertices(), v.face.points,
-                                             PoseIntrinsics::for_image(v.image.size(), focal_px), v.image.cols,
-                                             v.image.rows);
-  return TextureView{v.image, v.face.points, t.camera, t.rotation.yaw_deg};
-}
-
-void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const FaceModel& model, double focal_px) {
+void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const FaceModel& model) {
   if (!views.left && !views.right) return;
-  const FitView frontal_fit{views.frontal.face.points, PoseIntrinsics::for_image(views.frontal.image.size(), focal_px)};
-  const std::vector<float> mesh = fitter.shape(fitter.fit({frontal_fit}, {}).coeffs);
-  const TextureView frontal = texture_view(views.frontal, mesh, model, focal_px);
+  const std::vector<float> mesh = fitter.shape(fitter.fit({views.frontal}, {}).coeffs);
+  const TextureView frontal = texture_view(views.frontal, mesh, model);
   const ViewConsistencyParams params;
   for (std::optional<InputView>* side : {&views.left, &views.right}) {
     if (!*side) continue;
-    const ViewConsistency c = compare_views(model, mesh, frontal, texture_view(**side, mesh, model, focal_px), params);
+    const ViewConsistency c = compare_views(model, mesh, frontal, texture_view(**side, mesh, model), params);
     if (c.same_person) continue;
     char detail[200];
     std::snprintf(detail, sizeof detail,
@@ -148,6 +140,13 @@ void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const Fa
          views.frontal.name + "' (" + detail + "); going on without it");
     side->reset();
   }
+}
+
+std::vector<FaceView> face_views(const InputViews& views) {
+  std::vector<FaceView> out{views.frontal};
+  for (const auto* side : {&views.left, &views.right})
+    if (*side) out.push_back(**side);
+  return out;
 }
 
 }  // namespace headcast::cli

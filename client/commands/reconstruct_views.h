@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/fitting/landmark_fit.h"
+#include "core/landmarks/face_view.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
@@ -14,11 +15,10 @@
 
 namespace headcast::cli {
 
-struct InputView {
+// A photo or a video's selected frame: its image, landmarks and camera (--focal, else
+// PoseIntrinsics::for_image's guess), with the pose estimated through that camera.
+struct InputView : FaceView {
   std::string name;  // file name, or "video frame N"
-  cv::Mat image;
-  FaceLandmarks face;
-  HeadPose pose;  // with PoseIntrinsics::for_image, against the neutral model
 };
 
 struct InputViews {
@@ -31,25 +31,22 @@ struct ViewOptions {
   std::string landmarker = "dlib";  // dlib or mesh (core/landmarks/landmarker.h)
   int min_face_px = 80;
   double side_yaw_deg = 30, side_tolerance_deg = 15;  // side views outside this are dropped
+  double focal_px = 0;  // --focal (0: the guess of PoseIntrinsics::for_image)
 };
 
 // Reads, detects and checks the views. Throws Error when there is no usable frontal view;
 // unusable or swapped side views are reported on stderr and dropped or swapped.
 InputViews load_views(const ViewOptions& options);
 
-// The camera that sees `vertices` (a head in the model's frame) as view v shows the face:
-// PnP of v's landmarks against the head's landmark vertices. focal_px as --focal (0: the
-// guess of PoseIntrinsics::for_image).
-TextureView texture_view(const InputView& v, const std::vector<float>& vertices, const FaceModel& model,
-                         double focal_px);
-
 // Drops the side views that show another person than the frontal view, with a warning
 // that names the file and the score: their colours and shading-free grey pattern do not
 // match the frontal view's at the points of the head that both see
 // (core/texture/view_consistency.h). The head: the identity fitted to the frontal
 // view's landmarks alone, so that no side view shapes the head it is judged by. Call
-// before the shape is made, which uses the side views. focal_px as --focal (0: the guess).
-void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const FaceModel& model,
-                       double focal_px);
+// before the shape is made, which uses the side views.
+void drop_other_people(InputViews& views, const LandmarkFitter& fitter, const FaceModel& model);
+
+// frontal, then left and right where given: the order the avatar builder expects.
+std::vector<FaceView> face_views(const InputViews& views);
 
 }  // namespace headcast::cli

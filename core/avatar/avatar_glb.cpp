@@ -5,9 +5,9 @@
 
 namespace headcast {
 
-ExportMesh avatar_export_mesh(const FaceModel& model, const AvatarVersion& version) {
+ExportMesh avatar_export_mesh(const FaceModel& model, const AvatarVersion& version, const ExportOptions& options) {
   if (!version.vertices_cm) throw Error("avatar: the version has no mesh yet");
-  ExportMesh mesh = build_export_mesh(model, *version.vertices_cm);
+  ExportMesh mesh = build_export_mesh(model, *version.vertices_cm, options);
   if (version.textures)
     for (const MaterialTexture& t : *version.textures) attach_texture(mesh, t.material, t.texture);
   // The finished avatar's eyelashes are strands (alphaMode MASK); the live topology

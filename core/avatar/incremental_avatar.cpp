@@ -23,7 +23,7 @@ IncrementalAvatar::IncrementalAvatar(const ShapeMethods& shape, AvatarTextureFn 
     : shape_(shape), texture_(std::move(texture)), method_(method) {}
 
 std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots) {
-  const AvatarView* frontal = slots.frontal();
+  const SelectedFrame* frontal = slots.frontal();
   if (!frontal) return std::nullopt;
   constexpr int kF = static_cast<int>(Slot::kFrontal);
 
@@ -33,12 +33,9 @@ std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots)
   if (reshape) {
     AvatarVersion next = latest_ ? *latest_ : AvatarVersion{};
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<ShapeView> views;
-    for (int s = 0; s < kNumSlots; ++s) {
-      // Frontal first (the slot order), as ShapeMethods expects.
-      const auto& v = slots.best[s];
-      if (v) views.push_back({v->image, v->landmarks.points, PoseIntrinsics::for_image(v->image.size())});
-    }
+    std::vector<FaceView> views;
+    for (const auto& v : slots.best)  // frontal first (the slot order), as ShapeMethods expects
+      if (v) views.push_back(*v);
     MethodShape r = shape_.reconstruct(method_, views);
     next.vertices_cm = std::make_shared<const std::vector<float>>(std::move(r.vertices));
     next.seconds_shape = seconds_since(t0);

@@ -17,28 +17,17 @@
 
 #include "core/avatar/avatar_version.h"
 #include "core/shape/shape_methods.h"
-#include "core/landmarks/head_pose.h"
-#include "core/landmarks/landmark_detector.h"
+#include "core/tracking/tracking_types.h"
 
 namespace headcast {
-
-// A frame chosen for a slot (the tracker's SelectedFrame, as far as reconstruction needs it).
-struct AvatarView {
-  cv::Mat image;            // BGR, full frame
-  FaceLandmarks landmarks;
-  HeadPose pose;
-  double score = 0;         // the selector's quality score
-  int64_t timestamp_us = 0;
-  uint64_t sequence = 0;
-};
 
 // The best frame of each slot so far; revision[s] increases whenever best[s] is replaced,
 // so a consumer can tell what changed since the version it made last.
 struct AvatarSlots {
-  std::array<std::optional<AvatarView>, kNumSlots> best;
+  std::array<std::optional<SelectedFrame>, kNumSlots> best;
   std::array<uint64_t, kNumSlots> revision{};
 
-  const AvatarView* frontal() const {
+  const SelectedFrame* frontal() const {
     const auto& f = best[static_cast<int>(Slot::kFrontal)];
     return f ? &*f : nullptr;
   }

@@ -63,7 +63,7 @@ Eigen::VectorXd LandmarkFitter::project_shape(const std::vector<float>& x) const
   return face_normal_.solve((face_basis_.transpose() * d).cast<double>());
 }
 
-LandmarkFitResult LandmarkFitter::fit(const std::vector<FitView>& views, const LandmarkFitParams& p,
+LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views, const LandmarkFitParams& p,
                                       const Eigen::VectorXd& c0_in) const {
   if (views.empty()) throw Error("landmark fit: no views");
   const int K = modes_;
@@ -79,8 +79,9 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FitView>& views, const L
     double sq = 0;
     int n = 0;
     for (size_t v = 0; v < views.size(); ++v) {
-      const FitView& view = views[v];
-      std::vector<cv::Point2f> img(view.landmarks.begin(), view.landmarks.end());
+      const FaceView& view = views[v];
+      const Landmarks2d& points = view.landmarks.points;
+      std::vector<cv::Point2f> img(points.begin(), points.end());
       std::vector<Eigen::Vector3d> obj(68);
       for (int i = 0; i < 68; ++i) obj[i] = L.segment<3>(3 * i);
       res.poses[v] = solve_head_pose(img, obj, view.intrinsics, it > 0 ? &res.poses[v] : nullptr);
@@ -91,12 +92,12 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FitView>& views, const L
       // jaw points (1-17) count only in views within 15 degrees of frontal.
       const bool use_jaw = std::abs(res.poses[v].yaw_deg) < 15;
       const double sigma =
-          p.sigma_iod > 0 ? p.sigma_iod * cv::norm(view.landmarks[36] - view.landmarks[45]) : p.sigma_px;
+          p.sigma_iod > 0 ? p.sigma_iod * cv::norm(points[36] - points[45]) : p.sigma_px;
       for (int i = use_jaw ? 0 : 17; i < 68; ++i) {
         const Eigen::Vector3d P = R * obj[i] + t;
         const double iz = 1.0 / P.z();
         const Eigen::Vector2d proj(k.fx * P.x() * iz + k.cx, k.fy * P.y() * iz + k.cy);
-        const Eigen::Vector2d r(view.landmarks[i].x - proj.x(), view.landmarks[i].y - proj.y());
+        const Eigen::Vector2d r(points[i].x - proj.x(), points[i].y - proj.y());
         const double sd = sigma * p.point_scale[i];
         double w_data = 1.0 / (sd * sd);
         if (p.huber_k > 0 && r.norm() > p.huber_k * sd) w_data *= p.huber_k * sd / r.norm();

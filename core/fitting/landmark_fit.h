@@ -12,17 +12,13 @@
 #include <array>
 #include <vector>
 
+#include "core/landmarks/face_view.h"
 #include "core/landmarks/head_pose.h"
 #include "core/model/landmarks2d.h"
 
 namespace headcast {
 
 class FaceModel;
-
-struct FitView {
-  Landmarks2d landmarks;
-  PoseIntrinsics intrinsics;
-};
 
 struct LandmarkFitParams {
   int modes = 100;          // identity modes fitted (of the model's 100)
@@ -63,7 +59,7 @@ class LandmarkFitter {
   explicit LandmarkFitter(const FaceModel& model, int modes = 100);
 
   // c0: prior mean (empty = zeros, the mean face).
-  LandmarkFitResult fit(const std::vector<FitView>& views, const LandmarkFitParams& params,
+  LandmarkFitResult fit(const std::vector<FaceView>& views, const LandmarkFitParams& params,
                         const Eigen::VectorXd& c0 = {}) const;
 
   // Least-squares identity coefficients of a shape over the face vertices (the ICT narrow

@@ -14,11 +14,13 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/model/landmarks2d.h"
+
 namespace headcast {
 
 struct FaceLandmarks {
   cv::Rect2f box;                        // the face box the points were fitted in
-  std::array<cv::Point2f, 68> points;    // iBUG / Multi-PIE order: index i = landmark i+1
+  Landmarks2d points;                    // iBUG / Multi-PIE order: index i = landmark i+1
   double detector_score = 0;             // detector confidence; 0 when fitted to a given box
   // Whether this is a face, in [0, 1]: dlib: the HOG detection score through a logistic
   // (0.5 at dlib's threshold), 0 (unknown) when fitted to a given box; mesh: the landmark

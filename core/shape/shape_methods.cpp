@@ -6,16 +6,6 @@
 #include "core/database/head_database.h"
 
 namespace headcast {
-namespace {
-
-std::vector<FitView> fit_views(const std::vector<ShapeView>& views) {
-  std::vector<FitView> out;
-  for (const ShapeView& v : views) out.push_back({v.landmarks, v.intrinsics});
-  return out;
-}
-
-}  // namespace
-
 // The noise the evaluation measured: dlib's mean landmark error is ~6 % of the outer
 // inter-ocular distance on the test heads (docs/EVALUATION.md), the same for every point.
 LandmarkFitParams ShapeMethodParams::uniform_fit_params() {
@@ -46,35 +36,35 @@ ShapeMethods::ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitt
 ShapeMethods::ShapeMethods(const LandmarkFitter& fitter, ShapeMethodParams params)
     : regions_(nullptr), fitter_(fitter), params_(params) {}
 
-MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<ShapeView>& views) const {
+MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<FaceView>& views) const {
   if (views.empty()) throw Error("shape reconstruction: no views");
   if (!regions_ && shape_method_needs_database(method))
     throw Error(std::string("shape method '") + shape_method_name(method) + "' needs the head database");
   const auto t0 = std::chrono::steady_clock::now();
   MethodShape out;
-  const ShapeView& frontal = views.front();
+  const FaceView& frontal = views.front();
   switch (method) {
     case ShapeMethod::kMean:
       out.vertices = mean_head_;
       break;
     case ShapeMethod::kRegions:
-      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks, frontal.intrinsics);
+      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks.points, frontal.intrinsics);
       out.vertices = out.regions->vertices;
       break;
     case ShapeMethod::kFit:
-      out.fit = fitter_.fit(fit_views(views), params_.fit);
+      out.fit = fitter_.fit(views, params_.fit);
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
     case ShapeMethod::kRobustFit:
-      out.fit = fitter_.fit(fit_views(views), params_.robust);
+      out.fit = fitter_.fit(views, params_.robust);
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
     case ShapeMethod::kRegionsFit: {
-      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks, frontal.intrinsics);
+      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks.points, frontal.intrinsics);
       // The regions' head seen through the identity basis is the prior mean; only the
       // fit's change of coefficients is added, so the detail outside the basis stays.
       const Eigen::VectorXd c_regions = fitter_.project_shape(out.regions->vertices);
-      out.fit = fitter_.fit(fit_views(views), params_.fit, c_regions);
+      out.fit = fitter_.fit(views, params_.fit, c_regions);
       out.vertices = fitter_.add_identity(out.regions->vertices, out.fit->coeffs - c_regions);
       break;
     }

@@ -38,12 +38,6 @@ std::vector<std::string> shape_method_names();
 // mean, regions and regions-fit need the head database; the fits alone do not.
 bool shape_method_needs_database(ShapeMethod method);
 
-struct ShapeView {
-  cv::Mat image;  // BGR or grey; only the frontal image is read (by regions)
-  Landmarks2d landmarks;
-  PoseIntrinsics intrinsics;
-};
-
 struct MethodShape {
   std::vector<float> vertices;          // V*3, cm, model frame
   std::optional<ShapeResult> regions;   // the paper's intermediate results (regions, regions-fit)
@@ -70,9 +64,10 @@ class ShapeMethods {
   // naming the method for the others), so a fit needs no database to be built or loaded.
   explicit ShapeMethods(const LandmarkFitter& fitter, ShapeMethodParams params = {});
 
-  // views: frontal first, then any side views. Throws Error on bad input (no views, no
-  // frontal image for regions).
-  MethodShape reconstruct(ShapeMethod method, const std::vector<ShapeView>& views) const;
+  // views: frontal first, then any side views; their 68 points and intrinsics are used,
+  // and the frontal image (by regions). Throws Error on bad input (no views, no frontal
+  // image for regions).
+  MethodShape reconstruct(ShapeMethod method, const std::vector<FaceView>& views) const;
 
  private:
   const ShapeReconstructor* regions_;  // null: no database

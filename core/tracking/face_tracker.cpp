@@ -194,6 +194,7 @@ TrackedFace FaceTracker::track(const cv::Mat& frame, int64_t timestamp_us, uint6
   TrackedFace out;
   out.timestamp_us = timestamp_us;
   out.sequence = sequence;
+  out.intrinsics = intrinsics_;
 
   if (!tracking_) {
     const std::vector<FaceLandmarks> faces = detect(image);

@@ -82,6 +82,8 @@ std::vector<SelectedFrame> FrameSelector::offer(const cv::Mat& frame, const Trac
       sel.image = copy;
       sel.landmarks = face.landmarks;
       sel.pose = face.pose;
+      // A TrackedFace made by hand (tests) has no camera: the tracker's default one.
+      sel.intrinsics = face.intrinsics.fx > 0 ? face.intrinsics : PoseIntrinsics::for_image(frame.size());
       sel.score = s;
       sel.factors = f;
       sel.timestamp_us = face.timestamp_us;

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "core/landmarks/face_view.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/tracking/slot.h"
@@ -25,6 +26,7 @@ struct TrackedFace {
   FaceLandmarks landmarks;    // valid when found
   HeadPose pose;              // raw (unsmoothed) pose of this frame, valid when found
   HeadPose smoothed_pose;     // temporally smoothed pose (for display / live animation)
+  PoseIntrinsics intrinsics;  // the camera both poses were estimated with
   double fit_quality = 0;     // 0..1: how well the 68 points fit (re-detect when low)
   uint64_t track_id = 0;      // changes whenever the tracker acquires a face anew (0: none yet)
   int64_t timestamp_us = 0;
@@ -43,12 +45,10 @@ struct FrameFactors {
   double stability = 0;  // landmark speed since the previous frame (motion blur, jitter)
 };
 
-// The best frame of one slot so far.
-struct SelectedFrame {
+// The best frame of one slot so far: a view of the face (image, landmarks, camera) and
+// why it was chosen.
+struct SelectedFrame : FaceView {
   Slot slot = Slot::kFrontal;
-  cv::Mat image;            // BGR, the full frame (owned copy)
-  FaceLandmarks landmarks;
-  HeadPose pose;
   double score = 0;         // quality score, higher is better (frame_selector.h defines it)
   FrameFactors factors;     // what the score is made of
   int64_t timestamp_us = 0;

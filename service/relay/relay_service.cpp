@@ -14,13 +14,13 @@
 #include "service/nats/fleet_subjects.h"
 #include "service/nats/object_store.h"
 #include "service/wire/avatar_messages.h"
+#include "service/wire/chunked_messages.h"
 
 namespace headcast::relay {
 namespace {
 
 constexpr std::chrono::milliseconds kWake{
     200};                                // how often a waiting stream checks for cancellation
-constexpr size_t kChunkBytes = 1 << 20;  // as the daemon: gRPC's limit is 4 MiB
 constexpr size_t kKeepGlbs = 8;
 constexpr std::chrono::seconds kFinishWait{
     10};  // longest wait for a session's final version before the next
@@ -117,21 +117,9 @@ class RelayStream {
 
   bool write_texture(const std::string& session, const v1::TextureChunk& whole) {
     const std::string& bytes = whole.data();
-    for (size_t off = 0; off < bytes.size(); off += kChunkBytes) {
-      const size_t n = std::min(kChunkBytes, bytes.size() - off);
-      v1::AvatarUpdate u;
-      u.set_session_id(session);
-      v1::TextureChunk* c = u.mutable_texture();
-      c->set_version(whole.version());
-      c->set_material(whole.material());
-      c->set_mime(whole.mime());
-      c->set_total_size(bytes.size());
-      c->set_offset(off);
-      c->set_data(bytes.data() + off, n);
-      c->set_last(off + n >= bytes.size());
-      if (!write(u)) return false;
-    }
-    return true;
+    return wire::write_texture_chunks(session, whole.version(), whole.material(), whole.mime(), bytes.data(),
+                                      bytes.size(), wire::kChunkBytes,
+                                      [this](const v1::AvatarUpdate& u) { return write(u); });
   }
 
   bool write(const v1::AvatarUpdate& u) {
@@ -355,16 +343,18 @@ grpc::Status RelayService::GetAvatar(grpc::ServerContext* ctx, const v1::GetAvat
     glb = std::make_shared<const std::vector<uint8_t>>(encode_glb(wire::export_mesh_from_wire(
         *view->topology_decoded, view->mesh->positions(*view->topology_decoded), textures)));
   }
-  for (size_t off = 0; off < glb->size(); off += kChunkBytes) {
-    v1::AvatarChunk c;
-    c.set_session_id(view->id);
-    c.set_mesh_version(view->mesh->version());
-    c.set_texture_version(texture_version);
-    c.set_total_size(glb->size());
-    c.set_offset(off);
-    c.set_data(glb->data() + off, std::min(kChunkBytes, glb->size() - off));
-    if (!writer->Write(c)) return {grpc::StatusCode::CANCELLED, "client went away"};
-  }
+  const bool sent = wire::send_in_chunks(glb->data(), glb->size(), wire::kChunkBytes,
+                                         [&](size_t off, const char* piece, size_t n) {
+                                           v1::AvatarChunk c;
+                                           c.set_session_id(view->id);
+                                           c.set_mesh_version(view->mesh->version());
+                                           c.set_texture_version(texture_version);
+                                           c.set_total_size(glb->size());
+                                           c.set_offset(off);
+                                           c.set_data(piece, n);
+                                           return writer->Write(c);
+                                         });
+  if (!sent) return {grpc::StatusCode::CANCELLED, "client went away"};
   return grpc::Status::OK;
 }
 

@@ -57,7 +57,11 @@ class IncrementalAvatarTest : public ::testing::Test {
     fitter_ = new LandmarkFitter(model());
     shape_ = new ShapeMethods(*regions_, *fitter_);
     const cv::Mat img = cv::imread(std::string(HEADCAST_TEST_DATA_DIR) + "/samples/frontal.jpg");
-    view_ = new AvatarView{img, make_dlib_landmark_detector()->detect(img).at(0), {}, 1.0, 0, 0};
+    view_ = new SelectedFrame;
+    view_->image = img;
+    view_->landmarks = make_dlib_landmark_detector()->detect(img).at(0);
+    view_->intrinsics = PoseIntrinsics::for_image(img.size());
+    view_->score = 1.0;
   }
   static void TearDownTestSuite() {
     delete shape_;
@@ -70,13 +74,13 @@ class IncrementalAvatarTest : public ::testing::Test {
   static ShapeReconstructor* regions_;
   static LandmarkFitter* fitter_;
   static ShapeMethods* shape_;
-  static AvatarView* view_;
+  static SelectedFrame* view_;
 };
 HeadDatabase* IncrementalAvatarTest::db_ = nullptr;
 ShapeReconstructor* IncrementalAvatarTest::regions_ = nullptr;
 LandmarkFitter* IncrementalAvatarTest::fitter_ = nullptr;
 ShapeMethods* IncrementalAvatarTest::shape_ = nullptr;
-AvatarView* IncrementalAvatarTest::view_ = nullptr;
+SelectedFrame* IncrementalAvatarTest::view_ = nullptr;
 
 // With the paper's method (frontal only) side views never change the shape.
 TEST_F(IncrementalAvatarTest, VersionsFollowSlotRevisions) {

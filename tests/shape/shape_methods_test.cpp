@@ -34,7 +34,8 @@ TEST(ShapeMethods, WithoutADatabaseOnlyTheFitsRun) {
   const ShapeMethods methods(fitter);
   HeadRenderSetup s;
   const HeadRender r = render_head(model, model.neutral(), s, visible_surface_mask(model));
-  const std::vector<ShapeView> views{{r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}}};
+  const std::vector<FaceView> views{
+      FaceView::of_points(r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy})};
   for (const std::string& name : shape_method_names()) {
     const ShapeMethod m = parse_shape_method(name);
     if (shape_method_needs_database(m)) {
@@ -58,7 +59,7 @@ TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
   double err[5] = {0, 0, 0, 0, 0}, err_regions_frontal_fit = 0;
   const auto heads = sample_database_heads(model, 4, 31337);  // not database heads
   for (const auto& head : heads) {
-    std::vector<ShapeView> views;
+    std::vector<FaceView> views;
     for (double yaw : {0.0, -30.0, 30.0}) {
       HeadRenderSetup s;
       s.width = 640;
@@ -67,7 +68,7 @@ TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
       s.distance_cm = 55;
       s.rotation.yaw_deg = yaw;
       const HeadRender r = render_head(model, head.vertices, s, mask);
-      views.push_back({r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}});
+      views.push_back(FaceView::of_points(r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
     }
     for (ShapeMethod m : {ShapeMethod::kMean, ShapeMethod::kRegions, ShapeMethod::kFit, ShapeMethod::kRegionsFit,
                           ShapeMethod::kRobustFit}) {

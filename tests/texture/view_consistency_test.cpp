@@ -96,7 +96,7 @@ std::vector<ViewConsistency> compare(const Person& ref, const Person& side,
   TextureView frontal = shoot(ref, Shot{}, 1);
   const LandmarkFitter fitter(m);
   const std::vector<float> mesh = fitter.shape(
-      fitter.fit({FitView{frontal.landmarks, PoseIntrinsics::for_image(frontal.image.size())}}, {})
+      fitter.fit({FaceView::of_points(frontal.image, frontal.landmarks, PoseIntrinsics::for_image(frontal.image.size()))}, {})
           .coeffs);
   set_camera(frontal, mesh);
   std::vector<ViewConsistency> out;

@@ -166,11 +166,11 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
       continue;
     }
     ++report.used;
-    std::vector<ShapeView> views;
+    std::vector<FaceView> views;
     std::vector<const EvalFrame*> view_truth;
     for (const DetectedView& d : detected)
       if (d.found) {
-        views.push_back({d.still->frame.image, d.landmarks, d.still->frame.intrinsics});
+        views.push_back(FaceView::of_points(d.still->frame.image, d.landmarks, d.still->frame.intrinsics));
         view_truth.push_back(&d.still->frame);
       }
     const std::vector<Eigen::Vector3d> scan_landmarks(subject.now_landmarks_mm.begin(),

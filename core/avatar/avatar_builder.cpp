@@ -1,0 +1,55 @@
+#include "core/avatar/avatar_builder.h"
+
+#include "core/io/material_names.h"
+#include "core/model/face_model.h"
+#include "core/shape/landmark_targets.h"
+#include "core/texture/texture_encoding.h"
+
+namespace headcast {
+
+AvatarBuilder::AvatarBuilder(const FaceModel& model, const ShapeMethods& shape,
+                             AvatarBuilderParams params)
+    : model_(model), shape_(shape), params_(std::move(params)) {
+  if (params_.texture) texture_.emplace(model_, *params_.texture);
+}
+
+MethodShape AvatarBuilder::shape(const std::vector<FaceView>& views) const {
+  return shape_.reconstruct(params_.method, views);
+}
+
+TextureView texture_view(const FaceView& v, const std::vector<float>& vertices_cm,
+                         const FaceModel& model) {
+  const LandmarkTargets t =
+      landmark_targets(vertices_cm, model.landmark_vertices(), v.landmarks.points, v.intrinsics,
+                       v.image.cols, v.image.rows);
+  return TextureView{v.image, v.landmarks.points, t.camera, t.rotation.yaw_deg};
+}
+
+std::optional<AvatarTextures> AvatarBuilder::textures(const std::vector<float>& vertices_cm,
+                                                      const std::vector<FaceView>& views) const {
+  if (!texture_ || views.empty()) return std::nullopt;
+  std::vector<TextureView> seen;
+  // Frontal first: the builder measures the person's skin colour in the view with the
+  // smallest |yaw|, and the order keeps that one first either way.
+  for (const FaceView& v : views) seen.push_back(texture_view(v, vertices_cm, model_));
+  const TextureResult tex = texture_->build(vertices_cm, seen);
+  const bool png = params_.png_textures;
+  const std::string mime = texture_mime(png);
+  return AvatarTextures{
+      {kSkinMaterial, {mime, encode_texture(tex.face_bgr, png, params_.jpeg_quality)}},
+      {kHeadMaterial, {mime, encode_texture(tex.head_bgr, png, params_.jpeg_quality)}},
+      {kEyesMaterial, {mime, encode_texture(tex.eyes_bgr, png, params_.jpeg_quality)}}};
+}
+
+AvatarTextureFn AvatarBuilder::slot_textures() const {
+  return [this](const std::vector<float>& vertices_cm,
+                const AvatarSlots& slots) -> std::optional<AvatarTextures> {
+    if (!slots.frontal()) return std::nullopt;
+    std::vector<FaceView> views;
+    for (const auto& best : slots.best)  // frontal first (the slot order)
+      if (best) views.push_back(*best);
+    return textures(vertices_cm, views);
+  };
+}
+
+}  // namespace headcast
