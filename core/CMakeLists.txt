@@ -65,7 +65,7 @@ target_link_libraries(headcast_core_common PUBLIC ${HEADCAST_CORE_THIRD_PARTY})
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/common/paths.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              HEADCAST_DEFAULT_DATA_DIR="${HEADCAST_DATA_DIR}")
 # The morph's inner loop (exp, sqrt over every vertex for every landmark) only vectorises
-# with -ffast-math and -fopenmp-simd (glibc then declares its SIMD expf); its results stay within float rounding (tests/shape/equations_test).
+# with -ffast-math and -fopenmp-simd (glibc then declares its SIMD expf); its results stay within float rounding (tests/core/shape/equations_test).
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/shape/landmark_morph.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-fopenmp-simd")
 
 add_library(headcast_core INTERFACE)

@@ -84,8 +84,13 @@ class HeadcastService final : public v1::Headcast::Service {
 
  private:
   grpc::Status authorise(const grpc::ServerContext* ctx) const;
-  // Every handler's boundary: the deadline, then `body`; whatever it throws becomes
-  // INTERNAL (counted and logged, rate-limited), never a dead process.
+  // Every handler's boundary, written once: the deadline, the token (authorise), then
+  // `body`; whatever it throws becomes INTERNAL (counted and logged, rate-limited), never a
+  // dead process. The token is checked here rather than by a grpc::AuthMetadataProcessor:
+  // gRPC attaches one only to TLS credentials (InsecureServerCredentials asserts on
+  // SetAuthMetadataProcessor), it would also guard the health service, which load
+  // balancers probe without a token, and the browser API (service/http/) calls these
+  // handlers without gRPC and checks the same token through check_token().
   template <typename F>
   grpc::Status guarded(const char* name, grpc::ServerContext* ctx, F&& body);
   // Finds a session by a client's id: NOT_FOUND / INVALID_ARGUMENT quoting at most 64 characters.

@@ -8,10 +8,20 @@ add_test(NAME check_layers COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/to
 add_test(NAME check_layers_catches_wrong_way_includes
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/tools/check_layers_test.py ${PROJECT_SOURCE_DIR})
 
-# One test executable per folder of tests/, linked against the libraries it tests.
-# Every test runs with HEADCAST_DATA_DIR pointing at the repository's data/.
-function(headcast_test_suite name folder)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+# tests/ mirrors the source tree: the tests of core/texture/ are in tests/core/texture/, of
+# service/wire/ in tests/service/wire/, of client/ in tests/client/, of tools/eval/ in
+# tests/tools/eval/. Suites that test the whole (e2e, v4l2, soak, fleet, fuzz, web) have
+# folders of their own.
+#
+# One test executable per suite, built from the *.cpp of its folders (a ;-list, relative to
+# tests/), linked against the libraries it tests. Every test runs with HEADCAST_DATA_DIR
+# pointing at the repository's data/.
+function(headcast_test_suite name folders)
+  set(srcs)
+  foreach(folder IN LISTS folders)
+    file(GLOB folder_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+    list(APPEND srcs ${folder_srcs})
+  endforeach()
   # The end-to-end helpers are one library (headcast_e2e_support), not a source of each suite.
   list(FILTER srcs EXCLUDE REGEX "/e2e/(e2e_support|daemon_process)\\.cpp$")
   if(NOT srcs)
@@ -48,18 +58,18 @@ function(headcast_test_suite name folder)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-headcast_test_suite(core_tests core headcast_core)
-headcast_test_suite(regions_tests regions headcast_core_regions)
-headcast_test_suite(shape_tests shape headcast_core headcast_eval_subjects)
-headcast_test_suite(texture_tests texture headcast_core)
-# Export tests (tests/core/export_*): tinygltf reads our GLBs back in the round-trip test
+headcast_test_suite(core_tests "core/common;core/model;core/render;core/io" headcast_core)
+headcast_test_suite(regions_tests core/regions headcast_core_regions)
+headcast_test_suite(shape_tests "core/database;core/fitting;core/shape" headcast_core headcast_eval_subjects)
+headcast_test_suite(texture_tests core/texture headcast_core)
+# Export tests (tests/core/io/export_*): tinygltf reads our GLBs back in the round-trip test
 # only. Without it that test fails and says to run scripts/setup.sh.
 find_package(TinyGLTF QUIET)
 if(TinyGLTF_FOUND)
   target_link_libraries(core_tests PRIVATE TinyGLTF::TinyGLTF)
   target_compile_definitions(core_tests PRIVATE HEADCAST_HAVE_TINYGLTF=1)
 endif()
-headcast_test_suite(landmark_tests landmarks headcast_dlib)
+headcast_test_suite(landmark_tests core/landmarks headcast_dlib)
 # The V4L2 tests talk to an emulated camera: the LD_PRELOAD shim of tools/v4l2_emulator.
 set(preload ${HEADCAST_V4L2_EMULATOR_PATH})
 if(HEADCAST_SANITIZE)  # ASan insists on coming first among preloaded libraries
@@ -71,18 +81,20 @@ set(HEADCAST_TEST_EXTRA_PROPERTIES ENVIRONMENT_MODIFICATION "LD_PRELOAD=set:${pr
 headcast_test_suite(capture_tests capture headcast_capture)
 unset(HEADCAST_TEST_EXTRA_PROPERTIES)
 add_dependencies(capture_tests headcast_v4l2_emulator)
-headcast_test_suite(tracking_tests tracking headcast_dlib headcast_capture headcast_eval_subjects)
+headcast_test_suite(tracking_tests core/tracking headcast_dlib headcast_capture headcast_eval_subjects)
+# IncrementalAvatar on a real photo's landmarks, the topology against the export mesh.
+headcast_test_suite(avatar_tests core/avatar headcast_dlib)
 # Live expression (core/expression): the solver, and on a rendered clip whose mouth opens.
-headcast_test_suite(expression_tests expression headcast_mouth_solve)
+headcast_test_suite(expression_tests core/expression headcast_mouth_solve)
 # The evaluation's pieces (NoW-style metric, Surrey fixture) and its CI subset.
-headcast_test_suite(eval_tests eval headcast_eval headcast_dlib)
+headcast_test_suite(eval_tests tools/eval headcast_eval headcast_dlib)
 # Everything below speaks gRPC or runs the `headcast` CLI (HEADCAST_WITH_GRPC=OFF: not built).
 if(HEADCAST_WITH_GRPC)
   # CLI tests run the built `headcast` binary as a user would.
-  headcast_test_suite(cli_tests cli headcast_core)
+  headcast_test_suite(cli_tests client headcast_core)
   add_dependencies(cli_tests headcast)
   # The daemon and its gRPC API (tests/service: units; tests/e2e: headcastd on 127.0.0.1).
-  headcast_test_suite(service_tests service headcast_service)
+  headcast_test_suite(service_tests "service;service/http;service/wire" headcast_service)
   # The codec's golden test inflates the wire bytes itself.
   find_package(ZLIB REQUIRED)
   target_link_libraries(service_tests PRIVATE ZLIB::ZLIB)

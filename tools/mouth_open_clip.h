@@ -2,7 +2,7 @@
 // A synthetic clip whose mouth opens and closes again, for live expression: an ICT head
 // (the identity of the bundled head-turn sample, seed 4242), frontal, rendered like
 // tools/eval/synthetic_head_turn.h (grey Lambert, irises on the eyeballs), with a known
-// jawOpen weight per frame. Used in memory by tests/expression/mouth_open_clip_test.cpp and
+// jawOpen weight per frame. Used in memory by tests/core/expression/mouth_open_clip_test.cpp and
 // written as a video + JSON sidecar by tools/make_mouth_open_video for the browser test of
 // issue 12 (the page's jawOpen must rise above 0.5 while the mouth is open, and fall
 // below 0.2 after). Test and tool code: core/ renders no clips.

@@ -2,7 +2,7 @@
 // Live expression on the synthetic mouth-open clip (tools/mouth_open_clip.h), solved as the
 // daemon solves it: each frame JPEG-encoded as in the clip's video, tracked with dlib
 // (FaceTracker), and the 53 weights solved against an identity. Shared by
-// tests/expression/mouth_open_clip_test.cpp and tools/expression_eval (docs/EVALUATION.md).
+// tests/core/expression/mouth_open_clip_test.cpp and tools/expression_eval (docs/EVALUATION.md).
 #include <cstdint>
 #include <vector>
 

@@ -49,7 +49,7 @@ struct ExpressionSolverParams {
   double unobservable_prior_scale = 100;
   int gauss_newton_passes = 3;
   int coordinate_sweeps = 40;
-  // Per-point weights, measured on the mouth-open clip (tests/expression/mouth_open_clip_test,
+  // Per-point weights, measured on the mouth-open clip (tests/core/expression/mouth_open_clip_test,
   // dlib on renders of a jaw opened to 1): with every point at 1 the held-open frames
   // solved as jawOpen ~0.45, because dlib's jaw outline (points 1-17) barely follows an
   // opening jaw and its inner lower lip (61-68) stops short of the real one. At 0.1 / 0.3 /

@@ -12,7 +12,7 @@ namespace {
 // jaw on a turned head, these border points follow the visible outline more than fixed
 // points of the face, and they are where the ICT table's snap is least certain. On the
 // head-turn renders leaving them out changed the pitch MAE from 3.10 to 2.89 degrees and
-// the yaw MAE from 0.99 to 0.92 (tests/landmarks/mesh_ict_test.cpp).
+// the yaw MAE from 0.99 to 0.92 (tests/core/landmarks/mesh_ict_test.cpp).
 constexpr std::array<int, 36> kFaceOval = {
     10,  338, 297, 332, 284, 251, 389, 356, 454, 323, 361, 288, 397, 365, 379, 378, 400, 377,
     152, 148, 176, 149, 150, 136, 172, 58,  132, 93,  234, 127, 162, 21,  54,  103, 67,  109};

@@ -63,7 +63,7 @@ enum class JawHandling {
   kFarSubstitutes,   // turned: substitutes on the side turned away
   kNearSubstitutes,  // turned: substitutes on the side turned towards the camera
 };
-// Both measured on renders of the ICT head: see tests/landmarks/jaw_handling_test.cpp.
+// Both measured on renders of the ICT head: see tests/core/landmarks/jaw_handling_test.cpp.
 constexpr double kTurnedYawDeg = 30;
 constexpr JawHandling kDefaultJawHandling = JawHandling::kDropFarSide;
 

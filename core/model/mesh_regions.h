@@ -30,7 +30,7 @@ struct RegionRadii {
   // Geodesic radii in cm around each feature's landmark vertices. Defaults: the
   // smallest radii for which the regions cover the whole feature (eye+brow, nostrils,
   // lips) and still overlap where the paper needs it (nose/eyes, nose/mouth);
-  // checked by tests/core/mesh_regions_test.cpp.
+  // checked by tests/core/model/mesh_regions_test.cpp.
   float eyes = 1.0f;
   float nose = 1.2f;
   float mouth = 1.0f;

@@ -2,7 +2,7 @@
 // A depth-only z-buffer: what core/render's render_mesh computes in its first pass (same
 // projection, pixel centres, back-face culling and perspective-correct depth; the two
 // agree to float rounding except for a few pixels exactly on triangle edges, which
-// tests/texture checks), without the shading pass, into the caller's buffer, and along
+// tests/core/texture checks), without the shading pass, into the caller's buffer, and along
 // exact spans. The projective texture needs one per view: render_mesh takes ~15 ms of
 // CPU for a 640x480 view of the head, this ~3 ms.
 #include <opencv2/core.hpp>

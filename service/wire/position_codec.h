@@ -9,7 +9,7 @@
 // if that is smaller. Why: a mesh update must stay under 100 KB, and plain int16 of the
 // 25959 exported positions is 156 KB. Neighbouring vertex ids lie close on the ICT mesh,
 // so the differences are small and the high bytes nearly constant, which deflate squeezes:
-// 77-83 KB for sampled identities (tests/service/position_codec_test.cpp).
+// 77-83 KB for sampled identities (tests/service/wire/position_codec_test.cpp).
 #include <array>
 #include <cstdint>
 #include <string>

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <thread>
 
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 #include "tests/e2e/daemon_process.h"
 #include "tests/e2e/e2e_support.h"
 

@@ -1,5 +1,5 @@
 // libFuzzer: the GLB reader the tests use to read our avatars back (tinygltf's
-// LoadBinaryFromMemory, tests/core/export_tinygltf_test.cpp). Its implementation is
+// LoadBinaryFromMemory, tests/core/io/export_tinygltf_test.cpp). Its implementation is
 // compiled into this target, so the fuzzer sees its branches. Images stay undecoded (the
 // tests do not decode them either).
 #include <fstream>  // tiny_gltf.h uses std::ofstream even with TINYGLTF_NO_FS

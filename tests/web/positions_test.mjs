@@ -1,5 +1,5 @@
 // The page's INT16_DELTA decoder (web/src/positions.js) against the worked example of
-// proto/headcast/v1/headcast.proto (also tests/service/position_codec_test.cpp), raw and
+// proto/headcast/v1/headcast.proto (also tests/service/wire/position_codec_test.cpp), raw and
 // deflated (node's zlib makes the RFC 1950 stream the daemon sends).
 import assert from 'node:assert/strict';
 import { deflateSync } from 'node:zlib';

@@ -1,6 +1,6 @@
 #pragma once
 // The evaluation behind docs/EVALUATION.md's table (tools/method_eval runs it in full,
-// tests/eval/evaluation_subset_test.cpp on a small subset in CI): every shape method on
+// tests/tools/eval/evaluation_subset_test.cpp on a small subset in CI): every shape method on
 // held-out test heads (tools/eval/eval_scenes.h), each seen in a frontal and two ±30
 // degree stills whose 68 landmarks dlib detects (as a user's photos would be), scored by
 //   landmarks   NME: mean distance of the detected points to the exact projections over

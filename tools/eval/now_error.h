@@ -27,7 +27,7 @@
 //    only a penalty on negative s). Here the scale stays at the landmark estimate by
 //    default, so ICP does not also shrink or grow a head of the wrong size onto the scan
 //    (a head grown by 2 mm all round scores 2 mm so, about 0 with the scale free: see
-//    NowErrorOffset in tests/eval/now_error_test.cpp); NowOptions::refine_scale gives
+//    NowErrorOffset in tests/tools/eval/now_error_test.cpp); NowOptions::refine_scale gives
 //    NoW's behaviour.
 //  - NoW's Procrustes allows a reflection ("best"); here the rotation is always proper.
 //  - NoW's landmark annotations are made by hand on scan and mesh; here the caller

@@ -6,7 +6,7 @@
 // counter-clockwise seen from outside, UVs with v pointing DOWN (eos). These are the
 // ICT model's axes (core/model/face_model.h), so surrey_to_model_cm() only changes the
 // unit, and the renderer, HeadRotation and PnP conventions of core/render/camera.h hold
-// for an SFM head exactly as for an ICT head (checked by tests/eval/surrey_model_test.cpp).
+// for an SFM head exactly as for an ICT head (checked by tests/tools/eval/surrey_model_test.cpp).
 #include <array>
 #include <cstdint>
 #include <string>

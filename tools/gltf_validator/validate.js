@@ -3,7 +3,7 @@
 // validator's report as JSON on stdout.
 // Exit status: 0 = no errors (warnings/infos/hints allowed), 1 = the report has errors,
 // 2 = bad usage, unreadable file or the validator could not parse the asset at all.
-// Used by tests/core/export_validator_test.cpp; install with `npm ci` (scripts/setup.sh).
+// Used by tests/core/io/export_validator_test.cpp; install with `npm ci` (scripts/setup.sh).
 'use strict';
 
 const fs = require('fs');

@@ -1,6 +1,6 @@
 """Executes a TFLite graph of MediaPipe's face models directly with NumPy, in TFLite's own
 NHWC layout, float64 internally: the independent reference the converted ONNX networks are
-checked against (tests/data/mediapipe/, tests/landmarks/mediapipe_parity_test.cpp).
+checked against (tests/data/mediapipe/, tests/core/landmarks/mediapipe_parity_test.cpp).
 
 It shares nothing with the ONNX converter but the flatbuffer reader (tflite_model.py): no
 layout change, no padding rewrite, TFLite's SAME padding computed per operator here.

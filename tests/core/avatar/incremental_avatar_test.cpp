@@ -1,17 +1,16 @@
-// core/avatar: the topology matches the GLB's export mesh, the wire mesh rebuilds it, and
-// the incremental avatar makes a version only when a slot changed something.
+// core/avatar: the topology matches the GLB's export mesh, and the incremental avatar
+// makes a version only when a slot changed something.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/avatar/avatar_glb.h"
+#include "core/avatar/avatar_topology.h"
 #include "core/avatar/incremental_avatar.h"
 #include "core/database/head_database.h"
 #include "core/io/glb_writer.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
-#include "headcast/v1/headcast.pb.h"
-#include "service/wire/avatar_messages.h"
 
 namespace headcast {
 namespace {
@@ -32,21 +31,6 @@ TEST(AvatarTopology, ExpandsToTheExportMeshPositions) {
   EXPECT_EQ(t.primitives.size(), mesh.primitives.size());
   EXPECT_EQ(t.landmark_positions.size(), 68u);
   EXPECT_EQ(t.morph_target_names.size(), 53u);
-}
-
-TEST(AvatarTopology, SurvivesTheWireAndRebuildsAnEncodableMesh) {
-  const AvatarTopology t = AvatarTopology::build(model());
-  v1::Topology msg;
-  wire::fill_topology(t, &msg);
-  std::printf("[ avatar ] topology message: %zu bytes\n", msg.ByteSizeLong());
-  const AvatarTopology back = wire::topology_from_proto(msg);
-  EXPECT_EQ(back.position_index, t.position_index);
-  EXPECT_EQ(back.base_positions_m, t.base_positions_m);
-  const ExportMesh m = wire::export_mesh_from_wire(back, back.base_positions_m, {});
-  EXPECT_NO_THROW(check_export_mesh(m));
-  EXPECT_GT(encode_glb(m).size(), 1000u);
-  msg.mutable_position_index()->Set(0, 1u << 30);
-  EXPECT_THROW(wire::topology_from_proto(msg), std::exception);
 }
 
 class IncrementalAvatarTest : public ::testing::Test {

@@ -11,7 +11,7 @@
 #include "core/common/error.h"
 #include "core/render/head_render.h"
 #include "core/model/face_model.h"
-#include "tests/eval/now_test_meshes.h"
+#include "tests/tools/eval/now_test_meshes.h"
 #include "tools/eval/now_error.h"
 #include "tools/eval/now_ict.h"
 

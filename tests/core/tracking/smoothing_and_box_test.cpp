@@ -6,7 +6,7 @@
 
 #include "core/tracking/face_box.h"
 #include "core/tracking/one_euro_filter.h"
-#include "tests/tracking/tracking_support.h"
+#include "tests/core/tracking/tracking_support.h"
 
 namespace headcast {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "core/database/head_database.h"
 #include "core/model/face_model.h"
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 
 namespace headcast {
 namespace {

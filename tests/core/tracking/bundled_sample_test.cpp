@@ -9,7 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include "capture/frame_source.h"
-#include "tests/tracking/tracking_support.h"
+#include "tests/core/tracking/tracking_support.h"
 
 namespace headcast {
 namespace {

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 
 namespace {
 
@@ -144,7 +144,7 @@ TEST_F(TrackCli, JsonLinesFollowTheWholeSampleWithLandmarksAndSlotEvents) {
     EXPECT_EQ(f["state"], "tracking");
     expect_frame_object(f, true);
     yaw_error += std::abs(f["yaw"].get<double>() - true_frames[i]["yaw"].get<double>());
-    // dlib on the untextured render is a few pixels off (tests/tracking measure 5-8 px
+    // dlib on the untextured render is a few pixels off (tests/core/tracking measure 5-8 px
     // when turned); a face 180 px tall.
     EXPECT_LT(mean_point_error(f["landmarks"], true_frames[i]["landmarks"]), 15.0);
   }

@@ -8,7 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "core/common/error.h"
-#include "tests/eval/now_test_meshes.h"
+#include "tests/tools/eval/now_test_meshes.h"
 #include "tools/eval/closest_point.h"
 
 namespace headcast::eval {

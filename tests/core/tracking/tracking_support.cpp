@@ -1,4 +1,4 @@
-#include "tests/tracking/tracking_support.h"
+#include "tests/core/tracking/tracking_support.h"
 
 #include <filesystem>
 #include <random>

@@ -1,6 +1,6 @@
 // Unit tests of the paper's equations with small hand-computed cases, and their
 // properties (METHOD.md, sections 2.4-2.5; the similarity measures of 2.3 are in
-// tests/regions/image_metrics_test).
+// tests/core/regions/image_metrics_test).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -18,7 +18,7 @@
 
 #include "capture/frame_source.h"
 #include "core/tracking/frame_selector.h"
-#include "tests/tracking/tracking_support.h"
+#include "tests/core/tracking/tracking_support.h"
 
 namespace headcast {
 namespace {

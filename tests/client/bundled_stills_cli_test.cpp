@@ -5,7 +5,7 @@
 
 #include <fstream>
 
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 
 namespace headcast::testing {
 namespace {

@@ -1,6 +1,6 @@
 // `headcast landmarks` as a user runs it: exact JSON shape, exit codes, and the messages
 // for bad files. The face photo is dlib's example 2008_002470.jpg (see
-// tests/landmarks/landmark_detector_test.cpp for why it is not in the repository).
+// tests/core/landmarks/landmark_detector_test.cpp for why it is not in the repository).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,7 +15,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 
 namespace {
 

@@ -2,7 +2,7 @@
 // carriage-return bar.
 #include <gtest/gtest.h>
 
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 
 namespace headcast::testing {
 namespace {

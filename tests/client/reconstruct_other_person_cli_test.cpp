@@ -13,7 +13,7 @@
 #include "core/texture/face_uv.h"
 #include "core/texture/skin_texture.h"
 #include "core/texture/texture_evaluation.h"
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 
 namespace headcast {
 namespace {

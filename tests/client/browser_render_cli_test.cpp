@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "tests/cli/cli_runner.h"
+#include "tests/client/cli_runner.h"
 
 namespace headcast {
 namespace {

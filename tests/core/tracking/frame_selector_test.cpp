@@ -9,7 +9,7 @@
 #include "core/common/error.h"
 #include "core/tracking/face_box.h"
 #include "core/tracking/frame_quality.h"
-#include "tests/tracking/tracking_support.h"
+#include "tests/core/tracking/tracking_support.h"
 
 namespace headcast {
 namespace {
