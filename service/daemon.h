@@ -26,8 +26,8 @@ class WebServer;
 class Daemon {
  public:
   // Throws headcast::Error on a bad setting, a missing file or a port it cannot bind.
-  // texture: makes each version's textures (see PipelineConfig::texture); empty: the
-  // texture pipeline at config.texture_size (none if 0).
+  // texture: makes each version's textures (ReconstructionConfig::texture); empty: the
+  // avatar builder's at config.texture_size (none if 0), as `headcast reconstruct` makes them.
   explicit Daemon(const DaemonConfig& config, AvatarTextureFn texture = {});
   ~Daemon();
 

@@ -4,7 +4,7 @@
 // holds the session's reference (its first frontal slot frame and the head fitted to that
 // frame's landmarks alone) and compares other frames with it by what the photos show at
 // the same places of that head (core/texture/view_consistency.h: skin chromaticity,
-// colour pattern, shading-free grey pattern). The pipeline uses its verdicts to keep
+// colour pattern, shading-free grey pattern). SessionController uses its verdicts to keep
 // slot frames of another person out of the avatar and to end the session when the person
 // changed.
 #include <optional>
