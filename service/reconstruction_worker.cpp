@@ -1,5 +1,13 @@
 #include "service/reconstruction_worker.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
 #include "core/common/error.h"
 #include "service/log.h"
 #include "service/unix_time.h"
@@ -36,7 +44,21 @@ void ReconstructionWorker::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
+// Linux gives each thread its own nice value: setpriority on the thread id changes only
+// this thread (POSIX would have it change the process). Nicer is always allowed.
+void ReconstructionWorker::lower_priority() {
+  if (config_.nice <= 0) return;
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int base = ::getpriority(PRIO_PROCESS, tid);
+  const int target = std::min(19, (errno == 0 ? base : 0) + config_.nice);
+  if (::setpriority(PRIO_PROCESS, tid, target) != 0)
+    HC_LOG_WARN("reconstruction thread: cannot set nice %d (%s); it competes with the camera path",
+                target, std::strerror(errno));
+}
+
 void ReconstructionWorker::loop() {
+  lower_priority();
   while (running_ || !jobs_.empty()) {
     std::optional<ReconstructionJob> job = jobs_.take(kPoll);
     if (!job) continue;

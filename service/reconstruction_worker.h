@@ -29,6 +29,12 @@ struct ReconstructionConfig {
   ShapeMethod method = kDefaultShapeMethod;  // core/shape/shape_methods.h
   // Textures for each version; empty: untextured avatars.
   AvatarTextureFn texture;
+  // How much nicer than the process the worker thread runs (Linux: nice is per thread;
+  // the sum is capped at 19). On a kiosk's few cores a texture (100-500 ms of CPU) would
+  // otherwise take its share from tracking and from the streams to the booth's screen,
+  // and the live camera would stall while the avatar improves; 10 nicer, it mostly gets
+  // what they leave. 0: as the process.
+  int nice = 10;
 };
 
 class ReconstructionWorker {
@@ -54,6 +60,7 @@ class ReconstructionWorker {
 
  private:
   void loop();
+  void lower_priority();
   void run_job(ReconstructionJob& job);
   void publish(const ReconstructionJob& job, AvatarVersion version, bool new_mesh);
 
