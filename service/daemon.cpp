@@ -123,6 +123,7 @@ PipelineConfig pipeline_config(const DaemonConfig& c, AvatarTextureFn texture,
   p.sessions.identity_fitter = fitter;
   p.reconstruction.texture = std::move(texture);
   p.reconstruction.method = parse_shape_method(c.method);
+  p.reconstruction.nice = c.reconstruction_nice;
   p.store.dir = c.out_dir;
   p.store.max_files = c.out_max_files;
   p.store.max_bytes = c.out_max_bytes;

@@ -73,6 +73,9 @@ const std::vector<DaemonOption>& daemon_options() {
       {"max-push-frame-bytes", "Largest JPEG PushFrames accepts", &C::max_push_frame_bytes},
       {"max-push-fps", "Highest PushFrames frame rate", &C::max_push_fps},
       {"texture-size", "Face texture size in texels (0: no textures)", &C::texture_size},
+      {"reconstruction-nice",
+       "How much nicer than the camera path the reconstruction thread runs, 0-19 (0: the same)",
+       &C::reconstruction_nice},
       // Hostile input, faults and load (docs/OPERATIONS.md).
       {"max-frame-pixels",
        "Largest frame (width x height) from any source; larger ones are refused from their header",
@@ -138,6 +141,8 @@ void DaemonConfig::check() const {
   if (max_push_frame_bytes == 0) throw Error("--max-push-frame-bytes must be positive");
   if (texture_size < 0 || (texture_size > 0 && texture_size < 64))
     throw Error("--texture-size must be 0 or at least 64");
+  if (reconstruction_nice < 0 || reconstruction_nice > 19)
+    throw Error("--reconstruction-nice must be 0-19");
   if (max_frame_pixels < 64 * 64) throw Error("--max-frame-pixels must be at least 4096 (64x64)");
   if (max_subscribers_per_peer < 0 || max_get_avatar_per_peer < 0 || max_push_streams_per_peer < 0)
     throw Error("the per-peer stream limits must be 0 (no limit) or positive");

@@ -31,6 +31,7 @@ struct DaemonConfig {
   size_t max_push_frame_bytes = kDefaultMaxPushFrameBytes;
   double max_push_fps = 60;
   int texture_size = 2048;              // face texture side; 0: untextured avatars
+  int reconstruction_nice = 10;         // the reconstruction thread's nice, above the process's
   std::string method = shape_method_name(kDefaultShapeMethod);  // shape method
   PublishConfig publish;                // --publish: the kiosk in a fleet (service/nats/)
   // Hostile input, faults and load (docs/OPERATIONS.md).

@@ -29,6 +29,7 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
                                           "max-push-frame-bytes",
                                           "max-push-fps",
                                           "texture-size",
+                                          "reconstruction-nice",
                                           "max-frame-pixels",
                                           "out-max-files",
                                           "out-max-bytes",

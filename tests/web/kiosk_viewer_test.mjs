@@ -28,7 +28,11 @@ let daemon, browser;
 try {
   // --gone-timeout 3 (default 2): a session survives tracking that stalls on a loaded
   // machine, and still ends in the sample's 4 s of empty room.
-  daemon = await startDaemon(headcastd, ['--texture-size', '256', '--token-file', tokenFile, '--gone-timeout', '3']);
+  // For measurements: HEADCAST_WEB_TEXTURE_SIZE (the booth's is the default 2048; 256 keeps
+  // CI fast) and HEADCAST_WEB_DAEMON_ARGS (more flags, space-separated).
+  const textureSize = process.env.HEADCAST_WEB_TEXTURE_SIZE || '256';
+  const extra = (process.env.HEADCAST_WEB_DAEMON_ARGS || '').split(' ').filter(Boolean);
+  daemon = await startDaemon(headcastd, ['--texture-size', textureSize, '--token-file', tokenFile, '--gone-timeout', '3', ...extra]);
   browser = await launch(puppeteer);
   await checkMorphTargets(browser, daemon.url);
 
