@@ -152,6 +152,7 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
     alpha = &ws.alpha_full;
   }
   compose_texture(out.face_bgr, *alpha, average_, tone);
+  if (params_.keep_photo_alpha) out.photo_alpha = alpha->clone();
 
   // The head tile is the shifted base tone: the face tile fades to exactly that colour.
   out.skin = tone.apply(params_.average.base);

@@ -113,6 +113,9 @@ struct TextureParams {
   // (exposure_compensation.h).
   bool compensate_exposure = true;
   ExposureParams exposure;
+  // Also return how much of each face texel is photo (TextureResult::photo_alpha), for the
+  // seam score (seam_score.h); off: a 4 MB copy at 2048 that the product does not need.
+  bool keep_photo_alpha = false;
   SkinRecipe average;               // the average texture's recipe
   EyeColours eyes;
 };
@@ -130,6 +133,9 @@ struct TextureResult {
   double seconds = 0, seconds_exposure = 0, seconds_views = 0, seconds_texels = 0, seconds_compose = 0;
   // Per view, the BGR gains applied before blending (all 1 without compensation).
   std::vector<cv::Vec3f> view_gains;
+  // With TextureParams::keep_photo_alpha: CV_8U, size x size, the weight of the photos in
+  // each face texel (255) against the filled average skin (0).
+  cv::Mat photo_alpha;
 };
 
 }  // namespace headcast

@@ -130,7 +130,14 @@ try {
 
   const k = await kiosk.evaluate(() => window.__hc.latency);
   const v = await viewer.evaluate(() => window.__hc.latency);
-  const metrics = { camera_to_kiosk: summary(k.camera_ms), mesh_ready_to_rendered_kiosk: summary(k.mesh_ms), mesh_ready_to_rendered_viewer: summary(v.mesh_ms) };
+  const metrics = {
+    camera_to_kiosk: summary(k.camera_ms),
+    mesh_ready_to_rendered_kiosk: summary(k.mesh_ms),
+    mesh_ready_to_rendered_viewer: summary(v.mesh_ms),
+    // The viewer's stages: the message arrived, its positions applied (decoded, normals).
+    mesh_ready_to_arrived_viewer: summary(v.mesh_arrived_ms || []),
+    mesh_ready_to_applied_viewer: summary(v.mesh_applied_ms || []),
+  };
   console.log(`measured: ${JSON.stringify(metrics)}`);
   if (process.env.HEADCAST_WEB_METRICS) fs.writeFileSync(process.env.HEADCAST_WEB_METRICS, JSON.stringify(metrics, null, 2));
 } finally {

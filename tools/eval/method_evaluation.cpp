@@ -1,10 +1,14 @@
 #include "tools/eval/method_evaluation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <numeric>
 #include <sstream>
+
+#include <opencv2/imgproc.hpp>
 
 #include "core/database/head_database.h"
 #include "core/render/head_render.h"
@@ -13,6 +17,7 @@
 #include "core/model/face_model.h"
 #include "core/shape/landmark_targets.h"
 #include "core/texture/texture_builder.h"
+#include "core/texture/seam_score.h"
 #include "core/texture/texture_evaluation.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
@@ -60,21 +65,75 @@ double median_of(std::vector<double> v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + m));
 }
 
-// The texture of a head made from the views, rendered back into each: mean SSIM and PSNR.
-TextureScore texture_score(const FaceModel& model, const std::vector<float>& vertices, const std::vector<DetectedView>& views,
-                    int size) {
+// The yaws of the novel views: beyond the ±30 degree stills the texture was made from.
+constexpr double kNovelYawsDeg[] = {-60, -45, 45, 60};
+
+struct Appearance {
+  TextureScore back;                                   // rendered back into the input views
+  std::array<double, std::size(kNovelYawsDeg)> novel{};  // SSIM per novel view
+  double novel_mean = 0;
+  SeamScore seam;
+};
+
+// The reconstructed head's camera for a novel view of the subject: the truth's novel camera
+// composed with how the frontal view places our head in the truth's frame (our frontal PnP
+// camera A, the truth's frontal camera B): X -> N(B^-1(A(X))). So a pose error of the
+// reconstruction shows as it would to a viewer who turns the avatar.
+Camera novel_camera(const Camera& ours_frontal, const Camera& truth_frontal, const Camera& truth_novel) {
+  Camera c = truth_novel;
+  const Eigen::Matrix3d RnBt = truth_novel.R * truth_frontal.R.transpose();
+  c.R = RnBt * ours_frontal.R;
+  c.t = RnBt * (ours_frontal.t - truth_frontal.t) + truth_novel.t;
+  return c;
+}
+
+// The defined landmarks' hull: the face region that is compared.
+cv::Mat defined_hull(const EvalFrame& f) {
+  std::vector<cv::Point> pts;
+  for (int i = 0; i < 68; ++i)
+    if (f.defined[i] && std::isfinite(f.landmarks[i].x))
+      pts.push_back(cv::Point(static_cast<int>(std::lround(f.landmarks[i].x)), static_cast<int>(std::lround(f.landmarks[i].y))));
+  cv::Mat mask(f.image.size(), CV_8U, cv::Scalar(0));
+  if (pts.size() < 3) return mask;
+  std::vector<cv::Point> hull;
+  cv::convexHull(pts, hull);
+  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  return mask;
+}
+
+// The texture of a head made from the views: rendered back into each, rendered at the novel
+// yaws against the true head rendered there (both through the same renderer; the truth lit
+// as its stills are by default, ours unlit as the texture is), and its seam score.
+Appearance appearance(const FaceModel& model, const EvalSubject& subject, const std::vector<float>& vertices,
+                      const std::vector<DetectedView>& views, int size) {
   std::vector<TextureView> tviews;
+  const DetectedView* frontal = nullptr;
   for (const DetectedView& v : views) {
     if (!v.found) continue;
     const EvalFrame& f = v.still->frame;
     const LandmarkTargets t =
         landmark_targets(vertices, model.landmark_vertices(), v.landmarks, f.intrinsics, f.image.cols, f.image.rows);
     tviews.push_back({f.image, v.landmarks, t.camera, t.rotation.yaw_deg});
+    if (v.still->slot == Slot::kFrontal) frontal = &v;
   }
   TextureParams tp;
   tp.size = size;
-  const TextureResult tex = build_texture(model, vertices, tviews, tp);
-  return evaluate_texture(model, vertices, tex.face_bgr, tviews);
+  tp.keep_photo_alpha = true;
+  const TextureBuilder builder(model, tp);
+  const TextureResult tex = builder.build(vertices, tviews);
+  Appearance out;
+  out.back = evaluate_texture(model, vertices, tex.face_bgr, tviews);
+  out.seam = seam_score(tex.face_bgr, tex.photo_alpha, builder.layout().chart);
+  if (!frontal) return out;
+  const Camera& ours_frontal = tviews.front().camera;  // the frontal view comes first
+  for (size_t k = 0; k < std::size(kNovelYawsDeg); ++k) {
+    const EvalFrame truth = subject.render({kNovelYawsDeg[k], 0, 0});
+    const Camera cam = novel_camera(ours_frontal, frontal->still->frame.camera, truth.camera);
+    const cv::Mat ours = render_texture_unlit(model, vertices, tex.face_bgr, cam);
+    out.novel[k] = masked_ssim(ours, truth.image, defined_hull(truth));
+    out.novel_mean += out.novel[k] / std::size(kNovelYawsDeg);
+  }
+  return out;
 }
 
 struct SelectionResult {
@@ -122,6 +181,8 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
   report.subjects = static_cast<int>(subjects.size());
   std::vector<std::vector<double>> pooled(o.methods.size());
   std::vector<double> ssim_sum(o.methods.size(), 0), psnr_sum(o.methods.size(), 0), seconds_sum(o.methods.size(), 0);
+  std::vector<double> novel_sum(o.methods.size(), 0), seam_sum(o.methods.size(), 0);
+  std::vector<std::array<double, 4>> novel_yaw_sum(o.methods.size(), std::array<double, 4>{});
   std::vector<std::array<double, 3>> fit_pose_sum(o.methods.size(), {0, 0, 0});
   std::vector<int> fit_pose_n(o.methods.size(), 0);
   report.methods.resize(o.methods.size());
@@ -196,9 +257,12 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
         }
       }
       if (o.texture) {
-        const TextureScore t = texture_score(model, shape.vertices, detected, o.texture_size);
-        ssim_sum[m] += t.ssim;
-        psnr_sum[m] += t.psnr;
+        const Appearance a = appearance(model, subject, shape.vertices, detected, o.texture_size);
+        ssim_sum[m] += a.back.ssim;
+        psnr_sum[m] += a.back.psnr;
+        novel_sum[m] += a.novel_mean;
+        for (size_t k = 0; k < a.novel.size(); ++k) novel_yaw_sum[m][k] += a.novel[k];
+        seam_sum[m] += a.seam.mean_de;
       }
       if (o.verbose) std::fprintf(stderr, " %s %.2f", shape_method_name(o.methods[m]), e.mean_mm);
     }
@@ -235,6 +299,9 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
     r.std_mm = std::sqrt(sq / d.size());
     r.texture_ssim = o.texture ? ssim_sum[m] / report.used : 0;
     r.texture_psnr = o.texture ? psnr_sum[m] / report.used : 0;
+    r.novel_ssim = o.texture ? novel_sum[m] / report.used : 0;
+    for (int k = 0; k < 4; ++k) r.novel_ssim_by_yaw[k] = o.texture ? novel_yaw_sum[m][k] / report.used : 0;
+    r.seam_de = o.texture ? seam_sum[m] / report.used : 0;
     r.seconds = seconds_sum[m] / report.used;
     if (fit_pose_n[m])
       for (int i = 0; i < 3; ++i) r.fit_pose_mae_deg[i] = fit_pose_sum[m][i] / fit_pose_n[m];
@@ -252,7 +319,8 @@ std::string markdown_table(const SetReport& r) {
                 r.pose_mae_deg[1], r.pose_mae_deg[2]);
   s << line;
   s << "| method | shape median mm | mean mm | std mm | vs mean head (mean) | fit pose MAE y/p/r deg | texture SSIM / "
-       "PSNR dB | shape time ms |\n|---|---|---|---|---|---|---|---|\n";
+       "PSNR dB | novel-view SSIM -60/-45/+45/+60 (mean) | seam dE00 | shape time ms |\n"
+       "|---|---|---|---|---|---|---|---|---|---|\n";
   const MethodReport* floor = nullptr;
   for (const MethodReport& m : r.methods)
     if (m.method == ShapeMethod::kMean) floor = &m;
@@ -263,11 +331,16 @@ std::string markdown_table(const SetReport& r) {
                     m.fit_pose_mae_deg[2]);
     char vs[32] = "—";
     if (floor && floor->mean_mm > 0) std::snprintf(vs, sizeof vs, "%+.1f %%", 100.0 * (m.mean_mm / floor->mean_mm - 1));
-    char ssim[32] = "—";
-    if (m.texture_ssim > 0) std::snprintf(ssim, sizeof ssim, "%.3f / %.1f", m.texture_ssim, m.texture_psnr);
-    std::snprintf(line, sizeof line, "| %s%s | %.3f | %.3f | %.3f | %s | %s | %s | %.1f |\n", shape_method_name(m.method),
-                  m.method == kDefaultShapeMethod ? " (default)" : "", m.median_mm, m.mean_mm, m.std_mm, vs, pose, ssim,
-                  1e3 * m.seconds);
+    char ssim[32] = "—", novel[96] = "—", seam[16] = "—";
+    if (m.texture_ssim > 0) {
+      std::snprintf(ssim, sizeof ssim, "%.3f / %.1f", m.texture_ssim, m.texture_psnr);
+      std::snprintf(novel, sizeof novel, "%.3f / %.3f / %.3f / %.3f (%.3f)", m.novel_ssim_by_yaw[0],
+                    m.novel_ssim_by_yaw[1], m.novel_ssim_by_yaw[2], m.novel_ssim_by_yaw[3], m.novel_ssim);
+      std::snprintf(seam, sizeof seam, "%.2f", m.seam_de);
+    }
+    std::snprintf(line, sizeof line, "| %s%s | %.3f | %.3f | %.3f | %s | %s | %s | %s | %s | %.1f |\n",
+                  shape_method_name(m.method), m.method == kDefaultShapeMethod ? " (default)" : "", m.median_mm,
+                  m.mean_mm, m.std_mm, vs, pose, ssim, novel, seam, 1e3 * m.seconds);
     s << line;
   }
   if (r.selection_videos) {

@@ -10,7 +10,10 @@
 //   shape       the NoW-style scan-to-mesh error (tools/eval/now_error.h), the distances
 //               of all subjects of a set pooled: median, mean, std (mm);
 //   texture     SSIM of the textured head rendered back into each view (projective
-//               texture, core/texture/texture_evaluation.h), face region;
+//               texture, core/texture/texture_evaluation.h), face region; SSIM of the
+//               head at novel yaws (-60, -45, +45, +60) against the true head rendered
+//               there (the defined landmarks' hull); the seam score between the photo
+//               part of the face texture and its fill (core/texture/seam_score.h);
 //   time        per reconstruction (shape only), this machine;
 //   selection   optionally: the tracker and frame selector on a rendered head-turn video of
 //               the subject; |true yaw of the chosen frame - slot target| per slot.
@@ -48,7 +51,10 @@ struct MethodReport {
   ShapeMethod method = ShapeMethod::kMean;
   double median_mm = 0, mean_mm = 0, std_mm = 0;  // pooled over the set's scan points
   std::vector<double> subject_mean_mm;            // per subject
-  double texture_ssim = 0, texture_psnr = 0;      // mean over subjects and views
+  double texture_ssim = 0, texture_psnr = 0;      // rendered back into the input views: mean over subjects and views
+  double novel_ssim = 0;                          // at yaw -60, -45, +45, +60 against the true head: mean
+  double novel_ssim_by_yaw[4] = {0, 0, 0, 0};     // ... per yaw, in that order
+  double seam_de = 0;                             // seam score (core/texture/seam_score.h): mean CIEDE2000
   double seconds = 0;                             // mean shape time per reconstruction
   double fit_pose_mae_deg[3] = {0, 0, 0};         // yaw, pitch, roll of the fit's poses (fit methods)
 };
