@@ -48,7 +48,8 @@ void print_usage() {
       "      [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
       "      [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
       "      [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats]\n"
-      "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n\n"
+      "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n"
+      "      [--fill-tone-sigma S] (the texture fill's tone continuation, fraction of the tile; 0: off)\n\n"
       "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
 }
 
@@ -78,6 +79,10 @@ int main(int argc, char** argv) {
       else if (a == "--out-of-model") out_of_model = std::stoi(value());
       else if (a == "--videos") o.selection_subjects = std::stoi(value());
       else if (a == "--no-texture") o.texture = false;
+      else if (a == "--fill-tone-sigma") {
+        o.fill_tone.sigma = std::stof(value());
+        o.fill_tone.enabled = o.fill_tone.sigma > 0;
+      }
       else if (a == "--stills") o.stills_dir = value();
       else if (a == "--quiet") o.verbose = false;
       else if (a == "--exact-landmarks") o.exact_landmarks = true;
@@ -110,7 +115,7 @@ int main(int argc, char** argv) {
         for (std::string m; std::getline(list, m, ',');) o.methods.push_back(parse_shape_method(m));
       } else {
         throw Error("unknown option '" + a +
-                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, "
+                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --fill-tone-sigma S, "
                     "--methods LIST, --stills DIR, --quiet; --help for all)");
       }
     }

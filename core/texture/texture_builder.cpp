@@ -151,7 +151,9 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
     cv::resize(ws.alpha, ws.alpha_full, ws.alpha_full.size(), 0, 0, cv::INTER_LINEAR);
     alpha = &ws.alpha_full;
   }
-  compose_texture(out.face_bgr, *alpha, average_, tone);
+  // The fill: the average skin at the person's tone, continuing the photo part's tone.
+  continue_photo_tone(out.face_bgr, *alpha, average_, tone, border_ramp_, params_.fill_tone, ws.fill);
+  compose_texture(out.face_bgr, *alpha, ws.fill, ToneShift{});
   if (params_.keep_photo_alpha) out.photo_alpha = alpha->clone();
 
   // The head tile is the shifted base tone: the face tile fades to exactly that colour.

@@ -57,7 +57,7 @@ class TextureBuilder {
   // Work buffers kept between builds (large_buffers.h); a build that finds them in use
   // by another thread allocates its own.
   struct Workspace {
-    cv::Mat colour, sharpened, coverage, alpha, alpha_full, scratch;
+    cv::Mat colour, sharpened, coverage, alpha, alpha_full, scratch, fill;
   };
   mutable std::mutex workspace_mutex_;
   mutable Workspace workspace_;

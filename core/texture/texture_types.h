@@ -5,6 +5,7 @@
 
 #include "core/model/landmarks2d.h"
 #include "core/render/camera.h"
+#include "core/texture/fill_tone.h"
 #include "core/texture/skin_texture.h"
 
 namespace headcast {
@@ -117,6 +118,7 @@ struct TextureParams {
   // seam score (seam_score.h); off: a 4 MB copy at 2048 that the product does not need.
   bool keep_photo_alpha = false;
   SkinRecipe average;               // the average texture's recipe
+  FillToneParams fill_tone;         // the fill continues the photo's tone (fill_tone.h)
   EyeColours eyes;
 };
 

@@ -105,7 +105,7 @@ cv::Mat defined_hull(const EvalFrame& f) {
 // yaws against the true head rendered there (both through the same renderer; the truth lit
 // as its stills are by default, ours unlit as the texture is), and its seam score.
 Appearance appearance(const FaceModel& model, const EvalSubject& subject, const std::vector<float>& vertices,
-                      const std::vector<DetectedView>& views, int size) {
+                      const std::vector<DetectedView>& views, int size, const FillToneParams& fill_tone) {
   std::vector<TextureView> tviews;
   const DetectedView* frontal = nullptr;
   for (const DetectedView& v : views) {
@@ -119,6 +119,7 @@ Appearance appearance(const FaceModel& model, const EvalSubject& subject, const 
   TextureParams tp;
   tp.size = size;
   tp.keep_photo_alpha = true;
+  tp.fill_tone = fill_tone;
   const TextureBuilder builder(model, tp);
   const TextureResult tex = builder.build(vertices, tviews);
   Appearance out;
@@ -257,7 +258,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
         }
       }
       if (o.texture) {
-        const Appearance a = appearance(model, subject, shape.vertices, detected, o.texture_size);
+        const Appearance a = appearance(model, subject, shape.vertices, detected, o.texture_size, o.fill_tone);
         ssim_sum[m] += a.back.ssim;
         psnr_sum[m] += a.back.psnr;
         novel_sum[m] += a.novel_mean;

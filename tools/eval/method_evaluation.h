@@ -22,6 +22,7 @@
 
 #include "core/landmarks/landmarker.h"
 #include "core/shape/shape_methods.h"
+#include "core/texture/fill_tone.h"
 #include "tools/eval/eval_scenes.h"
 
 namespace headcast {
@@ -36,6 +37,7 @@ struct EvaluationOptions {
                                       ShapeMethod::kRegionsFit, ShapeMethod::kRobustFit};
   bool texture = true;          // texture SSIM per method (~0.3 s per subject and method)
   int texture_size = 1024;      // enough for 640x480 views: the score is measured in the views
+  FillToneParams fill_tone;     // the texture's fill (core/texture/fill_tone.h; default: the product's)
   int selection_subjects = 0;   // head-turn videos for the first N subjects of each set
   std::string stills_dir;       // non-empty: write every subject's stills here
   bool verbose = false;         // one line per subject on stderr

@@ -1,0 +1,35 @@
+#pragma once
+// The fill continues the photo's tone. Where no view saw the face (the temples, under the
+// jaw, the far cheek of a side view's gap), the face tile takes the model's average skin
+// shifted to the person's median colour (skin_tone.h); next to the photo part that
+// single shift is off by the local tone (shading, flush, the photos' exposure at the
+// periphery), and the seam shows (seam_score.h measured 7-9 CIEDE2000 on the evaluation's
+// heads, where about 2.3 is just noticeable).
+//
+// So the low-frequency difference between the photo part and the fill, measured on a
+// coarse grid where the photos are fully used (alpha >= 99 %), is carried into the fill by
+// push-pull interpolation (exact on the photo cells, smooth beyond them, like a membrane
+// fill but in a few passes over a 256 grid), fading out with the distance to the photo
+// part (a Gaussian of `sigma`, a fraction of the tile side) and at the head border (where
+// the face tile meets the plain head tile's colour). Fine texture stays the average
+// skin's; only its tone changes.
+#include <opencv2/core.hpp>
+
+#include "core/texture/skin_tone.h"
+
+namespace headcast {
+
+struct FillToneParams {
+  bool enabled = true;
+  float sigma = 0.1f;  // the continuation's reach, fraction of the tile side (tuned: docs/TEXTURE.md)
+  int grid = 256;           // the low-frequency grid (at most the tile size)
+};
+
+// fill_out (CV_8UC3, face_bgr's size) = tone(average) + the photo part's continued tone
+// difference, times border_ramp (CV_32F, any size: scaled; 0 at the head border, 1
+// inside). face_bgr: the photo part (valid where alpha > 0); alpha: CV_8U photo weight.
+void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv::Mat& average,
+                         const ToneShift& tone, const cv::Mat& border_ramp,
+                         const FillToneParams& params, cv::Mat& fill_out);
+
+}  // namespace headcast
