@@ -133,8 +133,9 @@ try {
   const metrics = {
     camera_to_kiosk: summary(k.camera_ms),
     mesh_ready_to_rendered_kiosk: summary(k.mesh_ms),
-    mesh_ready_to_rendered_viewer: summary(v.mesh_ms),
-    // The viewer's stages: the message arrived, its positions applied (decoded, normals).
+    // The viewer is a background tab while the session runs (no animation frames), so its
+    // "rendered" is not measured here (bench/web/viewer_latency.mjs does); the message
+    // arriving and its positions applied (decoded, normals) are.
     mesh_ready_to_arrived_viewer: summary(v.mesh_arrived_ms || []),
     mesh_ready_to_applied_viewer: summary(v.mesh_applied_ms || []),
   };
