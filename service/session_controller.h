@@ -36,7 +36,7 @@ struct SessionRules {
   SelectorParams selection;
   // One person per session (service/identity_guard.h); null: no identity checks.
   const LandmarkFitter* identity_fitter = nullptr;
-  double focal_px = 0;              // the tracker's (0: PoseIntrinsics' guess)
+  double focal_px = 0;              // the tracker's (Pipeline copies TrackerParams::focal_px here)
   int identity_check_interval = 3;  // frames between checks of a verified track
   int identity_mismatches = 2;      // consecutive "another person" verdicts that end the session
 };
