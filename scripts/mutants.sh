@@ -32,12 +32,23 @@ if [ ${#patches[@]} -eq 0 ]; then patches=(scripts/mutants/*.patch); fi
 # The scratch copy: the files of this working tree as they are now (committed or not,
 # untracked ones that git does not ignore included). Only files whose contents differ
 # are copied, with a fresh timestamp, so ninja rebuilds exactly what changed (an undone
-# patch included).
+# patch included). Files the tree no longer has are removed from the copy (a moved test
+# would otherwise stay in its old folder's glob), except the copy's build folder and npm
+# packages.
 sync_tree() {
   git ls-files -z --cached --others --exclude-standard | python3 -c '
 import os, shutil, sys
 src, dst = sys.argv[1], sys.argv[2]
-for f in sys.stdin.read().split("\0"):
+files = [f for f in sys.stdin.read().split("\0") if f]
+keep = set(files)
+for root, dirs, names in os.walk(dst):
+    rel = os.path.relpath(root, dst)
+    dirs[:] = [d for d in dirs if not (rel == "." and d == "build") and d not in ("node_modules", ".git")]
+    for n in names:
+        f = os.path.normpath(os.path.join(rel, n))
+        if f not in keep:
+            os.remove(os.path.join(root, n))
+for f in files:
     a, b = os.path.join(src, f), os.path.join(dst, f)
     if not f or not os.path.isfile(a):
         continue
