@@ -22,14 +22,10 @@
 #include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
 #include "service/headcast_service.h"
+#include "service/unix_time.h"
 
 namespace headcast::service {
 namespace {
-
-int64_t unix_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;

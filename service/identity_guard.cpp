@@ -3,7 +3,7 @@
 #include "core/fitting/landmark_fit.h"
 #include "core/landmarks/head_pose.h"
 #include "core/model/face_model.h"
-#include "core/shape/landmark_targets.h"
+#include "core/avatar/avatar_builder.h"
 
 namespace headcast::service {
 
@@ -17,10 +17,8 @@ void IdentityGuard::reset() {
 }
 
 TextureView IdentityGuard::view_of(const cv::Mat& image, const Landmarks2d& landmarks) const {
-  const LandmarkTargets t =
-      landmark_targets(mesh_, model_.landmark_vertices(), landmarks,
-                       PoseIntrinsics::for_image(image.size(), focal_px_), image.cols, image.rows);
-  return TextureView{image, landmarks, t.camera, t.rotation.yaw_deg};
+  return texture_view(FaceView::of_points(image, landmarks, PoseIntrinsics::for_image(image.size(), focal_px_)), mesh_,
+                      model_);
 }
 
 void IdentityGuard::set_reference(const cv::Mat& image, const Landmarks2d& landmarks) {

@@ -24,13 +24,6 @@ std::unique_ptr<LiveExpression> make_live_expression(const FaceModel& model, dou
   return std::make_unique<LiveExpression>(model, focal_px, mesh.get());
 }
 
-// The identity checks see the frames through the tracker's camera, as they did when the
-// pipeline held both settings.
-SessionRules with_tracker_focal(SessionRules rules, double focal_px) {
-  rules.focal_px = focal_px;
-  return rules;
-}
-
 }  // namespace
 
 Pipeline::Pipeline(const FaceModel& model, const ShapeMethods& shape, const AvatarTopology& topology,
@@ -49,8 +42,7 @@ Pipeline::Pipeline(const FaceModel& model, const ShapeMethods& shape, const Avat
                      std::optional<LiveExpression::NeutralFrame> neutral) {
                 sessions_.new_shape(session, std::move(vertices), std::move(neutral));
               }),
-      sessions_(model, with_tracker_focal(std::move(config.sessions), config.tracking.focal_px), hub, worker_,
-                *expression_, stats),
+      sessions_(model, std::move(config.sessions), config.tracking.focal_px, hub, worker_, *expression_, stats),
       boundary_(stats.exceptions_caught) {}
 
 Pipeline::~Pipeline() { stop(); }

@@ -41,9 +41,9 @@ cv::Mat slot_thumbnail(const cv::Mat& image) {
 
 }  // namespace
 
-SessionController::SessionController(const FaceModel& model, SessionRules rules, AvatarHub& hub,
-                                     ReconstructionWorker& worker, LiveExpression& expression,
-                                     DaemonStats& stats)
+SessionController::SessionController(const FaceModel& model, SessionRules rules, double focal_px,
+                                     AvatarHub& hub, ReconstructionWorker& worker,
+                                     LiveExpression& expression, DaemonStats& stats)
     : rules_(std::move(rules)),
       hub_(hub),
       worker_(worker),
@@ -51,7 +51,7 @@ SessionController::SessionController(const FaceModel& model, SessionRules rules,
       stats_(stats),
       selector_(rules_.selection) {
   if (rules_.identity_fitter)
-    identity_ = std::make_unique<IdentityGuard>(model, *rules_.identity_fitter, rules_.focal_px);
+    identity_ = std::make_unique<IdentityGuard>(model, *rules_.identity_fitter, focal_px);
 }
 
 SessionController::~SessionController() = default;
@@ -109,7 +109,8 @@ void SessionController::handle_frame_locked(const capture::Frame& frame, const T
                static_cast<unsigned long long>(frame.sequence), face.landmarks.box.width,
                face.pose.yaw_deg, face.pose.pitch_deg, face.pose.roll_deg, face.fit_quality);
   if (improved.empty()) return;
-  std::vector<uint64_t> entered;
+  std::vector<uint64_t> entered;  // their frame numbers
+  std::vector<int> changed_slots;
   for (const SelectedFrame& s : improved) {
     // Every slot candidate is checked against the session's frontal frame: a frame of
     // another person never enters the avatar.
@@ -118,6 +119,7 @@ void SessionController::handle_frame_locked(const capture::Frame& frame, const T
     slots_.best[i] = s;
     ++slots_.revision[i];
     entered.push_back(s.sequence);
+    changed_slots.push_back(i);
     if (s.slot == Slot::kFrontal && slots_.revision[i] == 1) first_frontal_ = now;
     HC_LOG_DEBUG(
         "session %s: better %s view (frame %llu at %.2f s, yaw %.1f, score %.3f: sharpness %.2f, "
@@ -132,22 +134,23 @@ void SessionController::handle_frame_locked(const capture::Frame& frame, const T
   }
   if (entered.empty()) return;
   if (worker_.submit({live_id_, slots_, false, false, first_frontal_})) ++stats_.jobs_superseded;
-  publish_slots_locked(entered);
+  publish_slots_locked(entered, changed_slots);
 }
 
-void SessionController::publish_slots_locked(const std::vector<uint64_t>& entered) {
-  std::array<cv::Mat, kNumSlots> thumbnails;  // made here, not under the hub's lock
-  for (int s = 0; s < kNumSlots; ++s)
-    if (slots_.best[s]) thumbnails[s] = slot_thumbnail(slots_.best[s]->image);
+void SessionController::publish_slots_locked(const std::vector<uint64_t>& entered,
+                                             const std::vector<int>& changed_slots) {
+  // Only the slots that changed get a new picture (made here, not under the hub's lock);
+  // the others keep the one their record has.
+  std::array<cv::Mat, kNumSlots> thumbnails;
+  for (const int s : changed_slots) thumbnails[s] = slot_thumbnail(slots_.best[s]->image);
   const std::string message = guidance(slots_);
   hub_.update(live_id_, [&](SessionView& v) {
-    for (int s = 0; s < kNumSlots; ++s)
-      if (slots_.best[s]) {
-        v.slots[s].filled = true;
-        v.slots[s].score = slots_.best[s]->score;
-        v.slots[s].yaw_deg = slots_.best[s]->pose.yaw_deg;
-        v.slots[s].thumbnail = thumbnails[s];
-      }
+    for (const int s : changed_slots) {
+      v.slots[s].filled = true;
+      v.slots[s].score = slots_.best[s]->score;
+      v.slots[s].yaw_deg = slots_.best[s]->pose.yaw_deg;
+      v.slots[s].thumbnail = thumbnails[s];
+    }
     v.pose = last_pose_;
     v.message = message;
     for (const uint64_t seq : entered) v.slot_frame_sequences.push_back(seq);

@@ -36,7 +36,6 @@ struct SessionRules {
   SelectorParams selection;
   // One person per session (service/identity_guard.h); null: no identity checks.
   const LandmarkFitter* identity_fitter = nullptr;
-  double focal_px = 0;              // the tracker's (Pipeline copies TrackerParams::focal_px here)
   int identity_check_interval = 3;  // frames between checks of a verified track
   int identity_mismatches = 2;      // consecutive "another person" verdicts that end the session
 };
@@ -44,8 +43,9 @@ struct SessionRules {
 class SessionController {
  public:
   using Clock = std::chrono::steady_clock;
-  // Keeps references to everything it is given.
-  SessionController(const FaceModel& model, SessionRules rules, AvatarHub& hub,
+  // Keeps references to everything it is given. focal_px: the tracker's (TrackerParams), so
+  // that the identity checks see the frames through the same camera.
+  SessionController(const FaceModel& model, SessionRules rules, double focal_px, AvatarHub& hub,
                     ReconstructionWorker& worker, LiveExpression& expression, DaemonStats& stats);
   ~SessionController();
 
@@ -76,7 +76,8 @@ class SessionController {
   bool check_identity_locked(const capture::Frame& frame, const TrackedFace& face);
   bool admit_slot_frame_locked(const SelectedFrame& s);
   void person_changed_locked(const std::string& why, uint64_t track_id);
-  void publish_slots_locked(const std::vector<uint64_t>& entered);
+  void publish_slots_locked(const std::vector<uint64_t>& entered,
+                            const std::vector<int>& changed_slots);
   bool face_gone_locked(Clock::time_point now) const;
 
   const SessionRules rules_;

@@ -45,10 +45,7 @@ AvatarTextureFn AvatarBuilder::slot_textures() const {
   return [this](const std::vector<float>& vertices_cm,
                 const AvatarSlots& slots) -> std::optional<AvatarTextures> {
     if (!slots.frontal()) return std::nullopt;
-    std::vector<FaceView> views;
-    for (const auto& best : slots.best)  // frontal first (the slot order)
-      if (best) views.push_back(*best);
-    return textures(vertices_cm, views);
+    return textures(vertices_cm, slots.views());
   };
 }
 

@@ -13,6 +13,13 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
+std::vector<FaceView> AvatarSlots::views() const {
+  std::vector<FaceView> out;
+  for (const auto& b : best)
+    if (b) out.push_back(*b);
+  return out;
+}
+
 int AvatarSlots::filled() const {
   int n = 0;
   for (const auto& b : best) n += b.has_value();
@@ -33,10 +40,7 @@ std::optional<AvatarVersion> IncrementalAvatar::update(const AvatarSlots& slots)
   if (reshape) {
     AvatarVersion next = latest_ ? *latest_ : AvatarVersion{};
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<FaceView> views;
-    for (const auto& v : slots.best)  // frontal first (the slot order), as ShapeMethods expects
-      if (v) views.push_back(*v);
-    MethodShape r = shape_.reconstruct(method_, views);
+    MethodShape r = shape_.reconstruct(method_, slots.views());
     next.vertices_cm = std::make_shared<const std::vector<float>>(std::move(r.vertices));
     next.seconds_shape = seconds_since(t0);
     next.seconds_texture = 0;

@@ -32,6 +32,9 @@ struct AvatarSlots {
     return f ? &*f : nullptr;
   }
   int filled() const;
+  // The filled slots' frames as views, frontal first (the slot order), as ShapeMethods and
+  // the texture builder expect them.
+  std::vector<FaceView> views() const;
 };
 
 // Makes the textures of a shape (one per textured material) from the slots' frames;

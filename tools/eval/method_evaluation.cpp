@@ -10,12 +10,12 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/avatar/avatar_builder.h"
 #include "core/database/head_database.h"
 #include "core/render/head_render.h"
 #include "core/fitting/landmark_fit.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/model/face_model.h"
-#include "core/shape/landmark_targets.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/seam_score.h"
 #include "core/texture/texture_evaluation.h"
@@ -104,31 +104,31 @@ cv::Mat defined_hull(const EvalFrame& f) {
 // The texture of a head made from the views: rendered back into each, rendered at the novel
 // yaws against the true head rendered there (both through the same renderer; the truth lit
 // as its stills are by default, ours unlit as the texture is), and its seam score.
-Appearance appearance(const FaceModel& model, const EvalSubject& subject, const std::vector<float>& vertices,
-                      const std::vector<DetectedView>& views, int size, const FillToneParams& fill_tone) {
+// The true head at the novel yaws: the same for every method.
+std::vector<EvalFrame> novel_truths(const EvalSubject& subject) {
+  std::vector<EvalFrame> out;
+  for (double yaw : kNovelYawsDeg) out.push_back(subject.render({yaw, 0, 0}));
+  return out;
+}
+
+Appearance appearance(const FaceModel& model, const TextureBuilder& builder, const std::vector<EvalFrame>& truths,
+                      const std::vector<float>& vertices, const std::vector<DetectedView>& views) {
   std::vector<TextureView> tviews;
   const DetectedView* frontal = nullptr;
   for (const DetectedView& v : views) {
     if (!v.found) continue;
     const EvalFrame& f = v.still->frame;
-    const LandmarkTargets t =
-        landmark_targets(vertices, model.landmark_vertices(), v.landmarks, f.intrinsics, f.image.cols, f.image.rows);
-    tviews.push_back({f.image, v.landmarks, t.camera, t.rotation.yaw_deg});
+    tviews.push_back(texture_view(FaceView::of_points(f.image, v.landmarks, f.intrinsics), vertices, model));
     if (v.still->slot == Slot::kFrontal) frontal = &v;
   }
-  TextureParams tp;
-  tp.size = size;
-  tp.keep_photo_alpha = true;
-  tp.fill_tone = fill_tone;
-  const TextureBuilder builder(model, tp);
   const TextureResult tex = builder.build(vertices, tviews);
   Appearance out;
   out.back = evaluate_texture(model, vertices, tex.face_bgr, tviews);
   out.seam = seam_score(tex.face_bgr, tex.photo_alpha, builder.layout().chart);
   if (!frontal) return out;
   const Camera& ours_frontal = tviews.front().camera;  // the frontal view comes first
-  for (size_t k = 0; k < std::size(kNovelYawsDeg); ++k) {
-    const EvalFrame truth = subject.render({kNovelYawsDeg[k], 0, 0});
+  for (size_t k = 0; k < truths.size(); ++k) {
+    const EvalFrame& truth = truths[k];
     const Camera cam = novel_camera(ours_frontal, frontal->still->frame.camera, truth.camera);
     const cv::Mat ours = render_texture_unlit(model, vertices, tex.face_bgr, cam);
     out.novel[k] = masked_ssim(ours, truth.image, defined_hull(truth));
@@ -176,6 +176,12 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
   const ShapeMethods methods(regions, fitter, o.fit);
   const LandmarkModelPoints neutral_points = LandmarkModelPoints::from_model(model);
   const std::vector<uint8_t> mask = visible_surface_mask(model);
+  // One texture builder for every subject and method (its set-up is the costly part).
+  TextureParams tp;
+  tp.size = o.texture_size;
+  tp.keep_photo_alpha = true;
+  tp.fill_tone = o.fill_tone;
+  const TextureBuilder builder(model, tp);
 
   SetReport report;
   report.name = name;
@@ -195,6 +201,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
   for (size_t k = 0; k < subjects.size(); ++k) {
     const EvalSubject& subject = subjects[k];
     const std::vector<EvalStill> stills = standard_views(subject);
+    const std::vector<EvalFrame> truths = o.texture ? novel_truths(subject) : std::vector<EvalFrame>{};
     if (!o.stills_dir.empty()) write_stills(o.stills_dir, subject, stills);
     std::vector<DetectedView> detected;
     for (const EvalStill& still : stills) {
@@ -258,7 +265,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
         }
       }
       if (o.texture) {
-        const Appearance a = appearance(model, subject, shape.vertices, detected, o.texture_size, o.fill_tone);
+        const Appearance a = appearance(model, builder, truths, shape.vertices, detected);
         ssim_sum[m] += a.back.ssim;
         psnr_sum[m] += a.back.psnr;
         novel_sum[m] += a.novel_mean;
