@@ -1,8 +1,11 @@
 #include "service/daemon_config.h"
 
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <type_traits>
 
 #include "core/common/error.h"
 #include "core/common/paths.h"
@@ -12,12 +15,38 @@
 namespace headcast::service {
 namespace {
 
+// A whole-number setting takes a JSON integer that fits it. nlohmann converts a float or an
+// out-of-range integer with a plain cast, which is undefined for 1e41 into a uint64_t
+// (fuzz_config found it), so the kind and the range are checked here first.
+template <typename T>
+void take_whole_number(const nlohmann::json& value, T& out, const std::string& where) {
+  if (!value.is_number_integer()) throw Error(where + " must be a whole number");
+  using Limits = std::numeric_limits<T>;
+  if (value.is_number_unsigned()) {
+    const auto v = value.get<uint64_t>();
+    if (v > static_cast<uint64_t>(Limits::max()))
+      throw Error(where + " is too large (at most " + std::to_string(Limits::max()) + ")");
+    out = static_cast<T>(v);
+    return;
+  }
+  const auto v = value.get<int64_t>();  // nlohmann stores non-negative integers as unsigned
+  if (v < 0 && !Limits::is_signed) throw Error(where + " must not be negative");
+  if (Limits::is_signed && v < static_cast<int64_t>(Limits::min()))
+    throw Error(where + " is too small (at least " + std::to_string(Limits::min()) + ")");
+  out = static_cast<T>(v);
+}
+
 template <typename T>
 void take(const nlohmann::json& value, const std::string& key, T& out, const std::string& path) {
-  try {
-    out = value.get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw Error("config '" + path + "': '" + key + "' has the wrong type");
+  const std::string where = "config '" + path + "': '" + key + "'";
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    take_whole_number(value, out, where);
+  } else {
+    try {
+      out = value.get<T>();
+    } catch (const nlohmann::json::exception&) {
+      throw Error(where + " has the wrong type");
+    }
   }
 }
 

@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <fstream>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "core/common/error.h"
 #include "service/daemon_config.h"
@@ -78,6 +82,38 @@ TEST(DaemonOptions, AnUnknownKeyListsTheValidOnes) {
     for (const DaemonOption& o : daemon_options())
       EXPECT_NE(m.find(config_key(o)), std::string::npos) << config_key(o) << " missing in: " << m;
   }
+}
+
+// fuzz_config found the first: nlohmann casts 1.7e41 into a uint64_t, which is undefined.
+TEST(DaemonOptions, AWholeNumberKeyRefusesFloatsNegativesAndOverflow) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"max_frame_pixels": 167544666666666666666666666666666666666666})", "whole number"},
+      {R"({"texture_size": 512.5})", "whole number"},
+      {R"({"texture_size": 3000000000})", "too large (at most 2147483647)"},
+      {R"({"texture_size": -3000000000})", "too small (at least -2147483648)"},
+      {R"({"out_max_files": -1})", "must not be negative"},
+      {R"({"max_push_frame_bytes": "1000"})", "whole number"},
+  };
+  for (const auto& [json, expected] : cases) {
+    const std::string path = ::testing::TempDir() + "/headcastd_numbers.json";
+    std::ofstream(path) << json;
+    DaemonConfig c;
+    try {
+      c.merge_json_file(path);
+      ADD_FAILURE() << json << " must be refused";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      const std::string key = json.substr(2, json.find('"', 2) - 2);
+      EXPECT_NE(m.find("'" + key + "'"), std::string::npos) << m;
+      EXPECT_NE(m.find(expected), std::string::npos) << m;
+    }
+  }
+  const std::string path = ::testing::TempDir() + "/headcastd_numbers_ok.json";
+  std::ofstream(path) << R"({"max_frame_pixels": 18446744073709551615, "texture_size": -5})";
+  DaemonConfig c;
+  c.merge_json_file(path);  // in range: taken as it is; check() judges the value
+  EXPECT_EQ(c.max_frame_pixels, std::numeric_limits<uint64_t>::max());
+  EXPECT_EQ(c.texture_size, -5);
 }
 
 TEST(DaemonOptions, ABadGiveUpAfterIsRefused) {
