@@ -124,6 +124,7 @@ PipelineConfig pipeline_config(const DaemonConfig& c, AvatarTextureFn texture,
   p.reconstruction.texture = std::move(texture);
   p.reconstruction.method = parse_shape_method(c.method);
   p.reconstruction.nice = c.reconstruction_nice;
+  p.tracking.focal_px = c.focal_px;
   p.store.dir = c.out_dir;
   p.store.max_files = c.out_max_files;
   p.store.max_bytes = c.out_max_bytes;
@@ -258,6 +259,11 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   HC_LOG_INFO("listening on %s (port %d)%s%s; source %s", config.listen.c_str(), port_,
               config.tls_cert.empty() ? "" : ", TLS", config.token_file.empty() ? "" : ", token required",
               parts_->pipeline.source_description().c_str());
+  if (config.focal_px > 0)
+    HC_LOG_INFO("head pose: focal length %.0f px (--focal)", config.focal_px);
+  else
+    HC_LOG_INFO("head pose: focal length assumed to be the frame width (a 53 degree horizontal "
+                "field of view); --focal gives the camera's own");
 }
 
 Daemon::~Daemon() {

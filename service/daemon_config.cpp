@@ -95,6 +95,10 @@ const std::vector<DaemonOption>& daemon_options() {
        &C::landmark_model},
       {"landmarker", "Landmarker: dlib (68 points) or mesh (MediaPipe's 468 points + 68)",
        &C::landmarker},
+      {"focal",
+       "Camera focal length in pixels, for the head pose and the fit (0: the frame width, i.e. a "
+       "53 degree horizontal field of view; width / (2 tan(hfov / 2)) from the camera's spec)",
+       &C::focal_px},
       {"gone-timeout", "Seconds without a face that end a session", &C::gone_timeout_s},
       {"give-up-after",
        "Exit (code 1) when the camera delivered no frame for this many seconds (0: retry forever)",
@@ -165,6 +169,8 @@ void DaemonConfig::merge_json_file(const std::string& path) {
 void DaemonConfig::check() const {
   if (tls_cert.empty() != tls_key.empty()) throw Error("--tls-cert and --tls-key go together");
   if (!(gone_timeout_s > 0)) throw Error("--gone-timeout must be positive");
+  if (!(focal_px >= 0) || focal_px > 1e6)
+    throw Error("--focal must be 0 (the frame width) or a focal length in pixels");
   if (!(give_up_after_s >= 0)) throw Error("--give-up-after must be 0 (never) or positive");
   if (!(max_push_fps > 0)) throw Error("--max-push-fps must be positive");
   if (max_push_frame_bytes == 0) throw Error("--max-push-frame-bytes must be positive");

@@ -31,6 +31,9 @@ struct DaemonConfig {
   size_t max_push_frame_bytes = kDefaultMaxPushFrameBytes;
   double max_push_fps = 60;
   int texture_size = 2048;              // face texture side; 0: untextured avatars
+  // The camera's focal length in pixels for the head pose and the fit; 0: the frame width
+  // (a 53 degree horizontal field of view), an assumption the log names as one.
+  double focal_px = 0;
   int reconstruction_nice = 10;         // the reconstruction thread's nice, above the process's
   std::string method = shape_method_name(kDefaultShapeMethod);  // shape method
   PublishConfig publish;                // --publish: the kiosk in a fleet (service/nats/)

@@ -28,6 +28,7 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
                                           "tls-key",
                                           "landmark-model",
                                           "landmarker",
+                                          "focal",
                                           "gone-timeout",
                                           "give-up-after",
                                           "max-push-frame-bytes",
@@ -57,7 +58,7 @@ TEST(DaemonOptions, EachKeySetsItsSetting) {
   const std::string path = ::testing::TempDir() + "/headcastd_keys.json";
   std::ofstream(path)
       << R"({"gone_timeout": 4.5, "give_up_after": 30, "build_db": true, "out_dir": "/srv/a",
-                            "max_push_frame_bytes": 1000, "texture_size": 0, "tls_cert": "c.pem"})";
+                            "max_push_frame_bytes": 1000, "texture_size": 0, "tls_cert": "c.pem", "focal": 912.5})";
   DaemonConfig c;
   c.merge_json_file(path);
   EXPECT_EQ(c.gone_timeout_s, 4.5);
@@ -67,6 +68,7 @@ TEST(DaemonOptions, EachKeySetsItsSetting) {
   EXPECT_EQ(c.max_push_frame_bytes, 1000u);
   EXPECT_EQ(c.texture_size, 0);
   EXPECT_EQ(c.tls_cert, "c.pem");
+  EXPECT_EQ(c.focal_px, 912.5);
 }
 
 TEST(DaemonOptions, AnUnknownKeyListsTheValidOnes) {
@@ -114,6 +116,15 @@ TEST(DaemonOptions, AWholeNumberKeyRefusesFloatsNegativesAndOverflow) {
   c.merge_json_file(path);  // in range: taken as it is; check() judges the value
   EXPECT_EQ(c.max_frame_pixels, std::numeric_limits<uint64_t>::max());
   EXPECT_EQ(c.texture_size, -5);
+}
+
+TEST(DaemonOptions, AFocalLengthIsZeroOrPositive) {
+  DaemonConfig c;
+  EXPECT_EQ(c.focal_px, 0);  // the frame width
+  c.focal_px = -640;
+  EXPECT_THROW(c.check(), Error);
+  c.focal_px = 640;
+  EXPECT_NO_THROW(c.check());
 }
 
 TEST(DaemonOptions, ABadGiveUpAfterIsRefused) {
