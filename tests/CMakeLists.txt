@@ -136,6 +136,7 @@ endif()
 find_program(HEADCAST_NODE node)
 if(HEADCAST_NODE AND TARGET headcastd)
   add_test(NAME web_positions_decoder COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/positions_test.mjs)
+  add_test(NAME web_image_size COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/image_size_test.mjs)
   add_test(NAME web_kiosk_viewer_token
            COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/kiosk_viewer_test.mjs
                    $<TARGET_FILE:headcastd> ${PROJECT_BINARY_DIR}/web_test/kiosk)
@@ -157,7 +158,7 @@ if(HEADCAST_NODE AND TARGET headcastd)
   add_test(NAME web_viewer_expression
            COMMAND ${HEADCAST_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_expression_test.mjs
                    $<TARGET_FILE:headcastd> ${mouth_clip})
-  set_tests_properties(web_positions_decoder web_kiosk_viewer_token web_phone web_viewer_expression PROPERTIES
+  set_tests_properties(web_positions_decoder web_image_size web_kiosk_viewer_token web_phone web_viewer_expression PROPERTIES
                        LABELS web SKIP_RETURN_CODE 77 TIMEOUT 180
                        ENVIRONMENT "HEADCAST_DATA_DIR=${HEADCAST_DATA_DIR}")
   # Two browser tests at once on 2 cores would starve each other's daemon.

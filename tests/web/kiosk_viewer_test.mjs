@@ -23,18 +23,22 @@ fs.writeFileSync(tokenFile, `${token}\n`);
 const shots = process.env.HEADCAST_SCREENSHOTS;
 // Chromium draws WebGL in software here (SwiftShader, 2 shared cores): the turning head is
 // redrawn 4 times a second, so that the daemon keeps its CPU; new versions draw at once.
-const renderFps = 4;
+// HEADCAST_WEB_RENDER_FPS=0 measures the pages' own default (10 in software WebGL).
+const renderFps = Number(process.env.HEADCAST_WEB_RENDER_FPS ?? 4);
 let daemon, browser;
 try {
   // --gone-timeout 3 (default 2): a session survives tracking that stalls on a loaded
   // machine, and still ends in the sample's 4 s of empty room.
   // For measurements: HEADCAST_WEB_TEXTURE_SIZE (the booth's is the default 2048; 256 keeps
-  // CI fast) and HEADCAST_WEB_DAEMON_ARGS (more flags, space-separated).
+  // CI fast), HEADCAST_WEB_DAEMON_ARGS (more flags, space-separated) and
+  // HEADCAST_WEB_PAGE_QUERY (added to both pages' query, e.g. render=gpu).
   const textureSize = process.env.HEADCAST_WEB_TEXTURE_SIZE || '256';
+  const pageQuery = process.env.HEADCAST_WEB_PAGE_QUERY ? `&${process.env.HEADCAST_WEB_PAGE_QUERY}` : '';
   const extra = (process.env.HEADCAST_WEB_DAEMON_ARGS || '').split(' ').filter(Boolean);
   daemon = await startDaemon(headcastd, ['--texture-size', textureSize, '--token-file', tokenFile, '--gone-timeout', '3', ...extra]);
   browser = await launch(puppeteer);
-  await checkMorphTargets(browser, daemon.url);
+  await checkMorphTargets(browser, daemon.url, 'gpu');
+  await checkMorphTargets(browser, daemon.url, 'software');
 
   // A wrong token: the daemon's reason, and no update.
   const wrong = await browser.newPage();
@@ -55,7 +59,7 @@ try {
   const kiosk = await browser.newPage();
   logPageErrors(kiosk, 'kiosk');
   await kiosk.setViewport({ width: 1280, height: 720 });
-  await kiosk.goto(`${daemon.url}/?render_fps=${renderFps}`);
+  await kiosk.goto(`${daemon.url}/?render_fps=${renderFps}${pageQuery}`);
   await waitFor(kiosk, 'the kiosk asks for the token', () => !document.getElementById('token-form').hidden);
   const nothing = await kiosk.evaluate(() => ({ frames: window.__hc.camera.frames, updates: window.__hc.updates || 0 }));
   check(nothing.frames === 0 && nothing.updates === 0, 'without a token the kiosk asks for it and receives nothing');
@@ -78,6 +82,14 @@ try {
   check(coverage > 0.5, `the avatar canvas shows a head in its centre (${(100 * coverage).toFixed(0)} % of the centre differs from the background)`);
   const baseHash = await kiosk.evaluate(() => { const b = window.__hc.view.base; let h = 0; for (let i = 0; i < b.length; i += 97) h = (h * 31 + Math.round(b[i] * 1e5)) | 0; return h; });
   check(first.vertexHash !== baseHash, 'the rendered vertices are the version\'s, not the neutral base head');
+  if (Number(textureSize) > 0) {
+    const shown = await waitFor(kiosk, 'a texture version is on the avatar\'s skin', () => {
+      const v = window.__hc.view, skin = v.mesh && v.mesh.material.find((m) => m.name === 'skin');
+      return v.state.textureVersion >= 1 && skin && skin.map && skin.map.image && { width: skin.map.image.width, software: v.software };
+    });
+    const expected = shown.software ? Math.min(Number(textureSize), 512) : Number(textureSize);
+    check(shown.width === expected, `the skin shows the daemon's texture at ${shown.width} texels (expected ${expected}${shown.software ? ', software WebGL shows at most 512' : ''})`);
+  }
 
   // The viewer joins late (pinned to this session): the current avatar at once, then
   // every update to the session's end.
@@ -85,7 +97,7 @@ try {
   logPageErrors(viewer, 'viewer');
   await viewer.setViewport({ width: 640, height: 480 });
   await viewer.evaluateOnNewDocument((t) => sessionStorage.setItem('headcast.token', t), token);
-  await viewer.goto(`${daemon.url}/viewer?session=${encodeURIComponent(session)}&render_fps=${renderFps}`);
+  await viewer.goto(`${daemon.url}/viewer?session=${encodeURIComponent(session)}&render_fps=${renderFps}${pageQuery}`);
   const joined = await waitFor(viewer, 'the late viewer shows the current avatar', () => window.__hc.view && window.__hc.view.state.renderedMeshVersion >= 1 && window.__hc.view.state);
   check(joined.session === session && joined.renderedMeshVersion >= v1, `the late viewer starts at the current version (${joined.renderedMeshVersion} >= ${v1})`);
 

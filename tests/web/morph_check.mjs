@@ -1,12 +1,15 @@
 // The page's rig path (web/src/avatar_view.js) on a hand-made Topology: a square of 4
 // positions facing the camera and one morph target whose sparse int16 deltas
-// (MorphDelta: 5000 units x 1e-4 m = +0.5 m in x) move the whole square out of the centre.
-// Weight 0 shows it in the centre, weight 1 moves it out, 0 brings it back: the deltas are
+// (MorphDelta: 2000 units x 1e-4 m = +0.2 m in x) move the whole square out of the centre
+// to the right. Weight 0 shows it in the centre, weight 1 moves it right (the canvas's right
+// strip covered, the left one not: a flipped delta would cover the left), 0 brings it back: the deltas are
 // read (little-endian int16 times scale_m), scattered to the export vertices and driven by
-// Pose.expression_weights' order. The daemon's own rig comes from another branch (i12rig).
+// Pose.expression_weights' order. Both ways the page renders are checked: three.js's
+// morph targets (render 'gpu') and the CPU's sparse deltas (render 'software', which
+// headless Chromium would pick by itself).
 import { check } from './harness.mjs';
 
-export async function checkMorphTargets(browser, url) {
+export async function checkMorphTargets(browser, url, render) {
   const page = await browser.newPage();
   await page.setViewport({ width: 320, height: 240 });
   await page.goto(`${url}/api/config`);  // any page of the daemon's origin, for the imports
@@ -15,11 +18,11 @@ export async function checkMorphTargets(browser, url) {
     <script type="module">
       import { AvatarView } from '/assets/avatar_view.js';
       window.__hc = { errors: [], latency: { camera_ms: [], mesh_ms: [] } };
-      const view = new AvatarView(document.getElementById('c'), { renderFps: 60 });
+      const view = new AvatarView(document.getElementById('c'), { renderFps: 60, render: '${render}' });
       const s = 0.1;  // a 20 cm square at z = 0
       const deltas = new Uint8Array(4 * 6);
       const dv = new DataView(deltas.buffer);
-      for (let p = 0; p < 4; ++p) dv.setInt16(6 * p, 5000, true);  // +0.5 m in x each
+      for (let p = 0; p < 4; ++p) dv.setInt16(6 * p, 2000, true);  // +0.2 m in x each
       view.setTopology({
         num_positions: 4, position_index: [0, 1, 2, 3], uvs: [0, 0, 1, 0, 1, 1, 0, 1],
         sub_meshes: [{ material: 'm', indices: [0, 1, 2, 0, 2, 3], textured: false, base_color: [1, 1, 1, 1], double_sided: true }],
@@ -30,17 +33,22 @@ export async function checkMorphTargets(browser, url) {
       window.view = view;
     </script>`);
   await page.waitForFunction(() => window.view && window.view.state.morphTargets === 1, { timeout: 30000 });
+  check(await page.evaluate(() => window.view.state.render) === render, `the view renders the '${render}' way when asked to`);
   const coverageAt = (w) => page.evaluate(async (weight) => {
     const before = window.view.lastRender;
     window.view.setExpression([weight]);
     // Until the page has drawn a frame since (the drawing buffer is kept for reading).
     while (window.view.lastRender === before) await new Promise((r) => requestAnimationFrame(r));
-    return window.view.centreCoverage();
+    const v = window.view;
+    return { centre: v.centreCoverage(), left: v.regionCoverage(0.05, 0.4, 0.2, 0.2), right: v.regionCoverage(0.75, 0.4, 0.2, 0.2) };
   }, w);
   const neutral = await coverageAt(0);
   const moved = await coverageAt(1);
   const back = await coverageAt(0);
-  check(neutral > 0.9 && moved < 0.05 && back > 0.9,
-        `a morph target's int16 deltas move the mesh (centre covered ${(100 * neutral).toFixed(0)} % -> ${(100 * moved).toFixed(0)} % at weight 1 -> ${(100 * back).toFixed(0)} % at 0)`);
+  const pc = (f) => `${(100 * f).toFixed(0)} %`;
+  check(neutral.centre > 0.9 && moved.centre < 0.05 && back.centre > 0.9,
+        `${render}: a morph target's int16 deltas move the mesh (centre covered ${pc(neutral.centre)} -> ${pc(moved.centre)} at weight 1 -> ${pc(back.centre)} at 0)`);
+  check(moved.right > 0.9 && moved.left < 0.05 && neutral.right < 0.05,
+        `${render}: ... to the right, by the delta's sign (right strip ${pc(neutral.right)} -> ${pc(moved.right)}, left strip ${pc(moved.left)} at weight 1)`);
   await page.close();
 }

@@ -8,6 +8,7 @@ export async function subscribeAvatar(view, { session = '', skipTexture = false,
   const P = await proto();
   const subscribedUs = nowUnixUs();
   let chain = Promise.resolve();
+  view.onError = onError;
   view.onRendered = ({ version, ready }) => {
     // Versions made before this page joined measure its lateness, not delivery.
     if (ready >= subscribedUs) window.__hc.latency.mesh_ms.push((nowUnixUs() - ready) / 1000);
@@ -33,7 +34,7 @@ export async function subscribeAvatar(view, { session = '', skipTexture = false,
             (l.mesh_arrived_ms = l.mesh_arrived_ms || []).push((arrivedUs - ready) / 1000);
             (l.mesh_applied_ms = l.mesh_applied_ms || []).push((nowUnixUs() - ready) / 1000);
           }
-        } else if (u.texture) await view.addTextureChunk(u.texture);
+        } else if (u.texture) view.addTextureChunk(u.texture);
       }).catch((e) => onError && onError(`a message from headcastd could not be shown: ${e.message}`));
     },
     onClose: (ev) => { chain.then(() => onEnd && onEnd(closeReason(ev), ev)); },
