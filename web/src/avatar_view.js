@@ -341,12 +341,35 @@ export class AvatarView {
     if (this.pendingRender) {
       const r = this.pendingRender;
       this.pendingRender = null;
-      // Wait for the GPU to finish this frame before calling it shown.
-      const gl = this.renderer.getContext();
-      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
-      this.state.renderedMeshVersion = r.version;
-      if (this.onRendered) this.onRendered(r);
+      this.whenDrawn(() => {
+        this.state.renderedMeshVersion = r.version;
+        if (this.onRendered) this.onRendered(r);
+      });
     }
+  }
+
+  // Calls done() once the GPU has finished the frame just drawn. WebGL2: a fence, polled
+  // from the event loop, so the page's thread stays free for the camera (a 1-pixel
+  // readPixels waited for SwiftShader's whole queue there, 70 ms per mesh version, and
+  // every camera frame arriving meanwhile waited too). WebGL1: that readPixels.
+  whenDrawn(done) {
+    const gl = this.renderer.getContext();
+    if (typeof WebGL2RenderingContext === 'undefined' || !(gl instanceof WebGL2RenderingContext)) {
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+      done();
+      return;
+    }
+    const fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+    gl.flush();
+    const poll = () => {
+      if (gl.isContextLost() || gl.getSyncParameter(fence, gl.SYNC_STATUS) === gl.SIGNALED) {
+        gl.deleteSync(fence);
+        done();
+      } else {
+        setTimeout(poll, 1);
+      }
+    };
+    setTimeout(poll, 0);
   }
 
   // Fraction of the centre region's pixels that differ from the background (a head is there).
