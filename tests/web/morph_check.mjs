@@ -50,5 +50,24 @@ export async function checkMorphTargets(browser, url, render) {
         `${render}: a morph target's int16 deltas move the mesh (centre covered ${pc(neutral.centre)} -> ${pc(moved.centre)} at weight 1 -> ${pc(back.centre)} at 0)`);
   check(moved.right > 0.9 && moved.left < 0.05 && neutral.right < 0.05,
         `${render}: ... to the right, by the delta's sign (right strip ${pc(neutral.right)} -> ${pc(moved.right)}, left strip ${pc(moved.left)} at weight 1)`);
+  // A texture of the session, then the next session's topology: the first session's
+  // texture leaves the GPU (three.js frees nothing by itself; a kiosk has hundreds a day).
+  const textures = await page.evaluate(async () => {
+    const v = window.view;
+    const c = new OffscreenCanvas(8, 8);
+    c.getContext('2d').fillRect(0, 0, 8, 8);
+    const png = new Uint8Array(await (await c.convertToBlob({ type: 'image/png' })).arrayBuffer());
+    v.addTextureChunk({ material: 'm', version: 1, offset: 0, data: png, last: true, total_size: png.length, mime: 'image/png' });
+    const drawn = async (f) => { while (!f()) await new Promise((r) => requestAnimationFrame(r)); };
+    await drawn(() => v.state.textureVersion === 1);
+    await drawn(() => v.renderer.info.memory.textures >= 1);
+    const withTexture = v.renderer.info.memory.textures;
+    v.setTopology(v.topology, 'the next session');
+    const before = v.lastRender;
+    await drawn(() => v.lastRender !== before);
+    return { withTexture, after: v.renderer.info.memory.textures };
+  });
+  check(textures.withTexture >= 1 && textures.after === textures.withTexture - 1,
+        `${render}: a new session frees the last one's texture (GPU textures ${textures.withTexture} -> ${textures.after})`);
   await page.close();
 }

@@ -81,7 +81,16 @@ export class AvatarView {
   setTopology(t, session = '') {
     this.state.session = session;
     this.state.renderedMeshVersion = 0;
-    if (this.mesh) { this.pivot.remove(this.mesh); this.mesh.geometry.dispose(); }
+    if (this.mesh) {
+      // Everything of the last session goes, its textures too: three.js frees GPU memory only
+      // when told, and a kiosk serves hundreds of sessions a day (3 textures each).
+      this.pivot.remove(this.mesh);
+      this.mesh.geometry.dispose();
+      for (const m of this.mesh.material) {
+        if (m.map) { if (m.map.image && m.map.image.close) m.map.image.close(); m.map.dispose(); }
+        m.dispose();
+      }
+    }
     this.topology = t;
     this.textures = {};
     for (const p of this.pendingTextures.values()) p.bitmap.close();
