@@ -67,12 +67,15 @@ try {
   await kiosk.click('#token-form button');
 
   await waitFor(kiosk, 'the camera shows frames with landmarks', () => window.__hc.camera && window.__hc.camera.landmarkFrames >= 5);
-  const lit = await kiosk.evaluate(() => {
+  // Read until it shows one (once in ~15 runs a read of the canvas came back blank while
+  // frames were being drawn; a camera that shows nothing still fails here, after 45 s).
+  const lit = await waitFor(kiosk, 'the camera canvas shows a picture', () => {
     const c = document.getElementById('camera');
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
     let n = 0;
     for (let i = 0; i < d.length; i += 4) if (d[i] + d[i + 1] + d[i + 2] > 60) ++n;
-    return n / (c.width * c.height);
+    const f = n / (c.width * c.height);
+    return f > 0.05 && f;
   });
   check(lit > 0.05, `the camera canvas shows a picture (${(100 * lit).toFixed(1)} % lit pixels)`);
 
@@ -81,7 +84,7 @@ try {
   const coverage = await kiosk.evaluate(() => window.__hc.view.centreCoverage());
   check(coverage > 0.5, `the avatar canvas shows a head in its centre (${(100 * coverage).toFixed(0)} % of the centre differs from the background)`);
   const baseHash = await kiosk.evaluate(() => { const b = window.__hc.view.base; let h = 0; for (let i = 0; i < b.length; i += 97) h = (h * 31 + Math.round(b[i] * 1e5)) | 0; return h; });
-  check(first.vertexHash !== baseHash, 'the rendered vertices are the version\'s, not the neutral base head');
+  check(first.renderedVertexHash !== baseHash, 'the rendered vertices are the version\'s, not the neutral base head');
   if (Number(textureSize) > 0) {
     const shown = await waitFor(kiosk, 'a texture version is on the avatar\'s skin', () => {
       const v = window.__hc.view, skin = v.mesh && v.mesh.material.find((m) => m.name === 'skin');

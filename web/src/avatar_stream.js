@@ -9,11 +9,11 @@ export async function subscribeAvatar(view, { session = '', skipTexture = false,
   const subscribedUs = nowUnixUs();
   let chain = Promise.resolve();
   view.onError = onError;
-  view.onRendered = ({ version, ready }) => {
+  view.onRendered = ({ version, ready, hash }) => {
     // Versions made before this page joined measure its lateness, not delivery.
     if (ready >= subscribedUs) window.__hc.latency.mesh_ms.push((nowUnixUs() - ready) / 1000);
     window.__hc.rendered = { version, session: view.state.session };
-    (window.__hc.renderedHistory = window.__hc.renderedHistory || []).push({ session: view.state.session, version, hash: view.state.vertexHash });
+    (window.__hc.renderedHistory = window.__hc.renderedHistory || []).push({ session: view.state.session, version, hash });
   };
   const request = P.SubscribeRequest.encode({ session_id: session, encoding: 3, skip_texture: skipTexture }).finish();
   return call('Subscribe', request, {

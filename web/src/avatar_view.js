@@ -62,8 +62,8 @@ export class AvatarView {
     this.textures = {};       // material name -> { version, parts: [] }
     this.pendingTextures = new Map();  // material -> { version, bitmap }, decoded, not yet shown
     this.onError = null;
-    this.onRendered = null;   // (meshVersion) after the first frame that shows a version
-    this.state = { meshVersion: 0, renderedMeshVersion: 0, textureVersion: 0, vertexHash: 0, morphTargets: 0, render: this.software ? 'software' : 'gpu' };
+    this.onRendered = null;   // ({ version, ready, hash }) once the first frame that shows a version is done
+    this.state = { meshVersion: 0, renderedMeshVersion: 0, renderedVertexHash: 0, textureVersion: 0, vertexHash: 0, morphTargets: 0, render: this.software ? 'software' : 'gpu' };
     this.cpuMorph = null;     // software mode: { targets: [{ position, delta }], weights, dirty }
     this.lastTime = performance.now();
     this.renderer.setAnimationLoop(() => this.frame());
@@ -79,6 +79,7 @@ export class AvatarView {
 
   // A new session's Topology: a new mesh, neutral until its first MeshUpdate.
   setTopology(t, session = '') {
+    this.generation = (this.generation || 0) + 1;
     this.state.session = session;
     this.state.renderedMeshVersion = 0;
     if (this.mesh) {
@@ -181,7 +182,9 @@ export class AvatarView {
     const p = await decodePositions(mesh, this.base, this.topology.num_positions);
     this.applyPositions(p);
     this.state.meshVersion = mesh.version;
-    this.pendingRender = { version: mesh.version, ready: mesh.ready_unix_us };
+    // What was drawn, kept with it: the GPU reports the frame done later (whenDrawn), when
+    // newer versions may have replaced the positions and their hash.
+    this.pendingRender = { version: mesh.version, ready: mesh.ready_unix_us, hash: this.state.vertexHash, generation: this.generation };
   }
 
   // Per-position smooth normals (seams share them), then scattered to export vertices.
@@ -351,7 +354,9 @@ export class AvatarView {
       const r = this.pendingRender;
       this.pendingRender = null;
       this.whenDrawn(() => {
+        if (r.generation !== this.generation) return;  // a frame of the topology before
         this.state.renderedMeshVersion = r.version;
+        this.state.renderedVertexHash = r.hash;
         if (this.onRendered) this.onRendered(r);
       });
     }
