@@ -373,11 +373,21 @@ export class AvatarView {
       done();
       return;
     }
+    // Never stuck: a fence that is invalid (its context was lost and restored), or not
+    // signalled within a second (a loaded machine, a hidden tab), ends in the readPixels.
     const fence = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
     gl.flush();
+    const started = performance.now();
     const poll = () => {
-      if (gl.isContextLost() || gl.getSyncParameter(fence, gl.SYNC_STATUS) === gl.SIGNALED) {
-        gl.deleteSync(fence);
+      let status = null;
+      try {
+        status = fence && !gl.isContextLost() ? gl.getSyncParameter(fence, gl.SYNC_STATUS) : null;
+      } catch (e) {
+        status = null;
+      }
+      if (status === gl.SIGNALED || status === null || performance.now() - started > 1000) {
+        if (status !== gl.SIGNALED && !gl.isContextLost()) gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+        if (fence && !gl.isContextLost()) gl.deleteSync(fence);
         done();
       } else {
         setTimeout(poll, 1);
