@@ -25,10 +25,19 @@ export function isSoftwareWebGL() {
   return /swiftshader|llvmpipe|softpipe|software/i.test(name);
 }
 
-// Which way a page asked for ('?render=gpu|software'; anything else: auto).
-export function renderModeFromUrl() {
-  const r = new URLSearchParams(location.search).get('render');
-  return r === 'gpu' || r === 'software' ? r : 'auto';
+// The view options a page's URL picks: '?render=gpu|software' (else auto) and
+// '?render_fps=N' (else 0: the view's default).
+export function viewOptionsFromUrl() {
+  const q = new URLSearchParams(location.search);
+  const r = q.get('render');
+  return { render: r === 'gpu' || r === 'software' ? r : 'auto', renderFps: Number(q.get('render_fps') || 0) };
+}
+
+// A material's texture off the GPU, its decoded image closed.
+function disposeMap(m) {
+  if (!m.map) return;
+  if (m.map.image && m.map.image.close) m.map.image.close();
+  m.map.dispose();
 }
 
 export class AvatarView {
@@ -88,7 +97,7 @@ export class AvatarView {
       this.pivot.remove(this.mesh);
       this.mesh.geometry.dispose();
       for (const m of this.mesh.material) {
-        if (m.map) { if (m.map.image && m.map.image.close) m.map.image.close(); m.map.dispose(); }
+        disposeMap(m);
         m.dispose();
       }
     }
@@ -239,7 +248,10 @@ export class AvatarView {
   applyCpuMorph() {
     const m = this.cpuMorph;
     m.dirty = false;
-    const p = Float32Array.from(this.current);
+    // One buffer per topology, not a fresh copy per pose (15 a second).
+    if (!m.buffer || m.buffer.length !== this.current.length) m.buffer = new Float32Array(this.current.length);
+    const p = m.buffer;
+    p.set(this.current);
     m.targets.forEach((t, k) => {
       const w = m.weights[k];
       if (w === 0) return;
@@ -300,12 +312,12 @@ export class AvatarView {
       if (old && old.width === bitmap.width && old.height === bitmap.height) {
         // The same texture object with a new image of its size (three.js keeps the storage):
         // no new shader program, one upload.
-        if (m.map.image && m.map.image.close) m.map.image.close();
+        if (old.close) old.close();
         m.map.image = bitmap;
         m.map.needsUpdate = true;
         continue;
       }
-      if (m.map) m.map.dispose();
+      disposeMap(m);
       const tex = new THREE.Texture(bitmap);
       tex.flipY = false;  // glTF's UV convention, as the daemon's GLB
       tex.colorSpace = THREE.SRGBColorSpace;

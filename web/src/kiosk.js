@@ -1,14 +1,13 @@
 // The kiosk page `/`: the camera with its landmarks, the guidance, the slot pictures, and
 // the avatar turning as it improves; at the session's end, its GLB.
 import { proto, call, decode, closeReason, ensureToken, showError, authedFetch } from './headcast.js';
-import { AvatarView, renderModeFromUrl } from './avatar_view.js';
+import { AvatarView, viewOptionsFromUrl } from './avatar_view.js';
 import { CameraView } from './camera_view.js';
 import { subscribeAvatar } from './avatar_stream.js';
 import { arrowSymbol } from './guidance.js';
 
 const $ = (id) => document.getElementById(id);
-const renderFps = Number(new URLSearchParams(location.search).get('render_fps') || 0);  // 0: the view's default
-const view = new AvatarView($('avatar'), { spin: 0.35, renderFps, render: renderModeFromUrl() });
+const view = new AvatarView($('avatar'), { spin: 0.35, ...viewOptionsFromUrl() });
 const camera = new CameraView($('camera'), $('pose'));
 window.__hc.view = view;
 window.__hc.slots = [false, false, false];

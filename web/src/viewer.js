@@ -3,12 +3,11 @@
 // with a headset browser enters VR (three.js VRButton).
 import { VRButton } from '/assets/VRButton.js';
 import { proto, call, decode, closeReason, ensureToken, showError } from './headcast.js';
-import { AvatarView, renderModeFromUrl } from './avatar_view.js';
+import { AvatarView, viewOptionsFromUrl } from './avatar_view.js';
 import { subscribeAvatar } from './avatar_stream.js';
 
 const session = new URLSearchParams(location.search).get('session') || '';
-const renderFps = Number(new URLSearchParams(location.search).get('render_fps') || 0);  // 0: the view's default
-const view = new AvatarView(document.getElementById('avatar'), { spin: 0, xr: true, renderFps, render: renderModeFromUrl() });
+const view = new AvatarView(document.getElementById('avatar'), { spin: 0, xr: true, ...viewOptionsFromUrl() });
 window.__hc.view = view;
 document.body.appendChild(VRButton.createButton(view.renderer));
 let current = '';
