@@ -112,6 +112,9 @@ target_link_libraries(make_parity_inputs PRIVATE headcast_dlib)
 # The 468-point -> ICT surface table data/mediapipe/ict_correspondence.txt (see the tool).
 add_executable(make_ict_correspondence tools/mediapipe/make_ict_correspondence.cpp)
 target_link_libraries(make_ict_correspondence PRIVATE headcast_eval)
+# ... re-placed where the network puts its points on rendered ICT heads (see the tool).
+add_executable(calibrate_ict_correspondence tools/mediapipe/calibrate_ict_correspondence.cpp)
+target_link_libraries(calibrate_ict_correspondence PRIVATE headcast_eval)
 
 # Cuts the bundled side stills data/samples/left.jpg and right.jpg (+ side_stills.json, their
 # true pose) out of the sample video (see the tool's header).

@@ -181,7 +181,7 @@ struct Daemon::Parts {
       : model(std::move(m)),
         db(std::move(d)),
         regions(db ? std::optional<ShapeReconstructor>(std::in_place, model, *db) : std::nullopt),
-        fitter(model),
+        fitter(make_landmark_fitter(model)),
         shape(regions ? ShapeMethods(*regions, fitter) : ShapeMethods(fitter)),
         builder(model, shape, builder_params(c, bool(texture))),
         topology(AvatarTopology::build(model)),

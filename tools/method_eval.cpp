@@ -43,7 +43,8 @@ void print_usage() {
       "method_eval: every shape method on held-out in-model and out-of-model heads\n"
       "(docs/EVALUATION.md)\n\n"
       "  method_eval [--in-model N] [--out-of-model N] [--videos N] [--no-texture]\n"
-      "      [--methods mean,regions,fit,regions-fit,robust-fit] [--stills DIR] [--quiet]\n"
+      "      [--methods mean,regions,fit,regions-fit,robust-fit,dense-fit]\n"
+      "      [--dense-sigma-iod S] [--dense-prior-sd S] [--dense-table PATH] [--stills DIR] [--quiet]\n"
       "  diagnostics and tuning:\n"
       "      [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
       "      [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
@@ -92,6 +93,9 @@ int main(int argc, char** argv) {
       else if (a == "--robust-sigma-px") o.fit.robust.sigma_px = std::stod(value());
       else if (a == "--sigma-iod") o.fit.fit.sigma_iod = std::stod(value());
       else if (a == "--robust-sigma-iod") o.fit.robust.sigma_iod = std::stod(value());
+      else if (a == "--dense-sigma-iod") o.fit.dense.dense_sigma_iod = std::stod(value());
+      else if (a == "--dense-table") o.dense_table = value();
+      else if (a == "--dense-prior-sd") o.fit.dense.prior_sd = std::stod(value());
       else if (a == "--huber") o.fit.robust.huber_k = std::stod(value());
       else if (a == "--part-scale") {  // PART=SCALE for robust-fit: jaw, brows, nose, eyes, mouth
         const std::string spec = value();

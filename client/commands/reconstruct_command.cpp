@@ -92,7 +92,7 @@ void run_reconstruct(const ReconstructOptions& o) {
     db = load_or_build_database(model, o.db.empty() ? default_database_path() : o.db, true);
     reconstructor.emplace(model, *db);
   }
-  const LandmarkFitter fitter(model);
+  const LandmarkFitter fitter = make_landmark_fitter(model);
   drop_other_people(views, fitter, model);
   const ShapeMethods methods = reconstructor ? ShapeMethods(*reconstructor, fitter) : ShapeMethods(fitter);
   // The daemon's avatar builder: the same views give the same head and textures.
@@ -174,9 +174,10 @@ CommandRegistrar registrar([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--method", o->method,
                   "Shape method: mean (the average head), regions (the paper's), fit (landmark fit of the "
-                  "identity modes over all views), regions-fit (the paper's head refined by that fit) or "
+                  "identity modes over all views), regions-fit (the paper's head refined by that fit), "
                   "robust-fit (the fit with dlib's measured per-part landmark noise; default, measured best: "
-                  "docs/EVALUATION.md)")
+                  "docs/EVALUATION.md) or dense-fit (robust-fit over the mesh landmarker's 468 points where "
+                  "there are any)")
       ->check(CLI::IsMember(shape_method_names()))
       ->capture_default_str();
   cmd->add_flag("--png-texture", o->png_texture, "Embed PNG textures instead of JPEG");

@@ -4,12 +4,19 @@
 #include <cmath>
 
 #include "core/common/error.h"
+#include "core/landmarks/dense_head_pose.h"
 #include "core/model/face_model.h"
 
 namespace headcast {
 namespace {
 constexpr int kNarrowFaceLast = 6705;  // ICT narrow face area: vertices 0..6705
+
+std::vector<Eigen::Vector3d> points_of(const Eigen::VectorXd& xyz) {
+  std::vector<Eigen::Vector3d> out(xyz.size() / 3);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = xyz.segment<3>(3 * i);
+  return out;
 }
+}  // namespace
 
 std::array<double, 68> dlib_point_scale() {
   std::array<double, 68> s;
@@ -44,6 +51,28 @@ LandmarkFitter::LandmarkFitter(const FaceModel& model, int modes)
   face_normal_.compute(normal);
 }
 
+void LandmarkFitter::use_dense_points(const MeshIctCorrespondence& table) {
+  const auto& entries = table.entries();
+  if (entries.size() != 468) throw Error("landmark fit: the dense correspondence table needs 468 entries");
+  const int V = static_cast<int>(model_.neutral().size() / 3);
+  for (const auto& e : entries)
+    for (int v : e.vertices)
+      if (v < 0 || v >= V) throw Error("landmark fit: the dense correspondence table names vertex " + std::to_string(v) + ", beyond the model's " + std::to_string(V));
+  dense_basis_ = Eigen::MatrixXd::Zero(468 * 3, modes_);
+  dense_neutral_ = Eigen::VectorXd::Zero(468 * 3);
+  for (int k = 0; k < modes_; ++k) {
+    const std::vector<float> d = model_.identity_mode(k);
+    for (int i = 0; i < 468; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int a = 0; a < 3; ++a)
+          dense_basis_(3 * i + a, k) += entries[i].weights[j] * d[3 * entries[i].vertices[j] + a];
+  }
+  for (int i = 0; i < 468; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int a = 0; a < 3; ++a)
+        dense_neutral_(3 * i + a) += entries[i].weights[j] * model_.neutral()[3 * entries[i].vertices[j] + a];
+}
+
 std::vector<float> LandmarkFitter::shape(const Eigen::VectorXd& c) const {
   return add_identity(model_.neutral(), c);
 }
@@ -73,7 +102,6 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views, const 
   res.poses.resize(views.size());
   const double w_prior = 1.0 / (p.prior_sd * p.prior_sd);
   for (int it = 0; it < p.iterations; ++it) {
-    const Eigen::VectorXd L = landmark_neutral_ + landmark_basis_ * res.coeffs;
     Eigen::MatrixXd A = Eigen::MatrixXd::Identity(K, K) * w_prior;
     Eigen::VectorXd b = -w_prior * (res.coeffs - c0);
     double sq = 0;
@@ -81,39 +109,65 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views, const 
     for (size_t v = 0; v < views.size(); ++v) {
       const FaceView& view = views[v];
       const Landmarks2d& points = view.landmarks.points;
-      std::vector<cv::Point2f> img(points.begin(), points.end());
-      std::vector<Eigen::Vector3d> obj(68);
-      for (int i = 0; i < 68; ++i) obj[i] = L.segment<3>(3 * i);
-      res.poses[v] = solve_head_pose(img, obj, view.intrinsics, it > 0 ? &res.poses[v] : nullptr);
+      const bool dense = p.dense_sigma_iod > 0 && has_dense_points() && view.landmarks.mesh468.size() == 468;
+      const std::vector<Eigen::Vector3d> obj68 = points_of(landmark_neutral_ + landmark_basis_ * res.coeffs);
+      const std::vector<Eigen::Vector3d> obj468 =
+          dense ? points_of(dense_neutral_ + dense_basis_ * res.coeffs) : std::vector<Eigen::Vector3d>{};
+      // The pose from the 468 points where there are any (better than the 68's on every
+      // axis, docs/EVALUATION.md), else from the 68.
+      const HeadPose* guess = it > 0 ? &res.poses[v] : nullptr;
+      if (dense) {
+        res.poses[v] = estimate_head_pose_dense(view.landmarks.mesh468, obj468, view.intrinsics, guess);
+      } else {
+        const std::vector<cv::Point2f> img(points.begin(), points.end());
+        res.poses[v] = solve_head_pose(img, obj68, view.intrinsics, guess);
+      }
       const Eigen::Matrix3d& R = res.poses[v].camera_from_model;
       const Eigen::Vector3d& t = res.poses[v].translation_cm;
       const PoseIntrinsics& k = view.intrinsics;
-      // In a turned view the jaw contour follows the silhouette, not fixed vertices: the
-      // jaw points (1-17) count only in views within 15 degrees of frontal.
-      const bool use_jaw = std::abs(res.poses[v].yaw_deg) < 15;
-      const double sigma =
-          p.sigma_iod > 0 ? p.sigma_iod * cv::norm(points[36] - points[45]) : p.sigma_px;
-      for (int i = use_jaw ? 0 : 17; i < 68; ++i) {
-        const Eigen::Vector3d P = R * obj[i] + t;
+      // In a turned view the jaw contour (and the face oval) follows the silhouette, not
+      // fixed vertices: those points count only in views within 15 degrees of frontal.
+      const bool use_outline = std::abs(res.poses[v].yaw_deg) < 15;
+      const double iod = cv::norm(points[36] - points[45]);
+      auto add = [&](const Eigen::Vector3d& X, const cv::Point2f& observed, const Eigen::MatrixXd& basis, int i,
+                     double sd) {
+        const Eigen::Vector3d P = R * X + t;
         const double iz = 1.0 / P.z();
         const Eigen::Vector2d proj(k.fx * P.x() * iz + k.cx, k.fy * P.y() * iz + k.cy);
-        const Eigen::Vector2d r(points[i].x - proj.x(), points[i].y - proj.y());
-        const double sd = sigma * p.point_scale[i];
+        const Eigen::Vector2d r(observed.x - proj.x(), observed.y - proj.y());
         double w_data = 1.0 / (sd * sd);
         if (p.huber_k > 0 && r.norm() > p.huber_k * sd) w_data *= p.huber_k * sd / r.norm();
         Eigen::Matrix<double, 2, 3> dproj;
         dproj << k.fx * iz, 0, -k.fx * P.x() * iz * iz, 0, k.fy * iz, -k.fy * P.y() * iz * iz;
-        const Eigen::MatrixXd J = dproj * R * landmark_basis_.middleRows(3 * i, 3);  // 2 x K
+        const Eigen::MatrixXd J = dproj * R * basis.middleRows(3 * i, 3);  // 2 x K
         A.noalias() += w_data * J.transpose() * J;
         b.noalias() += w_data * J.transpose() * r;
         sq += r.squaredNorm();
         ++n;
+      };
+      if (!dense) {
+        const double sigma = p.sigma_iod > 0 ? p.sigma_iod * iod : p.sigma_px;
+        for (int i = use_outline ? 0 : 17; i < 68; ++i)
+          add(obj68[i], points[i], landmark_basis_, i, sigma * p.point_scale[i]);
+      }
+      if (dense) {
+        for (int i = 0; i < 468; ++i) {
+          if (!use_outline && is_face_oval_point(i)) continue;
+          const cv::Point3f& m = view.landmarks.mesh468[i];
+          add(obj468[i], cv::Point2f(m.x, m.y), dense_basis_, i, p.dense_sigma_iod * iod);
+        }
       }
     }
     res.rms_px = std::sqrt(sq / std::max(n, 1));
     res.coeffs += A.ldlt().solve(b);
   }
   return res;
+}
+
+LandmarkFitter make_landmark_fitter(const FaceModel& model) {
+  LandmarkFitter f(model);
+  f.use_dense_points(MeshIctCorrespondence::load());
+  return f;
 }
 
 }  // namespace headcast

@@ -14,6 +14,7 @@
 
 #include "core/landmarks/face_view.h"
 #include "core/landmarks/head_pose.h"
+#include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/model/landmarks2d.h"
 
 namespace headcast {
@@ -34,6 +35,12 @@ struct LandmarkFitParams {
   // > 0: robust (Huber) weights, re-estimated every iteration: a point whose residual
   // exceeds huber_k standard deviations counts as if it were only that far off.
   double huber_k = 0;
+  // > 0: in views that carry the mesh landmarker's 468 points (FaceLandmarks::mesh468) and
+  // with a correspondence table set (LandmarkFitter::use_dense_points), those points
+  // replace the 68, each with noise dense_sigma_iod times the view's outer inter-ocular
+  // distance. The face-oval points count only within 15 degrees of frontal, as the jaw.
+  // Views without them keep the 68 points and the settings above.
+  double dense_sigma_iod = 0;
 
   static std::array<double, 68> uniform_point_scale() {
     std::array<double, 68> s;
@@ -66,6 +73,11 @@ class LandmarkFitter {
   // face area), with a small ridge: how the identity basis sees a given head.
   Eigen::VectorXd project_shape(const std::vector<float>& vertices) const;
 
+  // Lets fits with dense_sigma_iod > 0 use the 468 mesh points, placed on the shape by
+  // this table (mesh_ict_correspondence.h).
+  void use_dense_points(const MeshIctCorrespondence& table);
+  bool has_dense_points() const { return dense_basis_.size() > 0; }
+
   // neutral + sum_k c_k identity_k (V*3 floats, cm).
   std::vector<float> shape(const Eigen::VectorXd& coeffs) const;
   // vertices + sum_k dc_k identity_k.
@@ -76,9 +88,16 @@ class LandmarkFitter {
   int modes_;
   Eigen::MatrixXd landmark_basis_;   // (68*3) x modes
   Eigen::VectorXd landmark_neutral_; // 68*3
+  Eigen::MatrixXd dense_basis_;      // (468*3) x modes: the table's points; empty: not set
+  Eigen::VectorXd dense_neutral_;    // 468*3
   Eigen::MatrixXf face_basis_;       // (face vertices*3) x modes, for project_shape
   Eigen::LDLT<Eigen::MatrixXd> face_normal_;  // (B^T B + ridge) of face_basis_
   std::vector<int> face_vertices_;
 };
+
+// The product's fitter: every identity mode, and the 468-point table from data/
+// (MeshIctCorrespondence::load()) for dense-fit. Throws Error naming the table if it is
+// missing or malformed.
+LandmarkFitter make_landmark_fitter(const FaceModel& model);
 
 }  // namespace headcast

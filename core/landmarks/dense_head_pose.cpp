@@ -19,6 +19,8 @@ constexpr std::array<int, 36> kFaceOval = {
 
 }  // namespace
 
+bool is_face_oval_point(int i) { return std::find(kFaceOval.begin(), kFaceOval.end(), i) != kFaceOval.end(); }
+
 HeadPose estimate_head_pose_dense(const std::vector<cv::Point3f>& mesh468,
                                   const std::vector<Eigen::Vector3d>& shape_points,
                                   const PoseIntrinsics& intrinsics, const HeadPose* initial_guess) {
@@ -29,11 +31,18 @@ HeadPose estimate_head_pose_dense(const std::vector<cv::Point3f>& mesh468,
   image.reserve(468);
   model.reserve(468);
   for (int i = 0; i < 468; ++i) {
-    if (std::find(kFaceOval.begin(), kFaceOval.end(), i) != kFaceOval.end()) continue;
+    if (is_face_oval_point(i)) continue;
     image.emplace_back(mesh468[i].x, mesh468[i].y);
     model.push_back(shape_points[i]);
   }
   return solve_head_pose(image, model, intrinsics, initial_guess);
+}
+
+HeadPose estimate_face_pose(const FaceLandmarks& face, const LandmarkModelPoints& model,
+                            const PoseIntrinsics& intrinsics, JawHandling jaw, const HeadPose* initial_guess) {
+  if (face.mesh468.size() == 468 && model.dense.size() == 468)
+    return estimate_head_pose_dense(face.mesh468, model.dense, intrinsics, initial_guess);
+  return estimate_head_pose(face.points, model, intrinsics, jaw);
 }
 
 }  // namespace headcast

@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/common/error.h"
+#include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/model/face_model.h"
 
 namespace headcast {
@@ -172,6 +173,7 @@ LandmarkModelPoints LandmarkModelPoints::from_model(const FaceModel& model,
     m.points[i] = at(model.landmark_vertices()[i]);
     m.jaw_substitutes[i] = at(model.landmark_jaw_substitutes()[i]);
   }
+  m.dense = MeshIctCorrespondence::load().points(x);
   return m;
 }
 

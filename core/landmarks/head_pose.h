@@ -45,10 +45,14 @@ HeadPose solve_head_pose(const std::vector<cv::Point2f>& image_points,
 
 // Where the 68 landmarks sit on a model shape: the standard vertices, and for the jaw
 // points 1-8 and 10-17 the ICT substitutes further back on the jaw.
+// With them, where the mesh landmarker's 468 points sit on it (mesh_ict_correspondence.h).
 struct LandmarkModelPoints {
   std::array<Eigen::Vector3d, 68> points;
   std::array<Eigen::Vector3d, 68> jaw_substitutes;
-  // From `shape` (V*3 floats; empty: the model's neutral).
+  std::vector<Eigen::Vector3d> dense;  // 468 points; empty: no table
+  // From `shape` (V*3 floats; empty: the model's neutral), the 468 points by
+  // data/mediapipe/ict_correspondence.txt. Throws Error naming the table if it is missing
+  // or malformed.
   static LandmarkModelPoints from_model(const FaceModel& model,
                                         const std::vector<float>& shape = {});
 };

@@ -1,9 +1,13 @@
 #pragma once
-// Where MediaPipe's 468 face-mesh points lie on the ICT face model: a fixed table
-// (data/mediapipe/ict_correspondence.txt, made once by
-// tools/mediapipe/make_ict_correspondence.cpp: the canonical face aligned to the ICT neutral
-// on the 51 shared iBUG points 18-68, then each point snapped to the ICT skin) of one ICT
-// triangle and barycentric weights per point. The same weights place the points on any
+// Where MediaPipe's 468 face-mesh points lie on the ICT face model: a fixed table of one ICT
+// triangle and barycentric weights per point, made once and committed:
+//   data/mediapipe/ict_correspondence_geometric.txt (tools/mediapipe/make_ict_correspondence.cpp):
+//     the canonical face aligned to the ICT neutral on the 51 shared iBUG points 18-68,
+//     then each point snapped to the ICT skin;
+//   data/mediapipe/ict_correspondence.txt, the default (tools/mediapipe/
+//     calibrate_ict_correspondence.cpp): each point of the geometric table moved to where
+//     the network puts it on rendered ICT heads. On the head-turn video (a head not among
+//     the training heads) the dense pose's pitch bias goes from -2.9 to -0.4 degrees. The same weights place the points on any
 // ICT shape (identity and expression), so a pose or a fit can use the subject's current
 // shape rather than the neutral.
 #include <array>

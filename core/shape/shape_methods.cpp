@@ -26,6 +26,17 @@ LandmarkFitParams ShapeMethodParams::robust_fit_params() {
   return p;
 }
 
+// robust-fit, with the 468 points' noise level chosen on the tuning subjects
+// (tools/method_eval --landmarker mesh --in-model-seed 555 --out-of-model-seed 3030
+// --dense-sigma-iod S: 0.10, 0.15, 0.2, 0.3, 0.5 tried; 0.2 best over both sets, 0.15-0.3
+// within 1 %). The network's points are correlated (it places a whole face at once), so
+// each counts for much less than an independent measurement of that noise would.
+LandmarkFitParams ShapeMethodParams::dense_fit_params() {
+  LandmarkFitParams p = robust_fit_params();
+  p.dense_sigma_iod = 0.2;
+  return p;
+}
+
 bool shape_method_needs_database(ShapeMethod method) {
   return method == ShapeMethod::kMean || method == ShapeMethod::kRegions || method == ShapeMethod::kRegionsFit;
 }
@@ -57,6 +68,10 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Face
       break;
     case ShapeMethod::kRobustFit:
       out.fit = fitter_.fit(views, params_.robust);
+      out.vertices = fitter_.shape(out.fit->coeffs);
+      break;
+    case ShapeMethod::kDenseFit:
+      out.fit = fitter_.fit(views, params_.dense);
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
     case ShapeMethod::kRegionsFit: {

@@ -13,6 +13,9 @@
 //                detector measured per facial part (dlib's brows are twice as far off as
 //                its eye corners) and in proportion to the face, so unreliable points
 //                pull less and the identity prior holds where the landmarks cannot tell.
+//   dense-fit    robust-fit over the mesh landmarker's 468 points where a view has them
+//                (placed on the ICT shape by data/mediapipe/ict_correspondence.txt), the
+//                68 points elsewhere: seven times the evidence of the same views.
 // All return vertices in the model's frame (cm); views[0] is the frontal view.
 #include <optional>
 #include <string>
@@ -25,14 +28,14 @@
 
 namespace headcast {
 
-enum class ShapeMethod { kMean, kRegions, kFit, kRegionsFit, kRobustFit };
+enum class ShapeMethod { kMean, kRegions, kFit, kRegionsFit, kRobustFit, kDenseFit };
 
 // Chosen by the evaluation (docs/EVALUATION.md): lowest shape error on both the in-model
 // and the out-of-model test heads.
 constexpr ShapeMethod kDefaultShapeMethod = ShapeMethod::kRobustFit;
 
 const char* shape_method_name(ShapeMethod method);
-// "mean", "regions", "fit", "regions-fit", "robust-fit"; throws Error naming the valid ones otherwise.
+// "mean", "regions", "fit", "regions-fit", "robust-fit", "dense-fit"; throws Error naming the valid ones otherwise.
 ShapeMethod parse_shape_method(const std::string& name);
 std::vector<std::string> shape_method_names();
 // mean, regions and regions-fit need the head database; the fits alone do not.
@@ -50,9 +53,12 @@ struct ShapeMethodParams {
   LandmarkFitParams fit = uniform_fit_params();
   // robust-fit: dlib's measured per-part reliability.
   LandmarkFitParams robust = robust_fit_params();
+  // dense-fit: robust-fit with the 468 points where there are any.
+  LandmarkFitParams dense = dense_fit_params();
 
   static LandmarkFitParams uniform_fit_params();
   static LandmarkFitParams robust_fit_params();
+  static LandmarkFitParams dense_fit_params();
 };
 
 class ShapeMethods {

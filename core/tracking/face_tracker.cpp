@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
+#include "core/landmarks/dense_head_pose.h"
 #include "core/tracking/face_patch.h"
 
 namespace headcast {
@@ -85,17 +86,17 @@ FaceTracker::Fit FaceTracker::fit(const cv::Mat& image, const cv::Rect2f& box) c
   const cv::Rect2f frame(0, 0, float(image.cols), float(image.rows));
   // A box that shrank to nothing or left the frame holds no face to fit.
   if (!(box.width >= kMinBoxPx && box.height >= kMinBoxPx) || (box & frame).area() <= 0) return f;
-  return fitted(image, detector_->fit(image, box), box);
+  return fitted(image, detector_->fit(image, box), box, nullptr);
 }
 
-FaceTracker::Fit FaceTracker::fitted(const cv::Mat& image, FaceLandmarks landmarks,
-                                     const cv::Rect2f& box) const {
+FaceTracker::Fit FaceTracker::fitted(const cv::Mat& image, FaceLandmarks landmarks, const cv::Rect2f& box,
+                                     const HeadPose* guess) const {
   Fit f;
   f.box = box;
   f.implied_box = box;
   f.landmarks = std::move(landmarks);
   try {
-    f.pose = estimate_head_pose(f.landmarks.points, model_, intrinsics_, params_.jaw);
+    f.pose = estimate_face_pose(f.landmarks, model_, intrinsics_, params_.jaw, guess);
     f.pose_ok = true;
   } catch (const Error&) {
     f.pose_ok = false;  // degenerate points: quality 0, the face is re-detected
@@ -108,7 +109,8 @@ FaceTracker::Fit FaceTracker::fitted(const cv::Mat& image, FaceLandmarks landmar
 FaceTracker::Fit FaceTracker::follow(const cv::Mat& image) {
   // The mesh landmarker follows from its own region of interest (the previous points).
   if (detector_->follows_own_roi() && !last_.landmarks.mesh468.empty())
-    return fitted(image, detector_->follow(image, last_.landmarks), last_.implied_box);
+    return fitted(image, detector_->follow(image, last_.landmarks), last_.implied_box,
+                  last_.pose_ok ? &last_.pose : nullptr);
   Fit f = fit(image, last_.implied_box);
   // The face moved further than the predictor can follow from one box: once more from
   // where the points say it is now.

@@ -7,7 +7,8 @@
 //   1. box   = FaceBoxModel::box(previous points, previous pose): where the detector would
 //              put its box (face_box.h); fit the 68 points in it. If the new points imply a
 //              box that moved by more than refit_iou (fast motion), fit once more there.
-//   2. pose  = estimate_head_pose(points), raw; smoothed_pose = One-Euro of it.
+//   2. pose  = estimate_face_pose(points), raw: from the 468 points where the landmarker
+//              gives them (the mesh), else the 68; smoothed_pose = One-Euro of it.
 //   3. fit_quality = min(appearance, pose):
 //        appearance: normalised cross-correlation of the box's grey patch with the previous
 //                    frame's (face_patch.h), mapped from [min_similarity, good_similarity]
@@ -109,7 +110,8 @@ class FaceTracker {
   cv::Mat checked(const cv::Mat& image);
   std::vector<FaceLandmarks> detect(const cv::Mat& image);
   Fit fit(const cv::Mat& image, const cv::Rect2f& box) const;
-  Fit fitted(const cv::Mat& image, FaceLandmarks landmarks, const cv::Rect2f& box) const;
+  // guess: the previous frame's pose while following (the dense pose's only start).
+  Fit fitted(const cv::Mat& image, FaceLandmarks landmarks, const cv::Rect2f& box, const HeadPose* guess) const;
   Fit follow(const cv::Mat& image);
   Fit from_detection(const cv::Mat& image, const FaceLandmarks& detection);
   // confirmed: a detection just found the face, so its appearance needs no check.

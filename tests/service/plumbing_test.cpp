@@ -69,7 +69,7 @@ TEST(DaemonConfig, JsonFileKeysAndErrors) {
   DaemonConfig tls;
   tls.tls_cert = "cert.pem";
   EXPECT_THROW(tls.check(), Error);
-  // The shape method: robust-fit by default, any of the five by name, others rejected.
+  // The shape method: robust-fit by default, any of the six by name, others rejected.
   DaemonConfig m;
   EXPECT_EQ(m.method, "robust-fit");
   EXPECT_NO_THROW(m.check());

@@ -14,7 +14,9 @@
 #include "core/database/head_database.h"
 #include "core/render/head_render.h"
 #include "core/fitting/landmark_fit.h"
+#include "core/landmarks/dense_head_pose.h"
 #include "core/landmarks/landmark_detector.h"
+#include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/model/face_model.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/seam_score.h"
@@ -33,6 +35,7 @@ struct DetectedView {
   const EvalStill* still = nullptr;
   bool found = false;
   Landmarks2d landmarks;
+  std::vector<cv::Point3f> mesh468;  // the mesh landmarker's points (empty for dlib)
 };
 
 double angle_error(double a, double b) { return std::abs(std::remainder(a - b, 360.0)); }
@@ -172,7 +175,9 @@ SelectionResult selection_on_video(const EvalSubject& subject, const FaceModel& 
 SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& subjects, const FaceModel& model,
                        const HeadDatabase& db, LandmarkDetector& detector, const EvaluationOptions& o) {
   const ShapeReconstructor regions(model, db, o.shape);
-  const LandmarkFitter fitter(model);
+  LandmarkFitter fitter = make_landmark_fitter(model);
+  const MeshIctCorrespondence dense_table = MeshIctCorrespondence::load(o.dense_table);
+  if (!o.dense_table.empty()) fitter.use_dense_points(dense_table);
   const ShapeMethods methods(regions, fitter, o.fit);
   const LandmarkModelPoints neutral_points = LandmarkModelPoints::from_model(model);
   const std::vector<uint8_t> mask = visible_surface_mask(model);
@@ -212,9 +217,20 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
       if (!faces.empty()) {
         d.found = true;
         d.landmarks = faces.front().points;
+        d.mesh468.assign(faces.front().mesh468.begin(), faces.front().mesh468.end());
         const auto& defined = still.frame.defined;
-        if (o.exact_landmarks && std::all_of(defined.begin(), defined.end(), [](bool b) { return b; }))
+        if (o.exact_landmarks && std::all_of(defined.begin(), defined.end(), [](bool b) { return b; })) {
           d.landmarks = still.frame.landmarks;
+          // The 468 points too, where the head is an ICT one: the table's points projected.
+          if (d.mesh468.size() == 468 && subject.mesh.vertices_cm.size() == model.neutral().size()) {
+            const std::vector<Eigen::Vector3d> p = dense_table.points(subject.mesh.vertices_cm);
+            for (int i = 0; i < 468; ++i) {
+              const Eigen::Vector2d q = still.frame.camera.project(p[i]);
+              d.mesh468[i].x = static_cast<float>(q.x());
+              d.mesh468[i].y = static_cast<float>(q.y());
+            }
+          }
+        }
         ++report.views_found;
         nme_sum += landmark_nme_pct(still.frame, d.landmarks);
         auto& per_point = still.slot == Slot::kFrontal ? lm_frontal : lm_side;
@@ -223,7 +239,10 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
             per_point.sum[i] += cv::norm(still.frame.landmarks[i] - d.landmarks[i]);
             ++per_point.n[i];
           }
-        const HeadPose p = estimate_head_pose(d.landmarks, neutral_points, still.frame.intrinsics);
+        FaceLandmarks face;
+        face.points = d.landmarks;
+        face.mesh468.assign(d.mesh468.begin(), d.mesh468.end());
+        const HeadPose p = estimate_face_pose(face, neutral_points, still.frame.intrinsics);
         report.pose_mae_deg[0] += angle_error(p.yaw_deg, still.frame.rotation.yaw_deg);
         report.pose_mae_deg[1] += angle_error(p.pitch_deg, still.frame.rotation.pitch_deg);
         report.pose_mae_deg[2] += angle_error(p.roll_deg, still.frame.rotation.roll_deg);
@@ -240,6 +259,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
     for (const DetectedView& d : detected)
       if (d.found) {
         views.push_back(FaceView::of_points(d.still->frame.image, d.landmarks, d.still->frame.intrinsics));
+        views.back().landmarks.mesh468.assign(d.mesh468.begin(), d.mesh468.end());
         view_truth.push_back(&d.still->frame);
       }
     const std::vector<Eigen::Vector3d> scan_landmarks(subject.now_landmarks_mm.begin(),

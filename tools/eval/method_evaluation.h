@@ -47,6 +47,7 @@ struct EvaluationOptions {
   Landmarker landmarker = Landmarker::kDlib;  // the tracker's on the head-turn videos
   ShapeParams shape;            // the methods' parameters (defaults: the product's)
   ShapeMethodParams fit;
+  std::string dense_table;      // dense-fit's 468-point table (empty: data/mediapipe/ict_correspondence.txt)
 };
 
 struct MethodReport {

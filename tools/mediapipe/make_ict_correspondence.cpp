@@ -1,7 +1,9 @@
-// Makes data/mediapipe/ict_correspondence.txt: where each of MediaPipe's 468 face-mesh
+// Makes data/mediapipe/ict_correspondence_geometric.txt: where each of MediaPipe's 468 face-mesh
 // points lies on the ICT face model's surface, as a triangle of ICT vertices and
 // barycentric weights, so the 468 points can be placed on any ICT shape (identity,
-// expression) by the same weights (core/landmarks/mesh_ict_correspondence.h).
+// expression) by the same weights (core/landmarks/mesh_ict_correspondence.h). It is the
+// starting point of the table headcast uses, data/mediapipe/ict_correspondence.txt, which
+// tools/mediapipe/calibrate_ict_correspondence.cpp learns from renders.
 //
 // Made once from the two neutral geometries:
 //   1. a similarity (rotation, scale, translation; Umeyama) takes MediaPipe's canonical

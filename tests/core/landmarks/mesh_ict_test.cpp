@@ -1,8 +1,9 @@
-// The 468-point -> ICT table (data/mediapipe/ict_correspondence.txt) against the two
-// geometries it joins, and the head pose from the 468 points against the subject's shape
+// The 468-point -> ICT tables (data/mediapipe/ict_correspondence_geometric.txt, and the
+// calibrated ict_correspondence.txt that headcast uses) against the geometries they join, and the head pose from the 468 points against the subject's shape
 // on the bundled head-turn renders (exact pose in data/samples/head_turn.json).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -49,8 +50,12 @@ Eigen::Matrix3Xd columns(const std::vector<Eigen::Vector3d>& v) {
   return m;
 }
 
+MeshIctCorrespondence geometric_table() {
+  return MeshIctCorrespondence::load(kData + "/mediapipe/ict_correspondence_geometric.txt");
+}
+
 TEST(MeshIctCorrespondence, TheNeutralsPointsReproduceTheCanonicalLayout) {
-  const auto table = MeshIctCorrespondence::load();
+  const auto table = geometric_table();
   const auto on_ict = table.points(model().neutral());
   const auto canon = canonical();
   ASSERT_EQ(canon.size(), 468u);
@@ -80,6 +85,20 @@ TEST(MeshIctCorrespondence, TheSixtyEightSubsetSitsOnTheIctLandmarkVertices) {
   EXPECT_LT(mean_mm, 4.0);  // measured 3.58 mm: the table follows the whole surface, not these 51
 }
 
+// The calibration moves points by what the network's habits are (a few mm; the face oval,
+// which the network puts on the visible outline, up to 2 cm), not anywhere.
+TEST(MeshIctCorrespondence, TheCalibratedTableIsTheGeometricOneMovedALittle) {
+  const auto before = geometric_table().points(model().neutral());
+  const auto after = MeshIctCorrespondence::load().points(model().neutral());
+  std::vector<double> moved_mm;
+  for (int i = 0; i < 468; ++i) moved_mm.push_back(10 * (after[i] - before[i]).norm());
+  std::sort(moved_mm.begin(), moved_mm.end());
+  std::printf("calibration moved the points: median %.2f mm, largest %.2f mm\n", moved_mm[234], moved_mm.back());
+  EXPECT_GT(moved_mm[234], 1.0);  // measured 2.56 mm: it is calibrated at all
+  EXPECT_LT(moved_mm[234], 4.0);
+  EXPECT_LT(moved_mm.back(), 25.0);  // measured 20.2 mm (oval point 361)
+}
+
 TEST(MeshIctCorrespondence, PointsFollowTheShape) {
   const auto table = MeshIctCorrespondence::load();
   std::vector<float> moved = model().neutral();
@@ -102,7 +121,9 @@ TEST(MeshIctCorrespondence, AMissingTableNamesTheFile) {
 // following the face from frame to frame, the pose solved against `shape`.
 struct PoseErrors {
   double yaw = 0, pitch = 0;
-  int frames = 0;
+  double yaw_bias = 0, pitch_bias = 0;  // mean signed error
+  double yaw_beyond_30 = 0;             // MAE where |true yaw| > 30
+  int frames = 0, beyond_30 = 0;
 };
 PoseErrors dense_pose_errors(const std::vector<float>& shape) {
   PoseErrors e;
@@ -124,12 +145,23 @@ PoseErrors dense_pose_errors(const std::vector<float>& shape) {
       face = detector->follow(img, face);
     }
     const HeadPose p = estimate_head_pose_dense(face.mesh468, points, k);
-    e.yaw += std::abs(p.yaw_deg - double(meta["frames"][i]["yaw"]));
-    e.pitch += std::abs(p.pitch_deg - double(meta["frames"][i]["pitch"]));
+    const double true_yaw = meta["frames"][i]["yaw"], dy = p.yaw_deg - true_yaw;
+    const double dp = p.pitch_deg - double(meta["frames"][i]["pitch"]);
+    e.yaw += std::abs(dy);
+    e.pitch += std::abs(dp);
+    e.yaw_bias += dy;
+    e.pitch_bias += dp;
+    if (std::abs(true_yaw) > 30) {
+      e.yaw_beyond_30 += std::abs(dy);
+      ++e.beyond_30;
+    }
     ++e.frames;
   }
   e.yaw /= std::max(1, e.frames);
   e.pitch /= std::max(1, e.frames);
+  e.yaw_bias /= std::max(1, e.frames);
+  e.pitch_bias /= std::max(1, e.frames);
+  e.yaw_beyond_30 /= std::max(1, e.beyond_30);
   return e;
 }
 
@@ -140,12 +172,16 @@ TEST(DenseHeadPose, OnTheHeadTurnRendersAgainstTheSubjectsShape) {
   const PoseErrors own = dense_pose_errors(sample_database_heads(model(), 1, seed)[0].vertices);
   const PoseErrors neutral = dense_pose_errors(model().neutral());
   std::printf(
-      "dense pose, %d frames: subject's shape yaw MAE %.2f pitch MAE %.2f; neutral "
-      "yaw %.2f pitch %.2f\n",
-      own.frames, own.yaw, own.pitch, neutral.yaw, neutral.pitch);
+      "dense pose, %d frames: subject's shape yaw MAE %.2f (bias %+.2f, beyond 30 degrees %.2f) pitch MAE "
+      "%.2f (bias %+.2f); neutral yaw %.2f pitch %.2f\n",
+      own.frames, own.yaw, own.yaw_bias, own.yaw_beyond_30, own.pitch, own.pitch_bias, neutral.yaw, neutral.pitch);
   EXPECT_EQ(own.frames, 150);
+  // Measured 2026-12-24 with the calibrated table: yaw 1.22 (bias +0.94), pitch 0.81 (bias
+  // -0.37); the geometric table gave yaw 0.92, pitch 2.89 (bias -2.89), so a table that
+  // lost its calibration fails the pitch bound.
   EXPECT_LE(own.yaw, 2.0);
-  EXPECT_LE(own.pitch, 3.0);
+  EXPECT_LE(own.pitch, 1.5);
+  EXPECT_LE(std::abs(own.pitch_bias), 1.0);
 }
 
 }  // namespace

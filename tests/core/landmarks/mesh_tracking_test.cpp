@@ -20,7 +20,7 @@ const std::string kData = HEADCAST_TEST_DATA_DIR;
 
 struct Video {
   std::vector<cv::Mat> frames;
-  std::vector<double> yaw;
+  std::vector<double> yaw, pitch;
 };
 
 Video bundled_video() {
@@ -33,6 +33,7 @@ Video bundled_video() {
   for (int i = 0; video.read(img); ++i) {
     v.frames.push_back(img.clone());
     v.yaw.push_back(meta["frames"][i]["yaw"]);
+    v.pitch.push_back(meta["frames"][i]["pitch"]);
   }
   return v;
 }
@@ -47,20 +48,26 @@ TEST(MeshTracking, FollowsTheWholeHeadTurnWithOneDetection) {
   const Video v = bundled_video();
   if (v.frames.empty()) GTEST_SKIP() << "no data/samples/head_turn.{avi,json}";
   FaceTracker tracker = mesh_tracker();
-  double yaw_error = 0;
+  double yaw_error = 0, pitch_error = 0;
   int found = 0;
   for (size_t i = 0; i < v.frames.size(); ++i) {
     const TrackedFace t = tracker.track(v.frames[i], int64_t(i) * 66'667, i);
     if (!t.found) continue;
     ++found;
     yaw_error += std::abs(t.pose.yaw_deg - v.yaw[i]);
+    pitch_error += std::abs(t.pose.pitch_deg - v.pitch[i]);
     EXPECT_EQ(t.landmarks.mesh468.size(), 468u);
   }
   EXPECT_EQ(found, int(v.frames.size()));
   EXPECT_EQ(tracker.stats().detections, 1u) << "BlazeFace only for the first frame";
   EXPECT_EQ(tracker.stats().lost, 0u);
-  // 68-point pose against the ICT landmark vertices (docs/EVALUATION.md: 2.7 deg measured).
-  EXPECT_LT(yaw_error / found, 4.0);
+  // The raw pose from the 468 points against the neutral (estimate_face_pose), measured
+  // 2026-12-24: see the printout. The 68 points against the ICT landmark vertices, as
+  // before, gave yaw 2.74 and pitch 6.16 degrees (docs/EVALUATION.md).
+  std::printf("mesh tracker pose over %d frames: yaw MAE %.2f, pitch MAE %.2f deg\n", found, yaw_error / found,
+              pitch_error / found);
+  EXPECT_LT(yaw_error / found, 2.5);
+  EXPECT_LT(pitch_error / found, 3.0);
 }
 
 TEST(MeshTracking, ALostFaceIsFoundAgainByTheDetector) {

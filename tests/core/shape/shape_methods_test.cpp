@@ -4,20 +4,24 @@
 // is tools/headcast_eval: docs/EVALUATION.md).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "core/common/error.h"
 #include "core/database/head_database.h"
 #include "core/render/head_render.h"
 #include "core/database/head_sampler.h"
+#include "tools/eval/closest_point.h"
 #include "tools/eval/shape_error.h"
 #include "core/model/face_model.h"
 #include "core/shape/shape_methods.h"
+#include "core/landmarks/mesh_ict_correspondence.h"
 
 namespace headcast {
 namespace {
 
 TEST(ShapeMethods, NamesRoundTripAndUnknownNamesAreRejected) {
   for (const std::string& name : shape_method_names()) EXPECT_EQ(shape_method_name(parse_shape_method(name)), name);
-  EXPECT_EQ(shape_method_names().size(), 5u);
+  EXPECT_EQ(shape_method_names().size(), 6u);
   EXPECT_STREQ(shape_method_name(kDefaultShapeMethod), "robust-fit");
   try {
     parse_shape_method("best");
@@ -94,6 +98,92 @@ TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
   EXPECT_LT(err[3], err[1]);  // the fit adds to the regions
   EXPECT_LT(err[3], err_regions_frontal_fit);  // and the side views add to the fit
   EXPECT_LT(err[4], err[0]);
+}
+
+
+// The face's surface error as NoW measures it, in mm: the fitted face's vertices (the narrow
+// face area within 9 cm of the nose tip, iBUG 31), aligned to the truth's by a similarity of
+// their vertices, and each one's distance to the truth's face surface. Points in images tell
+// the face's shape, not where the head sits in the model's frame, nor its size (a larger
+// head further away looks the same), nor how the model's vertices slide along the surface.
+double surface_error_mm(const FaceModel& model, const std::vector<float>& shape, const std::vector<float>& truth) {
+  constexpr int kNarrowFaceLast = 6705;
+  const int tip = model.landmark_vertices()[30];
+  auto at = [](const std::vector<float>& x, int v) { return Eigen::Vector3d(x[3 * v], x[3 * v + 1], x[3 * v + 2]); };
+  std::vector<int> face;
+  for (int v = 0; v <= kNarrowFaceLast; ++v)
+    if ((at(truth, v) - at(truth, tip)).norm() < 9.0) face.push_back(v);
+  Eigen::Matrix3Xd a(3, face.size()), b(3, face.size());
+  for (size_t k = 0; k < face.size(); ++k) {
+    a.col(k) = at(shape, face[k]);
+    b.col(k) = at(truth, face[k]);
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama(a, b, true);
+  eval::TriangleMesh surface;
+  for (int v = 0; v < model.num_vertices(); ++v) surface.vertices.push_back(at(truth, v));
+  for (int f = 0; f < model.num_triangles(); ++f) {
+    const int* c = &model.triangles()[3 * f];
+    if (c[0] <= kNarrowFaceLast && c[1] <= kNarrowFaceLast && c[2] <= kNarrowFaceLast) surface.triangles.push_back({c[0], c[1], c[2]});
+  }
+  const eval::ClosestPointTree tree(surface);
+  double sum = 0;
+  for (size_t k = 0; k < face.size(); ++k)
+    sum += std::sqrt(tree.closest(t.topLeftCorner<3, 3>() * a.col(k) + t.topRightCorner<3, 1>()).distance_sq);
+  return 10 * sum / face.size();
+}
+
+// dense-fit with the 468 points where the table puts them (exact projections, as a perfect
+// mesh landmarker would give), both fits told the points are exact: seven times the
+// evidence of the 68 exact points, so a much closer head. Measured 2026-12-24 on these 4 heads: see the printout. A table read with
+// the wrong weights or vertices, or a dense basis built from the wrong rows, loses that.
+TEST(ShapeMethods, DenseFitOnExactMeshPointsBeatsTheSixtyEight) {
+  const FaceModel model = FaceModel::load(std::string(HEADCAST_TEST_DATA_DIR) + "/ict");
+  LandmarkFitter fitter(model);
+  const MeshIctCorrespondence table =
+      MeshIctCorrespondence::load(std::string(HEADCAST_TEST_DATA_DIR) + "/mediapipe/ict_correspondence.txt");
+  fitter.use_dense_points(table);
+  ASSERT_TRUE(fitter.has_dense_points());
+  // Exact points: both fits told so (2 % of the eye distance, not the detectors' 10 %).
+  ShapeMethodParams params;
+  params.robust.sigma_iod = 0.02;
+  params.dense = params.robust;
+  params.dense.dense_sigma_iod = 0.02;
+  const ShapeMethods methods(fitter, params);
+  const std::vector<uint8_t> mask = visible_surface_mask(model);
+  double robust = 0, dense = 0, sparse_only = 0;
+  const auto heads = sample_database_heads(model, 4, 31337);
+  for (const auto& head : heads) {
+    std::vector<FaceView> views;
+    const std::vector<Eigen::Vector3d> on_head = table.points(head.vertices);
+    for (double yaw : {0.0, -30.0, 30.0}) {
+      HeadRenderSetup s;
+      s.width = 640;
+      s.height = 480;
+      s.horizontal_fov_deg = 50;
+      s.distance_cm = 55;
+      s.rotation.yaw_deg = yaw;
+      const HeadRender r = render_head(model, head.vertices, s, mask);
+      views.push_back(FaceView::of_points(r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
+      for (const Eigen::Vector3d& p : on_head) {
+        const Eigen::Vector2d q = r.camera.project(p);
+        views.back().landmarks.mesh468.emplace_back(float(q.x()), float(q.y()), 0.f);
+      }
+    }
+    const MethodShape d = methods.reconstruct(ShapeMethod::kDenseFit, views);
+    ASSERT_TRUE(d.fit.has_value());
+    EXPECT_EQ(d.fit->poses.size(), 3u);
+    dense += surface_error_mm(model, d.vertices, head.vertices) / heads.size();
+    robust += surface_error_mm(model, methods.reconstruct(ShapeMethod::kRobustFit, views).vertices, head.vertices) /
+              heads.size();
+    // Without the 468 points dense-fit is robust-fit.
+    for (FaceView& v : views) v.landmarks.mesh468.clear();
+    sparse_only += surface_error_mm(model, methods.reconstruct(ShapeMethod::kDenseFit, views).vertices, head.vertices) /
+                   heads.size();
+  }
+  std::printf("surface error over %zu held-out heads, exact points: robust-fit (68) %.4f, dense-fit (468) %.4f mm, "
+              "dense-fit without the 468 %.4f mm\n", heads.size(), robust, dense, sparse_only);
+  EXPECT_LT(dense, 0.6 * robust);
+  EXPECT_NEAR(sparse_only, robust, 1e-9);
 }
 
 }  // namespace
