@@ -21,11 +21,16 @@ std::vector<Eigen::Vector3d> points_of(const Eigen::VectorXd& xyz) {
 std::array<double, 68> dlib_point_scale() {
   std::array<double, 68> s;
   for (int i = 0; i < 68; ++i) {
-    if (i < 17) s[i] = 1.3;        // jaw
-    else if (i < 27) s[i] = 2.0;   // brows
-    else if (i < 36) s[i] = 1.25;  // nose
-    else if (i < 48) s[i] = 1.0;   // eyes
-    else s[i] = 1.4;               // mouth
+    if (i < 17)
+      s[i] = 1.3;  // jaw
+    else if (i < 27)
+      s[i] = 2.0;  // brows
+    else if (i < 36)
+      s[i] = 1.25;  // nose
+    else if (i < 48)
+      s[i] = 1.0;  // eyes
+    else
+      s[i] = 1.4;  // mouth
   }
   return s;
 }
@@ -53,11 +58,14 @@ LandmarkFitter::LandmarkFitter(const FaceModel& model, int modes)
 
 void LandmarkFitter::use_dense_points(const MeshIctCorrespondence& table) {
   const auto& entries = table.entries();
-  if (entries.size() != 468) throw Error("landmark fit: the dense correspondence table needs 468 entries");
+  if (entries.size() != 468)
+    throw Error("landmark fit: the dense correspondence table needs 468 entries");
   const int V = static_cast<int>(model_.neutral().size() / 3);
   for (const auto& e : entries)
     for (int v : e.vertices)
-      if (v < 0 || v >= V) throw Error("landmark fit: the dense correspondence table names vertex " + std::to_string(v) + ", beyond the model's " + std::to_string(V));
+      if (v < 0 || v >= V)
+        throw Error("landmark fit: the dense correspondence table names vertex " +
+                    std::to_string(v) + ", beyond the model's " + std::to_string(V));
   dense_basis_ = Eigen::MatrixXd::Zero(468 * 3, modes_);
   dense_neutral_ = Eigen::VectorXd::Zero(468 * 3);
   for (int k = 0; k < modes_; ++k) {
@@ -70,14 +78,16 @@ void LandmarkFitter::use_dense_points(const MeshIctCorrespondence& table) {
   for (int i = 0; i < 468; ++i)
     for (int j = 0; j < 3; ++j)
       for (int a = 0; a < 3; ++a)
-        dense_neutral_(3 * i + a) += entries[i].weights[j] * model_.neutral()[3 * entries[i].vertices[j] + a];
+        dense_neutral_(3 * i + a) +=
+            entries[i].weights[j] * model_.neutral()[3 * entries[i].vertices[j] + a];
 }
 
 std::vector<float> LandmarkFitter::shape(const Eigen::VectorXd& c) const {
   return add_identity(model_.neutral(), c);
 }
 
-std::vector<float> LandmarkFitter::add_identity(std::vector<float> x, const Eigen::VectorXd& dc) const {
+std::vector<float> LandmarkFitter::add_identity(std::vector<float> x,
+                                                const Eigen::VectorXd& dc) const {
   std::vector<float> coeffs(dc.size());
   for (int k = 0; k < dc.size(); ++k) coeffs[k] = static_cast<float>(dc[k]);
   model_.add_identity(coeffs, x);
@@ -92,7 +102,8 @@ Eigen::VectorXd LandmarkFitter::project_shape(const std::vector<float>& x) const
   return face_normal_.solve((face_basis_.transpose() * d).cast<double>());
 }
 
-LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views, const LandmarkFitParams& p,
+LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
+                                      const LandmarkFitParams& p,
                                       const Eigen::VectorXd& c0_in) const {
   if (views.empty()) throw Error("landmark fit: no views");
   const int K = modes_;
@@ -109,15 +120,19 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views, const 
     for (size_t v = 0; v < views.size(); ++v) {
       const FaceView& view = views[v];
       const Landmarks2d& points = view.landmarks.points;
-      const bool dense = p.dense_sigma_iod > 0 && has_dense_points() && view.landmarks.mesh468.size() == 468;
-      const std::vector<Eigen::Vector3d> obj68 = points_of(landmark_neutral_ + landmark_basis_ * res.coeffs);
+      const bool dense =
+          p.dense_sigma_iod > 0 && has_dense_points() && view.landmarks.mesh468.size() == 468;
+      const std::vector<Eigen::Vector3d> obj68 =
+          points_of(landmark_neutral_ + landmark_basis_ * res.coeffs);
       const std::vector<Eigen::Vector3d> obj468 =
-          dense ? points_of(dense_neutral_ + dense_basis_ * res.coeffs) : std::vector<Eigen::Vector3d>{};
+          dense ? points_of(dense_neutral_ + dense_basis_ * res.coeffs)
+                : std::vector<Eigen::Vector3d>{};
       // The pose from the 468 points where there are any (better than the 68's on every
       // axis, docs/EVALUATION.md), else from the 68.
       const HeadPose* guess = it > 0 ? &res.poses[v] : nullptr;
       if (dense) {
-        res.poses[v] = estimate_head_pose_dense(view.landmarks.mesh468, obj468, view.intrinsics, guess);
+        res.poses[v] =
+            estimate_head_pose_dense(view.landmarks.mesh468, obj468, view.intrinsics, guess);
       } else {
         const std::vector<cv::Point2f> img(points.begin(), points.end());
         res.poses[v] = solve_head_pose(img, obj68, view.intrinsics, guess);
@@ -129,8 +144,8 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views, const 
       // fixed vertices: those points count only in views within 15 degrees of frontal.
       const bool use_outline = std::abs(res.poses[v].yaw_deg) < 15;
       const double iod = cv::norm(points[36] - points[45]);
-      auto add = [&](const Eigen::Vector3d& X, const cv::Point2f& observed, const Eigen::MatrixXd& basis, int i,
-                     double sd) {
+      auto add = [&](const Eigen::Vector3d& X, const cv::Point2f& observed,
+                     const Eigen::MatrixXd& basis, int i, double sd) {
         const Eigen::Vector3d P = R * X + t;
         const double iz = 1.0 / P.z();
         const Eigen::Vector2d proj(k.fx * P.x() * iz + k.cx, k.fy * P.y() * iz + k.cy);

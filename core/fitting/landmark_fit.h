@@ -22,13 +22,13 @@ namespace headcast {
 class FaceModel;
 
 struct LandmarkFitParams {
-  int modes = 100;          // identity modes fitted (of the model's 100)
-  double sigma_px = 2.0;    // expected landmark noise, pixels
+  int modes = 100;        // identity modes fitted (of the model's 100)
+  double sigma_px = 2.0;  // expected landmark noise, pixels
   // > 0: the noise in proportion to the face instead: sigma_iod times the view's outer
   // inter-ocular distance (landmarks 37-46), so that it holds at any face size.
   double sigma_iod = 0;
-  double prior_sd = 1.0;    // prior standard deviation of each coefficient around c0
-  int iterations = 6;       // pose / shape alternations
+  double prior_sd = 1.0;  // prior standard deviation of each coefficient around c0
+  int iterations = 6;     // pose / shape alternations
   // Per-landmark noise: landmark i's standard deviation is sigma_px * point_scale[i]
   // (all 1: every point is as reliable as any other).
   std::array<double, 68> point_scale = uniform_point_scale();
@@ -56,9 +56,9 @@ struct LandmarkFitParams {
 std::array<double, 68> dlib_point_scale();
 
 struct LandmarkFitResult {
-  Eigen::VectorXd coeffs;        // c, standard deviations
-  std::vector<HeadPose> poses;   // one per view
-  double rms_px = 0;             // landmark residual over all views
+  Eigen::VectorXd coeffs;       // c, standard deviations
+  std::vector<HeadPose> poses;  // one per view
+  double rms_px = 0;            // landmark residual over all views
 };
 
 class LandmarkFitter {
@@ -86,11 +86,11 @@ class LandmarkFitter {
  private:
   const FaceModel& model_;
   int modes_;
-  Eigen::MatrixXd landmark_basis_;   // (68*3) x modes
-  Eigen::VectorXd landmark_neutral_; // 68*3
-  Eigen::MatrixXd dense_basis_;      // (468*3) x modes: the table's points; empty: not set
-  Eigen::VectorXd dense_neutral_;    // 468*3
-  Eigen::MatrixXf face_basis_;       // (face vertices*3) x modes, for project_shape
+  Eigen::MatrixXd landmark_basis_;            // (68*3) x modes
+  Eigen::VectorXd landmark_neutral_;          // 68*3
+  Eigen::MatrixXd dense_basis_;               // (468*3) x modes: the table's points; empty: not set
+  Eigen::VectorXd dense_neutral_;             // 468*3
+  Eigen::MatrixXf face_basis_;                // (face vertices*3) x modes, for project_shape
   Eigen::LDLT<Eigen::MatrixXd> face_normal_;  // (B^T B + ridge) of face_basis_
   std::vector<int> face_vertices_;
 };

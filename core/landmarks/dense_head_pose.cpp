@@ -19,7 +19,9 @@ constexpr std::array<int, 36> kFaceOval = {
 
 }  // namespace
 
-bool is_face_oval_point(int i) { return std::find(kFaceOval.begin(), kFaceOval.end(), i) != kFaceOval.end(); }
+bool is_face_oval_point(int i) {
+  return std::find(kFaceOval.begin(), kFaceOval.end(), i) != kFaceOval.end();
+}
 
 HeadPose estimate_head_pose_dense(const std::vector<cv::Point3f>& mesh468,
                                   const std::vector<Eigen::Vector3d>& shape_points,
@@ -39,7 +41,8 @@ HeadPose estimate_head_pose_dense(const std::vector<cv::Point3f>& mesh468,
 }
 
 HeadPose estimate_face_pose(const FaceLandmarks& face, const LandmarkModelPoints& model,
-                            const PoseIntrinsics& intrinsics, JawHandling jaw, const HeadPose* initial_guess) {
+                            const PoseIntrinsics& intrinsics, JawHandling jaw,
+                            const HeadPose* initial_guess) {
   if (face.mesh468.size() == 468 && model.dense.size() == 468)
     return estimate_head_pose_dense(face.mesh468, model.dense, intrinsics, initial_guess);
   return estimate_head_pose(face.points, model, intrinsics, jaw);

@@ -84,10 +84,12 @@ SurfaceHit trace(const Eigen::Vector2d& q, const std::vector<ProjectedTriangle>&
   return best;
 }
 
-Eigen::Vector3d vertex(const std::vector<float>& x, int i) { return {x[3 * i], x[3 * i + 1], x[3 * i + 2]}; }
+Eigen::Vector3d vertex(const std::vector<float>& x, int i) {
+  return {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+}
 
-Eigen::Vector3d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                            const Eigen::Vector3d& c) {
+Eigen::Vector3d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = p - a;
   const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1);
   const double d20 = v2.dot(v0), d21 = v2.dot(v1);
@@ -112,8 +114,10 @@ int main(int argc, char** argv) {
   uint64_t seed = 9001;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--subjects") n_subjects = std::stoi(argv[i + 1]);
-    else if (a == "--seed") seed = std::stoull(argv[i + 1]);
+    if (a == "--subjects")
+      n_subjects = std::stoi(argv[i + 1]);
+    else if (a == "--seed")
+      seed = std::stoull(argv[i + 1]);
     else {
       std::fprintf(stderr, "unknown option '%s' (use --subjects N, --seed S)\n", a.c_str());
       return 2;
@@ -128,7 +132,8 @@ int main(int argc, char** argv) {
   const MeshIctCorrespondence table =
       MeshIctCorrespondence::load(data_path("mediapipe/ict_correspondence_geometric.txt"));
   const auto detector = make_mesh_landmark_detector();
-  const std::vector<eval::EvalSubject> subjects = eval::in_model_subjects(model, *detector, n_subjects, seed);
+  const std::vector<eval::EvalSubject> subjects =
+      eval::in_model_subjects(model, *detector, n_subjects, seed);
 
   std::vector<ProjectedTriangle> skin;
   for (int t = 0; t < model.num_triangles(); ++t) {
@@ -155,7 +160,8 @@ int main(int argc, char** argv) {
         for (int v = 0; v < V; ++v) {
           const Eigen::Vector3d c = f.camera.to_camera(vertex(x, v));
           depth[v] = c.z();
-          px[v] = {f.camera.fx * c.x() / c.z() + f.camera.cx, f.camera.fy * c.y() / c.z() + f.camera.cy};
+          px[v] = {f.camera.fx * c.x() / c.z() + f.camera.cx,
+                   f.camera.fy * c.y() / c.z() + f.camera.cy};
         }
         for (int i = 0; i < 468; ++i) {
           if (is_face_oval_point(i) && std::abs(yaw) > 10) continue;
@@ -187,8 +193,7 @@ int main(int argc, char** argv) {
          "# barycentric weights wa wb wc; the last column is how far (mm, on the neutral) the\n"
          "# calibration moved the point from the geometric table. Made by\n"
          "# tools/mediapipe/calibrate_ict_correspondence.cpp (seed "
-      << seed << ", " << n_subjects << " heads, " << found
-      << " views); do not edit.\n";
+      << seed << ", " << n_subjects << " heads, " << found << " views); do not edit.\n";
   std::vector<double> moves;
   std::vector<std::pair<double, int>> largest;
   int kept = 0;
@@ -200,21 +205,24 @@ int main(int argc, char** argv) {
     }
     const eval::ClosestHit hit = tree.closest(p);
     const auto& tri = mesh.triangles[hit.triangle];
-    const Eigen::Vector3d w = barycentric(hit.point, mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
+    const Eigen::Vector3d w =
+        barycentric(hit.point, mesh.vertices[tri[0]], mesh.vertices[tri[1]], mesh.vertices[tri[2]]);
     const double move = 10 * (hit.point - before[i]).norm();
     moves.push_back(move);
     largest.push_back({move, i});
     char line[200];
-    std::snprintf(line, sizeof line, "%d %d %d %.6f %.6f %.6f %.3f\n", tri[0], tri[1], tri[2], w[0], w[1], w[2], move);
+    std::snprintf(line, sizeof line, "%d %d %d %.6f %.6f %.6f %.3f\n", tri[0], tri[1], tri[2], w[0],
+                  w[1], w[2], move);
     out << line;
   }
   std::sort(moves.begin(), moves.end());
   std::sort(largest.rbegin(), largest.rend());
   for (int k = 0; k < 8; ++k)
-    std::printf("  point %d moved %.2f mm (%zu observations)\n", largest[k].second, largest[k].first,
-                obs[largest[k].second][0].size());
-  std::printf("%d of %d views with a face; %d of 468 points re-placed (>= 10 observations)\n", found, views, kept);
-  std::printf("moved: median %.2f mm, 90th percentile %.2f mm, largest %.2f mm\n", moves[234], moves[421],
-              moves.back());
+    std::printf("  point %d moved %.2f mm (%zu observations)\n", largest[k].second,
+                largest[k].first, obs[largest[k].second][0].size());
+  std::printf("%d of %d views with a face; %d of 468 points re-placed (>= 10 observations)\n",
+              found, views, kept);
+  std::printf("moved: median %.2f mm, 90th percentile %.2f mm, largest %.2f mm\n", moves[234],
+              moves[421], moves.back());
   return out ? 0 : 1;
 }

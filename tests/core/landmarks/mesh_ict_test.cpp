@@ -1,6 +1,7 @@
 // The 468-point -> ICT tables (data/mediapipe/ict_correspondence_geometric.txt, and the
-// calibrated ict_correspondence.txt that headcast uses) against the geometries they join, and the head pose from the 468 points against the subject's shape
-// on the bundled head-turn renders (exact pose in data/samples/head_turn.json).
+// calibrated ict_correspondence.txt that headcast uses) against the geometries they join, and the
+// head pose from the 468 points against the subject's shape on the bundled head-turn renders (exact
+// pose in data/samples/head_turn.json).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -93,7 +94,8 @@ TEST(MeshIctCorrespondence, TheCalibratedTableIsTheGeometricOneMovedALittle) {
   std::vector<double> moved_mm;
   for (int i = 0; i < 468; ++i) moved_mm.push_back(10 * (after[i] - before[i]).norm());
   std::sort(moved_mm.begin(), moved_mm.end());
-  std::printf("calibration moved the points: median %.2f mm, largest %.2f mm\n", moved_mm[234], moved_mm.back());
+  std::printf("calibration moved the points: median %.2f mm, largest %.2f mm\n", moved_mm[234],
+              moved_mm.back());
   EXPECT_GT(moved_mm[234], 1.0);  // measured 2.56 mm: it is calibrated at all
   EXPECT_LT(moved_mm[234], 4.0);
   EXPECT_LT(moved_mm.back(), 25.0);  // measured 20.2 mm (oval point 361)
@@ -172,9 +174,11 @@ TEST(DenseHeadPose, OnTheHeadTurnRendersAgainstTheSubjectsShape) {
   const PoseErrors own = dense_pose_errors(sample_database_heads(model(), 1, seed)[0].vertices);
   const PoseErrors neutral = dense_pose_errors(model().neutral());
   std::printf(
-      "dense pose, %d frames: subject's shape yaw MAE %.2f (bias %+.2f, beyond 30 degrees %.2f) pitch MAE "
+      "dense pose, %d frames: subject's shape yaw MAE %.2f (bias %+.2f, beyond 30 degrees %.2f) "
+      "pitch MAE "
       "%.2f (bias %+.2f); neutral yaw %.2f pitch %.2f\n",
-      own.frames, own.yaw, own.yaw_bias, own.yaw_beyond_30, own.pitch, own.pitch_bias, neutral.yaw, neutral.pitch);
+      own.frames, own.yaw, own.yaw_bias, own.yaw_beyond_30, own.pitch, own.pitch_bias, neutral.yaw,
+      neutral.pitch);
   EXPECT_EQ(own.frames, 150);
   // Measured 2026-12-24 with the calibrated table: yaw 1.22 (bias +0.94), pitch 0.81 (bias
   // -0.37); the geometric table gave yaw 0.92, pitch 2.89 (bias -2.89), so a table that

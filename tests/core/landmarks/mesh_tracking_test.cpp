@@ -64,8 +64,8 @@ TEST(MeshTracking, FollowsTheWholeHeadTurnWithOneDetection) {
   // The raw pose from the 468 points against the neutral (estimate_face_pose), measured
   // 2026-12-24: see the printout. The 68 points against the ICT landmark vertices, as
   // before, gave yaw 2.74 and pitch 6.16 degrees (docs/EVALUATION.md).
-  std::printf("mesh tracker pose over %d frames: yaw MAE %.2f, pitch MAE %.2f deg\n", found, yaw_error / found,
-              pitch_error / found);
+  std::printf("mesh tracker pose over %d frames: yaw MAE %.2f, pitch MAE %.2f deg\n", found,
+              yaw_error / found, pitch_error / found);
   EXPECT_LT(yaw_error / found, 2.5);
   EXPECT_LT(pitch_error / found, 3.0);
 }
