@@ -125,3 +125,6 @@ target_link_libraries(cut_side_stills PRIVATE headcast_core)
 # which reads Y4M (tests/web/).
 add_executable(make_fake_camera tools/make_fake_camera.cpp)
 target_link_libraries(make_fake_camera PRIVATE headcast_core)
+# Whether the focal length can be told from three views (docs/EVALUATION.md, "Focal length").
+add_executable(focal_probe tools/focal_probe.cpp)
+target_link_libraries(focal_probe PRIVATE headcast_eval)

@@ -6,7 +6,8 @@
 // BM_DecodeTrackAndExpression: what the daemon's tracking thread does per frame, from the
 //   MJPEG bytes on: decode, FaceTracker::track (dlib) and LiveExpression::solve, on the
 //   synthetic mouth-open clip (tools/mouth_open_clip.h) at 640x480, played in a loop;
-//   BM_DecodeAndTrack is the same without the solve, for the difference.
+//   BM_DecodeAndTrack is the same without the solve, for the difference; the *Hybrid
+//   pair the same with the default landmarker (core/landmarks/landmarker.h).
 // One thread: OpenCV's own thread pool is switched off.
 #include <benchmark/benchmark.h>
 
@@ -19,6 +20,7 @@
 #include "capture/frame_decode.h"
 #include "core/expression/expression_solver.h"
 #include "core/expression/live_expression.h"
+#include "core/landmarks/landmarker.h"
 #include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/model/face_model.h"
 #include "core/tracking/face_tracker.h"
@@ -85,11 +87,12 @@ const std::vector<std::vector<uint8_t>>& clip_jpegs() {
   return jpegs;
 }
 
-void track_frames(benchmark::State& state, bool expression) {
+void track_frames(benchmark::State& state, bool expression, Landmarker landmarker = Landmarker::kDlib) {
   cv::setNumThreads(1);
   const auto& jpegs = clip_jpegs();
-  FaceTracker tracker(make_dlib_landmark_detector(), LandmarkModelPoints::from_model(model()));
-  LiveExpression live(model(), 0);
+  FaceTracker tracker(make_landmark_detector(landmarker), LandmarkModelPoints::from_model(model()));
+  // With the 468 points the solve uses them too, as the daemon's (service/pipeline.cpp).
+  LiveExpression live(model(), 0, landmarker == Landmarker::kDlib ? nullptr : &correspondence());
   capture::JpegDecoder decoder;
   cv::Mat bgr;
   size_t i = 0, solved = 0;
@@ -106,6 +109,11 @@ void track_frames(benchmark::State& state, bool expression) {
 
 void BM_DecodeTrackAndExpression(benchmark::State& state) { track_frames(state, true); }
 void BM_DecodeAndTrack(benchmark::State& state) { track_frames(state, false); }
+// The default landmarker (hybrid: the mesh's tracking and 468 points, dlib's 68).
+void BM_DecodeTrackAndExpressionHybrid(benchmark::State& state) {
+  track_frames(state, true, Landmarker::kHybrid);
+}
+void BM_DecodeAndTrackHybrid(benchmark::State& state) { track_frames(state, false, Landmarker::kHybrid); }
 
 }  // namespace
 
@@ -113,5 +121,7 @@ BENCHMARK(BM_ExpressionSolve)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 // 4 loops of the 69-frame clip, so detections are amortised as on the video.
 BENCHMARK(BM_DecodeTrackAndExpression)->Iterations(276)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecodeAndTrack)->Iterations(276)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeTrackAndExpressionHybrid)->Iterations(276)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeAndTrackHybrid)->Iterations(276)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

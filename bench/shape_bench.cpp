@@ -8,6 +8,7 @@
 #include "core/database/head_database.h"
 #include "core/model/face_model.h"
 #include "core/fitting/landmark_fit.h"
+#include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
 
@@ -20,6 +21,8 @@ struct Fixture {
   std::string cache = "/tmp/headcast-bench-db-" + std::to_string(::getpid()) + ".hcdb";
   HeadRender query;
   std::vector<FaceView> views;  // the query head at yaw 0, -30, +30
+  MeshIctCorrespondence dense_table =
+      MeshIctCorrespondence::load(std::string(HEADCAST_BENCH_DATA_DIR) + "/mediapipe/ict_correspondence.txt");
   Fixture() {
     db.save(cache);
     // A head that is not in the database, seen by a 640x480 camera.
@@ -34,6 +37,11 @@ struct Fixture {
       setup.rotation.yaw_deg = yaw;
       const HeadRender r = render_head(model, head, setup, visible_surface_mask(model));
       views.push_back(FaceView::of_points(r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
+      // The 468 mesh points too (the table's points projected), for dense-fit.
+      for (const Eigen::Vector3d& p : dense_table.points(head)) {
+        const Eigen::Vector2d q = r.camera.project(p);
+        views.back().landmarks.mesh468.emplace_back(float(q.x()), float(q.y()), 0.f);
+      }
     }
   }
   ~Fixture() { std::remove(cache.c_str()); }
@@ -64,11 +72,12 @@ void BM_ReconstructShape217(benchmark::State& state) {
 BENCHMARK(BM_ReconstructShape217)->Unit(benchmark::kMillisecond);
 
 // Every shape method of `headcast reconstruct --method` on the three views (the fits use
-// all three; mean and regions the frontal one).
+// all three; mean and regions the frontal one; dense-fit the 468 points of each).
 void BM_ShapeMethod(benchmark::State& state) {
   Fixture& f = fixture();
   const ShapeReconstructor rec(f.model, f.db);
-  const LandmarkFitter fitter(f.model);
+  LandmarkFitter fitter(f.model);
+  fitter.use_dense_points(f.dense_table);
   const ShapeMethods methods(rec, fitter);
   const ShapeMethod method = static_cast<ShapeMethod>(state.range(0));
   state.SetLabel(shape_method_name(method));
@@ -77,7 +86,7 @@ void BM_ShapeMethod(benchmark::State& state) {
     benchmark::DoNotOptimize(r.vertices.data());
   }
 }
-BENCHMARK(BM_ShapeMethod)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShapeMethod)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
 
 void BM_LoadDatabase217(benchmark::State& state) {
   Fixture& f = fixture();

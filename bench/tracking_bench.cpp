@@ -108,6 +108,10 @@ void BM_DecodeTrackAndSelect(benchmark::State& state) { track_frames(state, true
 // The mesh landmarker: BlazeFace when the face is lost, else the 468-point network from
 // the previous frame's ROI.
 void BM_DecodeAndTrackMesh(benchmark::State& state) { track_frames(state, false, Landmarker::kMesh); }
+// The hybrid landmarker: the mesh's tracking and 468 points, plus dlib's shape predictor.
+void BM_DecodeAndTrackHybrid(benchmark::State& state) {
+  track_frames(state, false, Landmarker::kHybrid);
+}
 
 void BM_DecodeOnly(benchmark::State& state) {
   cv::setNumThreads(1);
@@ -159,6 +163,7 @@ void BM_FitAndPose(benchmark::State& state) {
 BENCHMARK(BM_DecodeAndTrack)->Args({640, 480})->Args({1280, 720})->Iterations(kFramesPerRun)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecodeTrackAndSelect)->Args({640, 480})->Args({1280, 720})->Iterations(kFramesPerRun)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecodeAndTrackMesh)->Args({640, 480})->Args({1280, 720})->Iterations(kFramesPerRun)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeAndTrackHybrid)->Args({640, 480})->Args({1280, 720})->Iterations(kFramesPerRun)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DecodeOnly)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DetectorOnly)->Args({640, 480, 0})->Args({640, 480, 1})->Args({1280, 720, 0})->Args({1280, 720, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitAndPose)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);

@@ -21,7 +21,7 @@ function(headcast_core_layer layer)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
   # dlib's translation units and the landmarker choice go into headcast_dlib (below).
   list(FILTER srcs EXCLUDE REGEX ".*/dlib_[^/]*\\.cpp$")
-  list(FILTER srcs EXCLUDE REGEX ".*/landmarks/landmarker\\.cpp$")
+  list(FILTER srcs EXCLUDE REGEX ".*/landmarks/(landmarker|hybrid_landmark_detector)\\.cpp$")
   list(TRANSFORM ARGN PREPEND headcast_core_ OUTPUT_VARIABLE deps)
   if(srcs)
     add_library(${target} STATIC ${srcs})
@@ -72,6 +72,7 @@ add_library(headcast_core INTERFACE)
 target_link_libraries(headcast_core INTERFACE ${HEADCAST_CORE_LAYER_TARGETS})
 
 file(GLOB HEADCAST_DLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/dlib_*.cpp)
-list(APPEND HEADCAST_DLIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/landmarker.cpp)
+list(APPEND HEADCAST_DLIB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/landmarker.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/landmarks/hybrid_landmark_detector.cpp)
 add_library(headcast_dlib STATIC ${HEADCAST_DLIB_SOURCES})
 target_link_libraries(headcast_dlib PUBLIC headcast_core PRIVATE dlib::dlib)

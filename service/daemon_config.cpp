@@ -93,8 +93,7 @@ const std::vector<DaemonOption>& daemon_options() {
       {"landmark-model",
        "dlib 68-point shape predictor file (default: $HEADCAST_LANDMARK_MODEL or Debian's)",
        &C::landmark_model},
-      {"landmarker", "Landmarker: dlib (68 points) or mesh (MediaPipe's 468 points + 68)",
-       &C::landmarker},
+      {"landmarker", landmarker_help(), &C::landmarker},
       {"focal",
        "Camera focal length in pixels, for the head pose and the fit (0: the frame width, i.e. a "
        "53 degree horizontal field of view; width / (2 tan(hfov / 2)) from the camera's spec)",

@@ -10,6 +10,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/landmarks/landmarker.h"
 #include "core/shape/shape_methods.h"
 #include "service/defaults.h"
 #include "service/nats/publish_config.h"
@@ -25,7 +26,7 @@ struct DaemonConfig {
   std::string token_file;               // empty: no authentication
   std::string tls_cert, tls_key;        // both or neither
   std::string landmark_model;           // empty: dlib's default model
-  std::string landmarker = "dlib";      // dlib or mesh (core/landmarks/landmarker.h)
+  std::string landmarker = landmarker_name(kDefaultLandmarker);  // core/landmarks/landmarker.h
   double gone_timeout_s = kDefaultGoneTimeoutS;  // a face absent this long ends the session
   double give_up_after_s = 0;           // no frame for this long: exit 1 (0: retry forever)
   size_t max_push_frame_bytes = kDefaultMaxPushFrameBytes;

@@ -43,7 +43,7 @@ void print_usage() {
       "method_eval: every shape method on held-out in-model and out-of-model heads\n"
       "(docs/EVALUATION.md)\n\n"
       "  method_eval [--in-model N] [--out-of-model N] [--videos N] [--no-texture]\n"
-      "      [--methods mean,regions,fit,regions-fit,robust-fit,dense-fit]\n"
+      "      [--landmarker dlib|mesh|hybrid] [--methods mean,regions,fit,regions-fit,robust-fit,dense-fit]\n"
       "      [--dense-sigma-iod S] [--dense-prior-sd S] [--dense-table PATH] [--stills DIR] [--quiet]\n"
       "  diagnostics and tuning:\n"
       "      [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
@@ -126,10 +126,15 @@ int main(int argc, char** argv) {
     const FaceModel model = FaceModel::load_default();
     const HeadDatabase db = load_or_build_database(model, default_database_path(), true);
     const auto detector = make_landmark_detector(o.landmarker);
+    // The test heads take their skin from photos, placed by dlib's points whatever
+    // landmarker is judged, so that every landmarker sees the same images.
+    const auto scene_detector =
+        o.landmarker == Landmarker::kDlib ? nullptr : make_landmark_detector(Landmarker::kDlib);
+    LandmarkDetector& scenes = scene_detector ? *scene_detector : *detector;
     std::printf("# headcast evaluation: %d in-model + %d out-of-model subjects, default method %s, landmarker %s\n\n", in_model,
                 out_of_model, shape_method_name(kDefaultShapeMethod), landmarker_name(o.landmarker));
     if (in_model > 0) {
-      const auto subjects = eval::in_model_subjects(model, *detector, in_model, in_model_seed);
+      const auto subjects = eval::in_model_subjects(model, scenes, in_model, in_model_seed);
       const eval::SetReport r = eval::evaluate_set("in-model", subjects, model, db, *detector, o);
       std::printf("%s\n", eval::markdown_table(r).c_str());
       if (landmark_stats) print_landmark_stats(r);
@@ -137,7 +142,7 @@ int main(int argc, char** argv) {
     }
     if (out_of_model > 0) {
       const eval::SurreyModel sfm = eval::SurreyModel::load_fixture();
-      const auto subjects = eval::out_of_model_subjects(sfm, *detector, out_of_model, out_of_model_seed);
+      const auto subjects = eval::out_of_model_subjects(sfm, scenes, out_of_model, out_of_model_seed);
       const eval::SetReport r = eval::evaluate_set("out-of-model", subjects, model, db, *detector, o);
       std::printf("%s\n", eval::markdown_table(r).c_str());
       if (landmark_stats) print_landmark_stats(r);

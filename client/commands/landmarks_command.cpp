@@ -1,4 +1,4 @@
-// `headcast landmarks IMAGE... [--json [--mesh468]] [--landmarker dlib|mesh] [--model PATH]`: faces, their 68 landmarks and
+// `headcast landmarks IMAGE... [--json [--mesh468]] [--landmarker dlib|mesh|hybrid] [--model PATH]`: faces, their 68 landmarks and
 // head pose in each image. Exit code 1 when an image cannot be read or shows no face (each
 // named on stderr). The text output goes on past a bad image, so one broken file in a batch
 // does not hide the results of the others; the JSON is all or nothing: complete (every
@@ -16,6 +16,7 @@
 #include "client/command_registry.h"
 #include "core/common/error.h"
 #include "core/io/image_input.h"
+#include "core/landmarks/dense_head_pose.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
 #include "core/landmarks/landmarker.h"
@@ -86,8 +87,9 @@ void run(const Options& opt) {
     try {
       const cv::Mat image = read_image_or_throw(path);
       const PoseIntrinsics k = PoseIntrinsics::for_image(image.size());
+      // The pose from the 468 points where the landmarker gives them, as the tracker's.
       for (const FaceLandmarks& lm : detector->detect(image))
-        faces.push_back({lm, estimate_head_pose(lm.points, model, k)});
+        faces.push_back({lm, estimate_face_pose(lm, model, k)});
     } catch (const Error& e) {
       std::fprintf(stderr, "headcast: error: %s\n", e.what());
       ++failed;
@@ -131,8 +133,8 @@ const CommandRegistrar registrar([](CLI::App& app) {
   cmd->add_flag("--mesh468", opt->mesh468,
                 "With --json: add \"mesh468\", the mesh landmarker's 468 points [x,y,z] "
                 "(z: relative depth in pixels, larger = further away)");
-  cmd->add_option("--landmarker", opt->landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
-      ->check(CLI::IsMember({"dlib", "mesh"}))
+  cmd->add_option("--landmarker", opt->landmarker, landmarker_help())
+      ->check(CLI::IsMember(landmarker_names()))
       ->capture_default_str();
   cmd->add_option("--model", opt->model_path,
                   "dlib 68-point shape predictor for --landmarker dlib (default: $HEADCAST_LANDMARK_MODEL or "

@@ -19,6 +19,7 @@
 #include "core/render/head_render.h"
 #include "core/io/mesh_export.h"
 #include "core/io/obj_writer.h"
+#include "core/landmarks/landmarker.h"
 #include "core/model/face_model.h"
 #include "core/fitting/landmark_fit.h"
 #include "core/shape/shape_methods.h"
@@ -159,8 +160,8 @@ CommandRegistrar registrar([](CLI::App& app) {
                   "not exist is an error unless --build-db");
   cmd->add_flag("--build-db", o->build_db, "Build the --db file if it does not exist (~5 s, 79 MB)");
   cmd->add_option("--landmark-model", o->views.landmark_model, "dlib 68-point shape predictor file");
-  cmd->add_option("--landmarker", o->views.landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
-      ->check(CLI::IsMember({"dlib", "mesh"}))
+  cmd->add_option("--landmarker", o->views.landmarker, landmarker_help())
+      ->check(CLI::IsMember(landmarker_names()))
       ->capture_default_str();
   cmd->add_option("--focal", o->views.focal_px, "Camera focal length in pixels (default: the image width)");
   cmd->add_option("--min-face", o->views.min_face_px, "Smallest usable face width in pixels")->capture_default_str();

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "capture/frame_source.h"
+#include "core/landmarks/dense_head_pose.h"
 #include "core/landmarks/landmarker.h"
 #include "core/common/error.h"
 #include "core/io/image_input.h"
@@ -31,7 +32,7 @@ InputView detect_view(LandmarkDetector& detector, const LandmarkModelPoints& poi
   if (v.landmarks.box.width < min_face_px)
     throw Error("the face in '" + path + "' is too small (" + std::to_string(static_cast<int>(v.landmarks.box.width)) +
                 " px wide; at least " + std::to_string(min_face_px) + " px are needed)");
-  v.pose = estimate_head_pose(v.landmarks.points, points, v.intrinsics);
+  v.pose = estimate_face_pose(v.landmarks, points, v.intrinsics);  // the 468 points where given
   return v;
 }
 

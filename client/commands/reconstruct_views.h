@@ -10,6 +10,7 @@
 #include "core/landmarks/face_view.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
+#include "core/landmarks/landmarker.h"
 #include "core/model/face_model.h"
 #include "core/texture/texture_types.h"
 
@@ -28,7 +29,7 @@ struct InputViews {
 
 struct ViewOptions {
   std::string frontal, left, right, video, landmark_model;
-  std::string landmarker = "dlib";  // dlib or mesh (core/landmarks/landmarker.h)
+  std::string landmarker = landmarker_name(kDefaultLandmarker);  // core/landmarks/landmarker.h
   int min_face_px = 80;
   double side_yaw_deg = 30, side_tolerance_deg = 15;  // side views outside this are dropped
   double focal_px = 0;  // --focal (0: the guess of PoseIntrinsics::for_image)

@@ -187,8 +187,8 @@ const CommandRegistrar registrar([](CLI::App& app) {
                   "(default: wait for a live camera forever)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--landmarks", opt->landmarks, "Include the 68 landmarks in --json-lines output");
-  cmd->add_option("--landmarker", opt->landmarker, "Landmarker: dlib (HOG + 68-point shape predictor) or mesh (MediaPipe BlazeFace + 468-point network, data/mediapipe/)")
-      ->check(CLI::IsMember({"dlib", "mesh"}))
+  cmd->add_option("--landmarker", opt->landmarker, landmarker_help())
+      ->check(CLI::IsMember(landmarker_names()))
       ->capture_default_str();
   cmd->add_option("--model", opt->model_path,
                   "dlib 68-point shape predictor (default: $HEADCAST_LANDMARK_MODEL or "

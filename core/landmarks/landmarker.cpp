@@ -9,6 +9,7 @@ namespace headcast {
 std::unique_ptr<LandmarkDetector> make_landmark_detector(Landmarker l,
                                                          const std::string& dlib_model_path) {
   if (l == Landmarker::kMesh) return make_mesh_landmark_detector();
+  if (l == Landmarker::kHybrid) return make_hybrid_landmark_detector(dlib_model_path);
   return make_dlib_landmark_detector(dlib_model_path);
 }
 

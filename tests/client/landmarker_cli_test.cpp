@@ -1,7 +1,8 @@
-// `--landmarker mesh|dlib` on the commands that take it, on the bundled sample photo (a
+// `--landmarker mesh|dlib|hybrid` on the commands that take it, on the bundled sample photo (a
 // render of an ICT head; data/samples/frontal.jpg).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -33,6 +34,33 @@ TEST_F(LandmarkerCli, MeshGivesTheSampleFaceWith468PointsOnRequest) {
   EXPECT_EQ(face["mesh468"][0].size(), 3u);
   ASSERT_EQ(face["landmarks"].size(), 68u);
   EXPECT_LT(std::abs(face["yaw"].get<double>()), 10) << "the sample is frontal";
+}
+
+// hybrid: the mesh's 468 points and its pose (solved from the 468, so the same as mesh's),
+// dlib's 68 points.
+TEST_F(LandmarkerCli, HybridHasTheMeshPointsAndPoseAndDlibsSixtyEight) {
+  auto face_of = [&](const std::string& landmarker) {
+    const auto r = run("landmarks --landmarker " + landmarker + " --json --mesh468 " +
+                       headcast::testing::shell_quoted(kPhoto));
+    EXPECT_EQ(r.exit_code, 0) << landmarker << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["images"][0]["faces"].size(), 1u) << landmarker;
+    return j["images"][0]["faces"][0];
+  };
+  const auto hybrid = face_of("hybrid"), mesh = face_of("mesh"), dlib = face_of("dlib");
+  ASSERT_EQ(hybrid["mesh468"].size(), 468u);
+  EXPECT_EQ(hybrid["mesh468"], mesh["mesh468"]);
+  for (const char* angle : {"yaw", "pitch", "roll"})
+    EXPECT_NEAR(hybrid[angle].get<double>(), mesh[angle].get<double>(), 0.011) << angle;
+  ASSERT_EQ(hybrid["landmarks"].size(), 68u);
+  double to_dlib = 0, to_mesh = 0;
+  for (int i = 0; i < 68; ++i)
+    for (int c = 0; c < 2; ++c) {
+      const double h = hybrid["landmarks"][i][c].get<double>();
+      to_dlib += std::abs(h - dlib["landmarks"][i][c].get<double>());
+      to_mesh += std::abs(h - mesh["landmarks"][i][c].get<double>());
+    }
+  EXPECT_LT(to_dlib, 0.5 * to_mesh) << "the 68 points are dlib's predictor's";
 }
 
 TEST_F(LandmarkerCli, Mesh468OnlyOnRequest) {

@@ -142,12 +142,13 @@ EvalLighting varied_lighting(uint64_t seed) {
   return l;
 }
 
-EvalFrame EvalSubject::render(const HeadRotation& rotation, const EvalLighting& lighting) const {
+EvalFrame EvalSubject::render(const HeadRotation& rotation, const EvalLighting& lighting,
+                              double focal_scale) const {
   EvalFrame f;
   f.rotation = rotation;
-  f.intrinsics = PoseIntrinsics::for_image(cv::Size(kWidth, kHeight));
-  f.camera =
-      Camera::looking_at_head(kWidth, kHeight, 90, kDistanceCm, mesh.face_centre_cm, rotation);
+  f.intrinsics = PoseIntrinsics::for_image(cv::Size(kWidth, kHeight), focal_scale * kWidth);
+  f.camera = Camera::looking_at_head(kWidth, kHeight, 90, focal_scale * kDistanceCm,
+                                     mesh.face_centre_cm, rotation);
   f.camera.fx = f.intrinsics.fx;
   f.camera.fy = f.intrinsics.fy;
   f.camera.cx = f.intrinsics.cx;

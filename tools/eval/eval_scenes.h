@@ -93,8 +93,10 @@ struct EvalSubject {
   EvalRenderMesh mesh;
 
   // The head rotated by `rotation` about its face centre, kDistanceCm in front of a camera
-  // with fx = image width; lit by `lighting`.
-  EvalFrame render(const HeadRotation& rotation, const EvalLighting& lighting = {}) const;
+  // with fx = image width; lit by `lighting`. focal_scale != 1: fx = focal_scale * width and
+  // the head focal_scale * kDistanceCm away (the same size in the image, a longer lens).
+  EvalFrame render(const HeadRotation& rotation, const EvalLighting& lighting = {},
+                   double focal_scale = 1) const;
 };
 
 // n ICT heads sample_database_heads(model, n, seed)[k] (seed 777 by default; the database

@@ -44,7 +44,7 @@ struct EvaluationOptions {
   // Diagnostics: the exact landmark projections instead of dlib's (views where a landmark
   // is undefined, i.e. Surrey heads, keep dlib's), to separate landmark from method error.
   bool exact_landmarks = false;
-  Landmarker landmarker = Landmarker::kDlib;  // the tracker's on the head-turn videos
+  Landmarker landmarker = kDefaultLandmarker;  // the stills' and the tracker's on the head-turn videos
   ShapeParams shape;            // the methods' parameters (defaults: the product's)
   ShapeMethodParams fit;
   std::string dense_table;      // dense-fit's 468-point table (empty: data/mediapipe/ict_correspondence.txt)
