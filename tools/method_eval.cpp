@@ -46,7 +46,7 @@ void print_usage() {
       "      [--landmarker dlib|mesh|hybrid] [--methods mean,regions,fit,regions-fit,robust-fit,dense-fit]\n"
       "      [--dense-sigma-iod S] [--dense-prior-sd S] [--dense-table PATH] [--stills DIR] [--quiet]\n"
       "  diagnostics and tuning:\n"
-      "      [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
+      "      [--frontal-only] [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
       "      [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
       "      [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats]\n"
       "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n"
@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
       else if (a == "--quiet") o.verbose = false;
       else if (a == "--exact-landmarks") o.exact_landmarks = true;
       else if (a == "--landmarker") o.landmarker = parse_landmarker(value());
+      else if (a == "--frontal-only") o.frontal_only = true;
       else if (a == "--sigma-px") o.fit.fit.sigma_px = std::stod(value());
       else if (a == "--prior-sd") o.fit.fit.prior_sd = o.fit.robust.prior_sd = std::stod(value());
       else if (a == "--robust-sigma-px") o.fit.robust.sigma_px = std::stod(value());

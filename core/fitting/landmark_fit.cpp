@@ -1,7 +1,9 @@
 #include "core/fitting/landmark_fit.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "core/common/error.h"
 #include "core/landmarks/dense_head_pose.h"
@@ -10,6 +12,36 @@
 namespace headcast {
 namespace {
 constexpr int kNarrowFaceLast = 6705;  // ICT narrow face area: vertices 0..6705
+
+// The expressions the fit solves per view: the large ones a person in a booth shows (a
+// smile, an open mouth, a blink, a pout). With all 53 free (gaze and cheekPuff excepted)
+// the leak test's smile left 0.18 mm in the identity, but on the evaluation's tuning heads
+// the shape got worse (robust-fit -3.3 % -> +1.3 % against the mean head, in-model): the
+// small expressions (eyeWide, eyeSquint, mouthStretch, ...) explain identity as well as
+// expression, and took it. With these seven (and the gate of ShapeMethodParams): 0.27 mm,
+// and -4.0 % / -11.6 % (hybrid; -3.3 / -11.1 % without expressions; docs/EVALUATION.md).
+bool fitted_expression(const std::string& name) {
+  for (const char* n : {"jawOpen", "mouthSmile_L", "mouthSmile_R", "eyeBlink_L", "eyeBlink_R",
+                        "mouthPucker", "mouthFunnel"})
+    if (name == n) return true;
+  return false;
+}
+
+// Projected coordinate descent for min_x 0.5 x'Ax - b'x with lo <= x <= hi (A symmetric
+// positive definite): exact for a convex box QP once converged; `sweeps` passes.
+void box_qp(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& lo,
+            const Eigen::VectorXd& hi, Eigen::VectorXd& x, int sweeps) {
+  Eigen::VectorXd g = A * x - b;  // gradient
+  for (int s = 0; s < sweeps; ++s)
+    for (int j = 0; j < x.size(); ++j) {
+      if (A(j, j) <= 0) continue;
+      const double next = std::clamp(x[j] - g[j] / A(j, j), lo[j], hi[j]);
+      const double d = next - x[j];
+      if (d == 0) continue;
+      x[j] = next;
+      g += d * A.col(j);
+    }
+}
 
 std::vector<Eigen::Vector3d> points_of(const Eigen::VectorXd& xyz) {
   std::vector<Eigen::Vector3d> out(xyz.size() / 3);
@@ -51,6 +83,15 @@ LandmarkFitter::LandmarkFitter(const FaceModel& model, int modes)
   }
   for (int i = 0; i < 68; ++i)
     for (int a = 0; a < 3; ++a) landmark_neutral_(3 * i + a) = model.neutral()[3 * lm[i] + a];
+  for (int j = 0; j < model.num_expressions(); ++j)
+    if (fitted_expression(model.expression_names()[j])) fitted_expressions_.push_back(j);
+  const int E = static_cast<int>(fitted_expressions_.size());
+  landmark_expression_.resize(68 * 3, E);
+  for (int e = 0; e < E; ++e) {
+    const std::vector<float> d = model.expression_shape(fitted_expressions_[e]);
+    for (int i = 0; i < 68; ++i)
+      for (int a = 0; a < 3; ++a) landmark_expression_(3 * i + a, e) = d[3 * lm[i] + a];
+  }
   Eigen::MatrixXd normal = (face_basis_.transpose() * face_basis_).cast<double>();
   normal.diagonal().array() += 1e-3 * normal.diagonal().mean();
   face_normal_.compute(normal);
@@ -80,6 +121,16 @@ void LandmarkFitter::use_dense_points(const MeshIctCorrespondence& table) {
       for (int a = 0; a < 3; ++a)
         dense_neutral_(3 * i + a) +=
             entries[i].weights[j] * model_.neutral()[3 * entries[i].vertices[j] + a];
+  const int E = static_cast<int>(fitted_expressions_.size());
+  dense_expression_ = Eigen::MatrixXd::Zero(468 * 3, E);
+  for (int e = 0; e < E; ++e) {
+    const std::vector<float> d = model_.expression_shape(fitted_expressions_[e]);
+    for (int i = 0; i < 468; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int a = 0; a < 3; ++a)
+          dense_expression_(3 * i + a, e) +=
+              entries[i].weights[j] * d[3 * entries[i].vertices[j] + a];
+  }
 }
 
 std::vector<float> LandmarkFitter::shape(const Eigen::VectorXd& c) const {
@@ -107,12 +158,37 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
                                       const Eigen::VectorXd& c0_in) const {
   if (views.empty()) throw Error("landmark fit: no views");
   const int K = modes_;
+  const int E = static_cast<int>(landmark_expression_.cols());
+  const bool expressions = p.expression_prior_sd > 0;
   const Eigen::VectorXd c0 = c0_in.size() == K ? c0_in : Eigen::VectorXd::Zero(K);
   LandmarkFitResult res;
   res.coeffs = c0;
   res.poses.resize(views.size());
+  std::vector<Eigen::VectorXd> w(views.size(), Eigen::VectorXd::Zero(E));
+  const Eigen::VectorXd w_hi = Eigen::VectorXd::Ones(E);  // each weight in [0, 1]
   const double w_prior = 1.0 / (p.prior_sd * p.prior_sd);
-  for (int it = 0; it < p.iterations; ++it) {
+  const double w_expression =
+      expressions ? 1.0 / (p.expression_prior_sd * p.expression_prior_sd) : 0;
+  // Phases: 0 the identity alone (every weight at 0), 1 each view's weights for that
+  // identity, 2 both. The identity takes what all views agree on first; the weights then
+  // explain what one view shows and the others do not.
+  std::vector<int> phase_of(p.iterations, 0);
+  if (expressions) {
+    for (int i = 0; i < 3; ++i) phase_of.push_back(1);
+    for (int i = 0; i < p.iterations; ++i) phase_of.push_back(2);
+  }
+  // Views whose weights stay at 0: all in phase 0; in phase 2 those whose largest weight
+  // in phase 1 stayed below expression_gate.
+  std::vector<bool> neutral(views.size(), true);
+  for (size_t it = 0; it < phase_of.size(); ++it) {
+    const int phase = phase_of[it];
+    if (phase == 1 && phase_of[it - 1] == 0) neutral.assign(views.size(), false);
+    if (phase == 2 && phase_of[it - 1] == 1)
+      for (size_t v = 0; v < views.size(); ++v)
+        if (w[v].maxCoeff() < p.expression_gate) {
+          neutral[v] = true;
+          w[v].setZero();
+        }
     Eigen::MatrixXd A = Eigen::MatrixXd::Identity(K, K) * w_prior;
     Eigen::VectorXd b = -w_prior * (res.coeffs - c0);
     double sq = 0;
@@ -122,11 +198,15 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       const Landmarks2d& points = view.landmarks.points;
       const bool dense =
           p.dense_sigma_iod > 0 && has_dense_points() && view.landmarks.mesh468.size() == 468;
-      const std::vector<Eigen::Vector3d> obj68 =
-          points_of(landmark_neutral_ + landmark_basis_ * res.coeffs);
-      const std::vector<Eigen::Vector3d> obj468 =
-          dense ? points_of(dense_neutral_ + dense_basis_ * res.coeffs)
-                : std::vector<Eigen::Vector3d>{};
+      Eigen::VectorXd x68 = landmark_neutral_ + landmark_basis_ * res.coeffs;
+      if (expressions) x68 += landmark_expression_ * w[v];
+      const std::vector<Eigen::Vector3d> obj68 = points_of(x68);
+      std::vector<Eigen::Vector3d> obj468;
+      if (dense) {
+        Eigen::VectorXd x468 = dense_neutral_ + dense_basis_ * res.coeffs;
+        if (expressions) x468 += dense_expression_ * w[v];
+        obj468 = points_of(x468);
+      }
       // The pose from the 468 points where there are any (better than the 68's on every
       // axis, docs/EVALUATION.md), else from the 68.
       const HeadPose* guess = it > 0 ? &res.poses[v] : nullptr;
@@ -140,12 +220,22 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       const Eigen::Matrix3d& R = res.poses[v].camera_from_model;
       const Eigen::Vector3d& t = res.poses[v].translation_cm;
       const PoseIntrinsics& k = view.intrinsics;
+      // This view's normal equations in (dc, dw): A_cc is summed into A; the rest is the
+      // view's own.
+      Eigen::MatrixXd A_cw, A_ww;
+      Eigen::VectorXd b_w;
+      if (expressions) {
+        A_cw = Eigen::MatrixXd::Zero(K, E);
+        A_ww = Eigen::MatrixXd::Identity(E, E) * w_expression;
+        b_w = -w_expression * w[v];
+      }
       // In a turned view the jaw contour (and the face oval) follows the silhouette, not
       // fixed vertices: those points count only in views within 15 degrees of frontal.
       const bool use_outline = std::abs(res.poses[v].yaw_deg) < 15;
       const double iod = cv::norm(points[36] - points[45]);
       auto add = [&](const Eigen::Vector3d& X, const cv::Point2f& observed,
-                     const Eigen::MatrixXd& basis, int i, double sd) {
+                     const Eigen::MatrixXd& basis, const Eigen::MatrixXd& expression_basis, int i,
+                     double sd) {
         const Eigen::Vector3d P = R * X + t;
         const double iz = 1.0 / P.z();
         const Eigen::Vector2d proj(k.fx * P.x() * iz + k.cx, k.fy * P.y() * iz + k.cy);
@@ -154,28 +244,51 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
         if (p.huber_k > 0 && r.norm() > p.huber_k * sd) w_data *= p.huber_k * sd / r.norm();
         Eigen::Matrix<double, 2, 3> dproj;
         dproj << k.fx * iz, 0, -k.fx * P.x() * iz * iz, 0, k.fy * iz, -k.fy * P.y() * iz * iz;
-        const Eigen::MatrixXd J = dproj * R * basis.middleRows(3 * i, 3);  // 2 x K
+        const Eigen::Matrix<double, 2, 3> dR = dproj * R;
+        const Eigen::MatrixXd J = dR * basis.middleRows(3 * i, 3);  // 2 x K
         A.noalias() += w_data * J.transpose() * J;
         b.noalias() += w_data * J.transpose() * r;
+        if (expressions) {
+          const Eigen::MatrixXd Jw = dR * expression_basis.middleRows(3 * i, 3);  // 2 x E
+          A_cw.noalias() += w_data * J.transpose() * Jw;
+          A_ww.noalias() += w_data * Jw.transpose() * Jw;
+          b_w.noalias() += w_data * Jw.transpose() * r;
+        }
         sq += r.squaredNorm();
         ++n;
       };
       if (!dense) {
         const double sigma = p.sigma_iod > 0 ? p.sigma_iod * iod : p.sigma_px;
         for (int i = use_outline ? 0 : 17; i < 68; ++i)
-          add(obj68[i], points[i], landmark_basis_, i, sigma * p.point_scale[i]);
+          add(obj68[i], points[i], landmark_basis_, landmark_expression_, i,
+              sigma * p.point_scale[i]);
       }
       if (dense) {
         for (int i = 0; i < 468; ++i) {
           if (!use_outline && is_face_oval_point(i)) continue;
           const cv::Point3f& m = view.landmarks.mesh468[i];
-          add(obj468[i], cv::Point2f(m.x, m.y), dense_basis_, i, p.dense_sigma_iod * iod);
+          add(obj468[i], cv::Point2f(m.x, m.y), dense_basis_, dense_expression_, i,
+              p.dense_sigma_iod * iod);
         }
+      }
+      if (expressions) {
+        // The view's weights for the current identity, then the identity's right-hand side
+        // with that change of the weights taken out.
+        Eigen::VectorXd dw = Eigen::VectorXd::Zero(E);
+        if (!neutral[v]) box_qp(A_ww, b_w, -w[v], w_hi - w[v], dw, 30);
+        w[v] += dw;
+        b.noalias() -= A_cw * dw;
       }
     }
     res.rms_px = std::sqrt(sq / std::max(n, 1));
-    res.coeffs += A.ldlt().solve(b);
+    if (phase != 1) res.coeffs += A.ldlt().solve(b);
   }
+  if (expressions)
+    for (const Eigen::VectorXd& wv : w) {
+      std::vector<float> f(model_.num_expressions(), 0.f);
+      for (int e = 0; e < E; ++e) f[fitted_expressions_[e]] = static_cast<float>(wv[e]);
+      res.expressions.push_back(std::move(f));
+    }
   return res;
 }
 

@@ -8,6 +8,14 @@
 // where L_i(c) = neutral_i + sum_k c_k identity_k,i is landmark vertex i. Gauss-Newton on
 // c, alternating with a PnP re-estimate of each view's pose. Several views (frontal and
 // about ±30 degrees yaw) constrain depth that one frontal view cannot.
+//
+// With expression_prior_sd > 0 each view v also has its own ICT expression weights w_v
+// (in [0, 1]): L_vi = neutral_i + identity(c)_i + expression(w_v)_i, with a Gaussian
+// prior |w_v|^2 / expression_prior_sd^2, so that a smile or an open mouth in one view is
+// explained as an expression of that view, not as the head's shape. After the identity
+// alone, each iteration solves the weights of every view for the current identity (a
+// box-constrained quadratic, by projected coordinate descent), then the identity for
+// those weights. The result's shape is the identity alone: neutral.
 #include <Eigen/Core>
 #include <array>
 #include <vector>
@@ -41,6 +49,15 @@ struct LandmarkFitParams {
   // distance. The face-oval points count only within 15 degrees of frontal, as the jaw.
   // Views without them keep the 68 points and the settings above.
   double dense_sigma_iod = 0;
+  // > 0: solve each view's expression weights with the identity (see the top), with this
+  // prior standard deviation per weight. Seven are solved (jawOpen, mouthSmile_L/R,
+  // eyeBlink_L/R, mouthPucker, mouthFunnel: landmark_fit.cpp says why); the others stay 0.
+  // Costs p.iterations + 3 more iterations.
+  double expression_prior_sd = 0;
+  // A view whose weights, solved for the identity of the plain fit, all stay below this
+  // keeps no expression in the joint fit: small expressions are explained as well by the
+  // identity, and only a clear one (a smile, an open mouth) is worth the freedom.
+  double expression_gate = 0;
 
   static std::array<double, 68> uniform_point_scale() {
     std::array<double, 68> s;
@@ -59,6 +76,9 @@ struct LandmarkFitResult {
   Eigen::VectorXd coeffs;       // c, standard deviations
   std::vector<HeadPose> poses;  // one per view
   double rms_px = 0;            // landmark residual over all views
+  // With expression_prior_sd > 0: each view's expression weights (53, FaceModel's order);
+  // else empty.
+  std::vector<std::vector<float>> expressions;
 };
 
 class LandmarkFitter {
@@ -86,11 +106,14 @@ class LandmarkFitter {
  private:
   const FaceModel& model_;
   int modes_;
-  Eigen::MatrixXd landmark_basis_;            // (68*3) x modes
-  Eigen::VectorXd landmark_neutral_;          // 68*3
-  Eigen::MatrixXd dense_basis_;               // (468*3) x modes: the table's points; empty: not set
-  Eigen::VectorXd dense_neutral_;             // 468*3
-  Eigen::MatrixXf face_basis_;                // (face vertices*3) x modes, for project_shape
+  Eigen::MatrixXd landmark_basis_;       // (68*3) x modes
+  Eigen::VectorXd landmark_neutral_;     // 68*3
+  Eigen::MatrixXd dense_basis_;          // (468*3) x modes: the table's points; empty: not set
+  Eigen::VectorXd dense_neutral_;        // 468*3
+  Eigen::MatrixXd landmark_expression_;  // (68*3) x fitted: expression deltas at the landmarks
+  Eigen::MatrixXd dense_expression_;     // (468*3) x fitted, at the table's points; empty: not set
+  std::vector<int> fitted_expressions_;  // the model's indices of the fitted expressions
+  Eigen::MatrixXf face_basis_;           // (face vertices*3) x modes, for project_shape
   Eigen::LDLT<Eigen::MatrixXd> face_normal_;  // (B^T B + ridge) of face_basis_
   std::vector<int> face_vertices_;
 };

@@ -19,10 +19,17 @@ LandmarkFitParams ShapeMethodParams::uniform_fit_params() {
 // 0.2 tried; 0.10 best over both sets): dlib's errors are correlated along each contour,
 // so they constrain the shape less than independent noise of the same size would. Huber
 // weights (huber_k 1 and 1.5) changed nothing measurable, so they are off.
+// Each view's expression is solved with the identity where the view shows one clearly
+// (LandmarkFitParams::expression_prior_sd, expression_gate; tests/core/shape/
+// expression_leak_test.cpp): prior sd 1 and gate 0.3 chosen on the tuning subjects (sd 1
+// and 4, gate 0, 0.3 and 0.5 tried; hybrid robust-fit -3.3 / -11.1 % against the mean head
+// without, -4.0 / -11.6 % with) and the leak test (0.27 mm; 1.33 mm without).
 LandmarkFitParams ShapeMethodParams::robust_fit_params() {
   LandmarkFitParams p;
   p.point_scale = dlib_point_scale();
   p.sigma_iod = 0.10;
+  p.expression_prior_sd = 1.0;
+  p.expression_gate = 0.3;
   return p;
 }
 

@@ -254,6 +254,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
       continue;
     }
     ++report.used;
+    if (o.frontal_only) detected.resize(1);
     std::vector<FaceView> views;
     std::vector<const EvalFrame*> view_truth;
     for (const DetectedView& d : detected)

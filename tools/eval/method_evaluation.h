@@ -44,6 +44,9 @@ struct EvaluationOptions {
   // Diagnostics: the exact landmark projections instead of dlib's (views where a landmark
   // is undefined, i.e. Surrey heads, keep dlib's), to separate landmark from method error.
   bool exact_landmarks = false;
+  // Only the frontal still for the shape (and the texture): the baseline "three views must
+  // beat" (issue 10).
+  bool frontal_only = false;
   Landmarker landmarker = kDefaultLandmarker;  // the stills' and the tracker's on the head-turn videos
   ShapeParams shape;            // the methods' parameters (defaults: the product's)
   ShapeMethodParams fit;
