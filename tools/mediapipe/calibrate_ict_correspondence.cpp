@@ -42,6 +42,7 @@
 #include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/model/face_model.h"
 #include "tools/eval/closest_point.h"
+#include "tools/mediapipe/triangle_math.h"
 #include "tools/eval/eval_scenes.h"
 
 using namespace headcast;
@@ -84,19 +85,8 @@ SurfaceHit trace(const Eigen::Vector2d& q, const std::vector<ProjectedTriangle>&
   return best;
 }
 
-Eigen::Vector3d vertex(const std::vector<float>& x, int i) {
-  return {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
-}
-
-Eigen::Vector3d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = p - a;
-  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1);
-  const double d20 = v2.dot(v0), d21 = v2.dot(v1);
-  const double den = d00 * d11 - d01 * d01;
-  const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-  return {1 - v - w, v, w};
-}
+using mediapipe_tools::barycentric;
+using mediapipe_tools::vertex;
 
 double median(std::vector<double> x) {
   std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());

@@ -33,6 +33,7 @@
 #include "core/landmarks/mesh_ibug68.h"
 #include "core/model/face_model.h"
 #include "tools/eval/closest_point.h"
+#include "tools/mediapipe/triangle_math.h"
 
 using namespace headcast;
 
@@ -53,20 +54,8 @@ std::vector<Eigen::Vector3d> read_obj_vertices(const std::string& path) {
   return v;
 }
 
-Eigen::Vector3d vertex(const std::vector<float>& x, int i) {
-  return {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
-}
-
-// Barycentric weights of p (on the triangle's plane) in triangle abc.
-Eigen::Vector3d barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                            const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d v0 = b - a, v1 = c - a, v2 = p - a;
-  const double d00 = v0.dot(v0), d01 = v0.dot(v1), d11 = v1.dot(v1);
-  const double d20 = v2.dot(v0), d21 = v2.dot(v1);
-  const double den = d00 * d11 - d01 * d01;
-  const double v = (d11 * d20 - d01 * d21) / den, w = (d00 * d21 - d01 * d20) / den;
-  return {1 - v - w, v, w};
-}
+using mediapipe_tools::barycentric;
+using mediapipe_tools::vertex;
 
 }  // namespace
 

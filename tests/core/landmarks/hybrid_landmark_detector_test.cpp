@@ -6,58 +6,24 @@
 
 #include <algorithm>
 #include <array>
-#include <fstream>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "core/common/error.h"
 #include "core/landmarks/landmarker.h"
+#include "tests/core/landmarks/head_turn_truth.h"
 
 namespace headcast {
 namespace {
 
 const std::string kData = HEADCAST_TEST_DATA_DIR;
 
-struct Frame {
-  cv::Mat image;
-  std::array<cv::Point2f, 68> truth;
-  double yaw = 0;
-};
-
-std::vector<Frame> head_turn_frames(int step) {
-  std::vector<Frame> out;
-  std::ifstream f(kData + "/samples/head_turn.json");
-  if (!f) return out;
-  const nlohmann::json meta = nlohmann::json::parse(f);
-  cv::VideoCapture video(kData + "/samples/head_turn.avi");
-  cv::Mat img;
-  for (int i = 0; video.read(img); ++i) {
-    if (i % step) continue;
-    Frame fr;
-    fr.image = img.clone();
-    fr.yaw = meta["frames"][i]["yaw"];
-    for (int k = 0; k < 68; ++k)
-      fr.truth[k] = {meta["frames"][i]["landmarks"][k][0], meta["frames"][i]["landmarks"][k][1]};
-    out.push_back(fr);
-  }
-  return out;
-}
-
-// Mean point error over points from+1..68 / the outer-eye-corner distance (iBUG 37, 46).
-double nme(const Landmarks2d& p, const std::array<cv::Point2f, 68>& truth, int from = 0) {
-  double sum = 0;
-  for (int i = from; i < 68; ++i) sum += cv::norm(p[i] - truth[i]);
-  return sum / (68 - from) / cv::norm(truth[36] - truth[45]);
-}
-
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using testing::head_turn_frames;
+using testing::median;
+using testing::nme;
+using Frame = testing::HeadTurnFrame;
 
 double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
   const double inter = (a & b).area();
@@ -127,7 +93,9 @@ TEST(HybridLandmarker, FindsTheSmallFacesOfAGroupPhotoThatOnlyHogFinds) {
   ASSERT_EQ(faces.size(), 6u);
   for (size_t i = 0; i < faces.size(); ++i) {
     EXPECT_EQ(faces[i].mesh468.size(), 468u) << i;
-    if (i) EXPECT_GE(faces[i - 1].box.area(), faces[i].box.area()) << "largest first";
+    if (i) {
+      EXPECT_GE(faces[i - 1].box.area(), faces[i].box.area()) << "largest first";
+    }
     // Each is one of dlib's faces.
     double best = 0;
     for (const FaceLandmarks& d : dlib) best = std::max(best, iou(faces[i].box, d.box));

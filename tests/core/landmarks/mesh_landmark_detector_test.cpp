@@ -18,6 +18,7 @@
 
 #include "core/common/error.h"
 #include "core/landmarks/landmarker.h"
+#include "tests/core/landmarks/head_turn_truth.h"
 #include "core/landmarks/mesh_ibug68.h"
 
 namespace headcast {
@@ -25,44 +26,10 @@ namespace {
 
 const std::string kData = HEADCAST_TEST_DATA_DIR;
 
-struct Frame {
-  cv::Mat image;
-  std::array<cv::Point2f, 68> truth;
-  double yaw = 0;
-};
-
-// Every `step`-th frame of the bundled video with its exact landmarks.
-std::vector<Frame> head_turn_frames(int step) {
-  std::vector<Frame> out;
-  std::ifstream f(kData + "/samples/head_turn.json");
-  if (!f) return out;
-  const nlohmann::json meta = nlohmann::json::parse(f);
-  cv::VideoCapture video(kData + "/samples/head_turn.avi");
-  cv::Mat img;
-  for (int i = 0; video.read(img); ++i) {
-    if (i % step) continue;
-    Frame fr;
-    fr.image = img.clone();
-    fr.yaw = meta["frames"][i]["yaw"];
-    for (int k = 0; k < 68; ++k)
-      fr.truth[k] = {meta["frames"][i]["landmarks"][k][0], meta["frames"][i]["landmarks"][k][1]};
-    out.push_back(fr);
-  }
-  return out;
-}
-
-// Mean point error over the 68 points / the outer-eye-corner distance (iBUG 37, 46).
-double nme(const std::array<cv::Point2f, 68>& p, const std::array<cv::Point2f, 68>& truth,
-           int from = 0) {
-  double sum = 0;
-  for (int i = from; i < 68; ++i) sum += cv::norm(p[i] - truth[i]);
-  return sum / (68 - from) / cv::norm(truth[36] - truth[45]);
-}
-
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using testing::head_turn_frames;
+using testing::median;
+using testing::nme;
+using Frame = testing::HeadTurnFrame;
 
 LandmarkDetector& mesh() {
   static const std::unique_ptr<LandmarkDetector> d = make_landmark_detector(Landmarker::kMesh);

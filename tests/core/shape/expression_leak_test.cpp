@@ -15,6 +15,7 @@
 #include "core/model/face_model.h"
 #include "core/render/head_render.h"
 #include "core/shape/shape_methods.h"
+#include "tests/core/shape/exact_views.h"
 
 namespace headcast {
 namespace {
@@ -34,28 +35,9 @@ std::vector<float> with_expression(std::vector<float> x,
   return x;
 }
 
-// Frontal and +-30 degree views of `shape` with its exact 68 points (and the 468 table
-// points, for dense-fit).
 std::vector<FaceView> views_of(const std::vector<float>& shape,
                                const MeshIctCorrespondence& table) {
-  std::vector<FaceView> views;
-  const std::vector<Eigen::Vector3d> dense = table.points(shape);
-  for (double yaw : {0.0, -30.0, 30.0}) {
-    HeadRenderSetup s;
-    s.width = 640;
-    s.height = 480;
-    s.horizontal_fov_deg = 50;
-    s.distance_cm = 55;
-    s.rotation.yaw_deg = yaw;
-    const HeadRender r = render_head(model(), shape, s, visible_surface_mask(model()));
-    views.push_back(FaceView::of_points(r.image, r.landmarks,
-                                        {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
-    for (const Eigen::Vector3d& p : dense) {
-      const Eigen::Vector2d q = r.camera.project(p);
-      views.back().landmarks.mesh468.emplace_back(float(q.x()), float(q.y()), 0.f);
-    }
-  }
-  return views;
+  return testing::exact_views(model(), shape, visible_surface_mask(model()), &table);
 }
 
 // Mean distance between two shapes over the face (ICT narrow face area), mm, after a

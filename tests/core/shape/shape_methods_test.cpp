@@ -13,6 +13,7 @@
 #include "core/model/face_model.h"
 #include "core/render/head_render.h"
 #include "core/shape/shape_methods.h"
+#include "tests/core/shape/exact_views.h"
 #include "tools/eval/closest_point.h"
 #include "tools/eval/shape_error.h"
 
@@ -64,18 +65,7 @@ TEST(ShapeMethods, SideViewsMakeTheFitsBetterThanTheirSingleViewInputs) {
   double err[5] = {0, 0, 0, 0, 0}, err_regions_frontal_fit = 0;
   const auto heads = sample_database_heads(model, 4, 31337);  // not database heads
   for (const auto& head : heads) {
-    std::vector<FaceView> views;
-    for (double yaw : {0.0, -30.0, 30.0}) {
-      HeadRenderSetup s;
-      s.width = 640;
-      s.height = 480;
-      s.horizontal_fov_deg = 50;
-      s.distance_cm = 55;
-      s.rotation.yaw_deg = yaw;
-      const HeadRender r = render_head(model, head.vertices, s, mask);
-      views.push_back(FaceView::of_points(r.image, r.landmarks,
-                                          {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
-    }
+    const std::vector<FaceView> views = testing::exact_views(model, head.vertices, mask);
     for (ShapeMethod m : {ShapeMethod::kMean, ShapeMethod::kRegions, ShapeMethod::kFit,
                           ShapeMethod::kRegionsFit, ShapeMethod::kRobustFit}) {
       const MethodShape out = methods.reconstruct(m, views);
@@ -165,23 +155,7 @@ TEST(ShapeMethods, DenseFitOnExactMeshPointsBeatsTheSixtyEight) {
   double robust = 0, dense = 0, sparse_only = 0;
   const auto heads = sample_database_heads(model, 4, 31337);
   for (const auto& head : heads) {
-    std::vector<FaceView> views;
-    const std::vector<Eigen::Vector3d> on_head = table.points(head.vertices);
-    for (double yaw : {0.0, -30.0, 30.0}) {
-      HeadRenderSetup s;
-      s.width = 640;
-      s.height = 480;
-      s.horizontal_fov_deg = 50;
-      s.distance_cm = 55;
-      s.rotation.yaw_deg = yaw;
-      const HeadRender r = render_head(model, head.vertices, s, mask);
-      views.push_back(FaceView::of_points(r.image, r.landmarks,
-                                          {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
-      for (const Eigen::Vector3d& p : on_head) {
-        const Eigen::Vector2d q = r.camera.project(p);
-        views.back().landmarks.mesh468.emplace_back(float(q.x()), float(q.y()), 0.f);
-      }
-    }
+    std::vector<FaceView> views = testing::exact_views(model, head.vertices, mask, &table);
     const MethodShape d = methods.reconstruct(ShapeMethod::kDenseFit, views);
     ASSERT_TRUE(d.fit.has_value());
     EXPECT_EQ(d.fit->poses.size(), 3u);
