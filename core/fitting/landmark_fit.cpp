@@ -224,7 +224,12 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       // view's own.
       Eigen::MatrixXd A_cw, A_ww;
       Eigen::VectorXd b_w;
-      if (expressions) {
+      // Only what this phase solves is accumulated: the identity's normal equations (all
+      // but phase 1), this view's weights' (phases 1 and 2, unless the view is neutral) and
+      // their coupling (both at once).
+      const bool identity_step = phase != 1;
+      const bool weight_step = expressions && !neutral[v];
+      if (weight_step) {
         A_cw = Eigen::MatrixXd::Zero(K, E);
         A_ww = Eigen::MatrixXd::Identity(E, E) * w_expression;
         b_w = -w_expression * w[v];
@@ -245,12 +250,15 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
         Eigen::Matrix<double, 2, 3> dproj;
         dproj << k.fx * iz, 0, -k.fx * P.x() * iz * iz, 0, k.fy * iz, -k.fy * P.y() * iz * iz;
         const Eigen::Matrix<double, 2, 3> dR = dproj * R;
-        const Eigen::MatrixXd J = dR * basis.middleRows(3 * i, 3);  // 2 x K
-        A.noalias() += w_data * J.transpose() * J;
-        b.noalias() += w_data * J.transpose() * r;
-        if (expressions) {
+        Eigen::MatrixXd J;
+        if (identity_step) {
+          J = dR * basis.middleRows(3 * i, 3);  // 2 x K
+          A.noalias() += w_data * J.transpose() * J;
+          b.noalias() += w_data * J.transpose() * r;
+        }
+        if (weight_step) {
           const Eigen::MatrixXd Jw = dR * expression_basis.middleRows(3 * i, 3);  // 2 x E
-          A_cw.noalias() += w_data * J.transpose() * Jw;
+          if (identity_step) A_cw.noalias() += w_data * J.transpose() * Jw;
           A_ww.noalias() += w_data * Jw.transpose() * Jw;
           b_w.noalias() += w_data * Jw.transpose() * r;
         }
@@ -271,13 +279,13 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
               p.dense_sigma_iod * iod);
         }
       }
-      if (expressions) {
+      if (weight_step) {
         // The view's weights for the current identity, then the identity's right-hand side
         // with that change of the weights taken out.
         Eigen::VectorXd dw = Eigen::VectorXd::Zero(E);
-        if (!neutral[v]) box_qp(A_ww, b_w, -w[v], w_hi - w[v], dw, 30);
+        box_qp(A_ww, b_w, -w[v], w_hi - w[v], dw, 30);
         w[v] += dw;
-        b.noalias() -= A_cw * dw;
+        if (identity_step) b.noalias() -= A_cw * dw;
       }
     }
     res.rms_px = std::sqrt(sq / std::max(n, 1));

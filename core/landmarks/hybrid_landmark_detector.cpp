@@ -5,46 +5,23 @@
 // fits' noise model was measured on dlib's points and they carry more identity than the
 // mesh's own 68 (docs/EVALUATION.md).
 //
-// The box: dlib's HOG boxes are square, 1.09 times the 68 points' height, centred 6 % of the
-// width above the points' mean (core/tracking/face_box.h, measured on dlib's example
-// photos); here from the mesh's 68 points, each frame afresh, so it cannot drift.
+// The box: detector_box_from_extent (core/landmarks/detector_box.h) of the mesh's 68 points,
+// each frame afresh, so it cannot drift.
 #include <algorithm>
 #include <memory>
 
 #include "core/common/error.h"
+#include "core/landmarks/detector_box.h"
 #include "core/landmarks/landmarker.h"
 
 namespace headcast {
 namespace {
 
-constexpr float kBoxOverHeight = 1.09f;
-constexpr float kCentreAboveMean = 0.06f;  // of the box's width
-constexpr float kCentreLeftOfMean = 0.01f;
 // A HOG box overlapping a mesh face's box by more than this (intersection over union) is
 // the same face. The network's face presence below which its points in a HOG box are not
 // taken (the mesh landmarker's own threshold).
 constexpr double kSameFace = 0.3;
 constexpr double kMinPresence = 0.5;
-
-double overlap(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const double inter = (a & b).area();
-  const double uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0;
-}
-
-cv::Rect2f dlib_like_box(const Landmarks2d& p) {
-  float top = p[0].y, bottom = p[0].y;
-  cv::Point2f mean(0, 0);
-  for (const cv::Point2f& q : p) {
-    top = std::min(top, q.y);
-    bottom = std::max(bottom, q.y);
-    mean += q;
-  }
-  mean *= 1.0f / static_cast<float>(p.size());
-  const float side = kBoxOverHeight * (bottom - top);
-  const cv::Point2f centre(mean.x - kCentreLeftOfMean * side, mean.y - kCentreAboveMean * side);
-  return {centre.x - side / 2, centre.y - side / 2, side, side};
-}
 
 class HybridLandmarkDetector final : public LandmarkDetector {
  public:
@@ -63,7 +40,7 @@ class HybridLandmarkDetector final : public LandmarkDetector {
     for (FaceLandmarks& d : points_->detect(image)) {
       const bool seen =
           std::any_of(faces.begin(), faces.begin() + from_mesh,
-                      [&](const FaceLandmarks& f) { return overlap(f.box, d.box) > kSameFace; });
+                      [&](const FaceLandmarks& f) { return iou(f.box, d.box) > kSameFace; });
       if (seen) continue;
       FaceLandmarks m = mesh_->fit(image, d.box);
       if (m.confidence >= kMinPresence) {
@@ -98,7 +75,7 @@ class HybridLandmarkDetector final : public LandmarkDetector {
   // The mesh's own 68 points give way to dlib's; the rest (468 points, presence, the
   // detector's score) stay the mesh's. The box becomes the one dlib was given.
   void with_dlib_points(const cv::Mat& image, FaceLandmarks& f) {
-    const cv::Rect2f box = dlib_like_box(f.points);
+    const cv::Rect2f box = detector_box_from_extent(f.points);
     if (!(box.width >= 1 && box.height >= 1)) return;  // keep the mesh's points
     f.points = points_->fit(image, box).points;
     f.box = box;

@@ -5,18 +5,6 @@
 
 namespace headcast {
 
-cv::Point2f landmark_mean(const std::array<cv::Point2f, 68>& points) {
-  cv::Point2f m(0, 0);
-  for (const cv::Point2f& p : points) m += p;
-  return m * (1.f / 68);
-}
-
-double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const double inter = (a & b).area();
-  const double uni = double(a.area()) + b.area() - inter;
-  return uni > 0 ? inter / uni : 0;
-}
-
 FaceBoxModel::FaceBoxModel(const LandmarkModelPoints& model, const FaceBoxParams& params)
     : centroid_(Eigen::Vector3d::Zero()), defaults_(params), current_(params) {
   for (const Eigen::Vector3d& p : model.points) centroid_ += p;
@@ -30,15 +18,10 @@ double FaceBoxModel::pixels_per_cm(const HeadPose& pose, double fx) const {
 
 cv::Rect2f FaceBoxModel::box(const std::array<cv::Point2f, 68>& points, const HeadPose* pose,
                              double fx) const {
+  const double w = pose != nullptr ? current_.scale_cm * pixels_per_cm(*pose, fx) : 0;
+  // No usable pose: the points' extent, which is right for a frontal face.
+  if (!(w > 0)) return detector_box_from_extent(points, current_.offset_x, current_.offset_y);
   const cv::Point2f m = landmark_mean(points);
-  double w = pose != nullptr ? current_.scale_cm * pixels_per_cm(*pose, fx) : 0;
-  if (!(w > 0)) {
-    // No usable pose: fall back on the points' extent (the detector box is ~1.09x their
-    // height on the example photos), which is right for a frontal face.
-    float y0 = points[0].y, y1 = y0;
-    for (const cv::Point2f& p : points) y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
-    w = 1.09 * (y1 - y0);
-  }
   const double cx = m.x + current_.offset_x * w, cy = m.y + current_.offset_y * w;
   return cv::Rect2f(float(cx - w / 2), float(cy - w / 2), float(w), float(w));
 }

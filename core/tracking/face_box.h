@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "core/landmarks/detector_box.h"  // landmark_mean, iou
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/landmark_detector.h"
 
@@ -54,8 +55,5 @@ class FaceBoxModel {
   Eigen::Vector3d centroid_;  // of the model's 68 landmark points
   FaceBoxParams defaults_, current_;
 };
-
-cv::Point2f landmark_mean(const std::array<cv::Point2f, 68>& points);
-double iou(const cv::Rect2f& a, const cv::Rect2f& b);
 
 }  // namespace headcast

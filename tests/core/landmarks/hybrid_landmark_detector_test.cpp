@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/common/error.h"
+#include "core/landmarks/detector_box.h"
 #include "core/landmarks/landmarker.h"
 #include "tests/core/landmarks/head_turn_truth.h"
 
@@ -24,11 +25,6 @@ using testing::head_turn_frames;
 using testing::median;
 using testing::nme;
 using Frame = testing::HeadTurnFrame;
-
-double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const double inter = (a & b).area();
-  return inter / (a.area() + b.area() - inter);
-}
 
 LandmarkDetector& hybrid() {
   static const std::unique_ptr<LandmarkDetector> d = make_landmark_detector(Landmarker::kHybrid);
