@@ -3,9 +3,6 @@
 #include <malloc.h>
 
 #include <fstream>
-#include <string>
-#include <utility>
-#include <vector>
 
 #include "core/model/face_model.h"
 #include "service/log.h"
@@ -42,11 +39,9 @@ class SubscriberStream {
 
   // False once the client is gone.
   bool send(const SessionView& view) {
-    // A kiosk follower can be woken by two sessions in turn (the last one finishing its
-    // avatar while the next one has begun): each session's status opens its part of the
-    // stream, but its topology and every version go out once, whatever comes between.
-    Sent& sent = sent_for(view.id);
-    if (!sent.topology) {
+    if (view.id != session_) {
+      session_ = view.id;
+      mesh_version_ = texture_version_ = 0;
       if (!write_status(view)) return false;
       v1::AvatarUpdate u;
       u.set_session_id(view.id);
@@ -55,46 +50,30 @@ class SubscriberStream {
       *u.mutable_topology() = rig_sent_ ? topology_without_rig_ : topology_;
       if (!write(u)) return false;
       rig_sent_ = true;
-      sent.topology = true;
     } else if (!write_status(view)) {
       return false;
     }
     if (!view.version) return true;
     const PublishedVersion& pv = *view.version;
     const AvatarVersion& av = pv.avatar();
-    if (av.mesh_version != sent.mesh_version) {
+    if (av.mesh_version != mesh_version_) {
       v1::AvatarUpdate u;
       u.set_session_id(view.id);
       wire::fill_mesh(pv.encoded(encoding_), av.mesh_version, pv.ready_unix_us(), u.mutable_mesh());
       if (!write(u)) return false;
       // Versions made before this client subscribed measure its lateness, not delivery.
       if (pv.ready_unix_us() >= subscribed_us_) stats_.update_latency_ms.add((unix_us() - pv.ready_unix_us()) / 1e3);
-      sent.mesh_version = av.mesh_version;
+      mesh_version_ = av.mesh_version;
     }
-    if (av.textures && !skip_texture_ && av.texture_version != sent.texture_version) {
+    if (av.textures && !skip_texture_ && av.texture_version != texture_version_) {
       for (const MaterialTexture& t : *av.textures)
         if (!write_texture(view.id, av.texture_version, t)) return false;
-      sent.texture_version = av.texture_version;
+      texture_version_ = av.texture_version;
     }
     return true;
   }
 
  private:
-  struct Sent {
-    bool topology = false;
-    uint64_t mesh_version = 0, texture_version = 0;
-  };
-  // What this stream has sent of a session; the last few sessions are remembered (a
-  // follower of a kiosk sees an endless line of them).
-  Sent& sent_for(const std::string& session) {
-    for (auto& [id, sent] : sessions_)
-      if (id == session) return sent;
-    if (sessions_.size() >= kRememberedSessions) sessions_.erase(sessions_.begin());
-    sessions_.emplace_back(session, Sent{});
-    return sessions_.back().second;
-  }
-  static constexpr size_t kRememberedSessions = 8;
-
   bool write_texture(const std::string& session, uint64_t version, const MaterialTexture& t) {
     const std::vector<uint8_t>& bytes = t.texture.bytes;
     return wire::write_texture_chunks(session, version, t.material, t.texture.mime, bytes.data(), bytes.size(),
@@ -122,7 +101,8 @@ class SubscriberStream {
   size_t chunk_bytes_;
   DaemonStats& stats_;
   int64_t subscribed_us_;
-  std::vector<std::pair<std::string, Sent>> sessions_;  // oldest first
+  std::string session_;
+  uint64_t mesh_version_ = 0, texture_version_ = 0;
 };
 
 }  // namespace
