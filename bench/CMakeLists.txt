@@ -6,7 +6,7 @@ function(headcast_benchmark name)
   target_compile_definitions(${name} PRIVATE HEADCAST_BENCH_DATA_DIR="${HEADCAST_DATA_DIR}")
 endfunction()
 
-headcast_benchmark(shape_bench headcast_core)
+headcast_benchmark(shape_bench headcast_core headcast_eval)
 headcast_benchmark(mesh_bench headcast_core)
 headcast_benchmark(export_bench headcast_core)
 headcast_benchmark(capture_bench headcast_capture)

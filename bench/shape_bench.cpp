@@ -1,5 +1,6 @@
 // Shape reconstruction against the default 217-head database (no face detection: the
-// landmarks are the exact projections of a held-out head), and loading the database cache.
+// landmarks are the exact projections of a held-out head), the fits on the default
+// landmarker's points of an evaluation head, and loading the database cache.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -8,9 +9,11 @@
 #include "core/database/head_database.h"
 #include "core/model/face_model.h"
 #include "core/fitting/landmark_fit.h"
+#include "core/landmarks/landmarker.h"
 #include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/shape/shape_methods.h"
 #include "core/shape/shape_reconstructor.h"
+#include "tools/eval/eval_scenes.h"
 
 namespace headcast {
 namespace {
@@ -37,6 +40,7 @@ struct Fixture {
       setup.rotation.yaw_deg = yaw;
       const HeadRender r = render_head(model, head, setup, visible_surface_mask(model));
       views.push_back(FaceView::of_points(r.image, r.landmarks, {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
+      views.back().landmarks.jaw_follows_outline = false;  // the vertices' projections
       // The 468 mesh points too (the table's points projected), for dense-fit.
       for (const Eigen::Vector3d& p : dense_table.points(head)) {
         const Eigen::Vector2d q = r.camera.project(p);
@@ -87,6 +91,44 @@ void BM_ShapeMethod(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ShapeMethod)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+
+// robust-fit (4) and dense-fit (5) as the product runs them: on the default landmarker's
+// points of the three standard views of a textured evaluation head (tools/eval, in-model,
+// tuning seed), where the turned views' jaw follows the outline and the expression gate
+// decides per view. The exact projections above are fixed vertices, so they take neither
+// path.
+void BM_ShapeMethodOnDetectedViews(benchmark::State& state) {
+  Fixture& f = fixture();
+  static const std::vector<FaceView> views = [&] {
+    std::unique_ptr<LandmarkDetector> detector = make_landmark_detector(kDefaultLandmarker);
+    const std::vector<eval::EvalSubject> subjects = eval::in_model_subjects(f.model, *detector, 1, 555);
+    std::vector<FaceView> out;
+    for (const eval::EvalStill& still : eval::standard_views(subjects.front())) {
+      const std::vector<FaceLandmarks> faces = detector->detect(still.frame.image);
+      if (faces.empty()) continue;
+      FaceView v;
+      v.image = still.frame.image;
+      v.landmarks = faces.front();
+      v.intrinsics = still.frame.intrinsics;
+      out.push_back(std::move(v));
+    }
+    return out;
+  }();
+  if (views.size() != 3) {
+    state.SkipWithError("the landmarker did not find the face in all three views");
+    return;
+  }
+  LandmarkFitter fitter(f.model);
+  fitter.use_dense_points(f.dense_table);
+  const ShapeMethods methods(fitter);
+  const ShapeMethod method = static_cast<ShapeMethod>(state.range(0));
+  state.SetLabel(shape_method_name(method));
+  for (auto _ : state) {
+    MethodShape r = methods.reconstruct(method, views);
+    benchmark::DoNotOptimize(r.vertices.data());
+  }
+}
+BENCHMARK(BM_ShapeMethodOnDetectedViews)->DenseRange(4, 5)->Unit(benchmark::kMillisecond);
 
 void BM_LoadDatabase217(benchmark::State& state) {
   Fixture& f = fixture();

@@ -9,6 +9,7 @@
 //               [--methods mean,regions,fit,regions-fit] [--stills DIR] [--quiet]
 //   diagnostics and tuning: [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]
 //               [--part-scale PART=S] (robust-fit's relative noise of jaw, brows, nose, eyes, mouth)
+//               [--turned-jaw drop|contour] [--contour-scale S] (the jaw of turned views)
 //               [--prior-sd S] [--landmark-stats] [--in-model-seed N] [--out-of-model-seed N]
 //               [--no-morph]
 //
@@ -48,6 +49,7 @@ void print_usage() {
       "  diagnostics and tuning:\n"
       "      [--frontal-only] [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
       "      [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
+      "      [--turned-jaw drop|contour] [--contour-scale S]\n"
       "      [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats]\n"
       "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n"
       "      [--fill-tone-sigma S] (the texture fill's tone continuation, fraction of the tile; 0: off)\n\n"
@@ -98,6 +100,13 @@ int main(int argc, char** argv) {
       else if (a == "--dense-table") o.dense_table = value();
       else if (a == "--dense-prior-sd") o.fit.dense.prior_sd = std::stod(value());
       else if (a == "--huber") o.fit.robust.huber_k = std::stod(value());
+      else if (a == "--turned-jaw") {  // drop | contour (LandmarkFitParams::TurnedJaw)
+        const std::string s = value();
+        if (s != "drop" && s != "contour") throw Error("--turned-jaw wants drop or contour");
+        o.fit.robust.turned_jaw = o.fit.dense.turned_jaw =
+            s == "drop" ? LandmarkFitParams::TurnedJaw::kDrop : LandmarkFitParams::TurnedJaw::kContour;
+      } else if (a == "--contour-scale")
+        o.fit.robust.contour_scale = o.fit.dense.contour_scale = std::stod(value());
       else if (a == "--part-scale") {  // PART=SCALE for robust-fit: jaw, brows, nose, eyes, mouth
         const std::string spec = value();
         const size_t eq = spec.find('=');

@@ -43,6 +43,13 @@ void box_qp(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::Vec
     }
 }
 
+// A jaw landmark's model point in one view: its fixed vertex (row < 0) or the contour
+// candidate `row` (JawContour::match).
+struct JawMatch {
+  int i;
+  int row;
+};
+
 std::vector<Eigen::Vector3d> points_of(const Eigen::VectorXd& xyz) {
   std::vector<Eigen::Vector3d> out(xyz.size() / 3);
   for (size_t i = 0; i < out.size(); ++i) out[i] = xyz.segment<3>(3 * i);
@@ -92,9 +99,14 @@ LandmarkFitter::LandmarkFitter(const FaceModel& model, int modes)
     for (int i = 0; i < 68; ++i)
       for (int a = 0; a < 3; ++a) landmark_expression_(3 * i + a, e) = d[3 * lm[i] + a];
   }
+  jaw_contour_ = JawContour(model, modes_, fitted_expressions_);
   Eigen::MatrixXd normal = (face_basis_.transpose() * face_basis_).cast<double>();
   normal.diagonal().array() += 1e-3 * normal.diagonal().mean();
   face_normal_.compute(normal);
+}
+
+std::vector<int> LandmarkFitter::jaw_contour_candidates(int i) const {
+  return jaw_contour_.candidates(i);
 }
 
 void LandmarkFitter::use_dense_points(const MeshIctCorrespondence& table) {
@@ -207,15 +219,35 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
         if (expressions) x468 += dense_expression_ * w[v];
         obj468 = points_of(x468);
       }
+      // The 68 points' jaw: fixed vertices near frontal; in a turned view what
+      // p.turned_jaw says, matched at the view's pose.
+      Eigen::VectorXd xc;
+      if (!dense && p.turned_jaw == LandmarkFitParams::TurnedJaw::kContour)
+        xc = jaw_contour_.positions(res.coeffs, expressions ? w[v] : Eigen::VectorXd());
+      auto match_jaw = [&](const HeadPose& pose) {
+        std::vector<JawMatch> out;
+        const bool turned = std::abs(pose.yaw_deg) >= 15;
+        if (turned && (p.turned_jaw == LandmarkFitParams::TurnedJaw::kDrop ||
+                       !view.landmarks.jaw_follows_outline))
+          return out;
+        for (int i = 0; i < 17; ++i)
+          out.push_back({i, turned ? jaw_contour_.match(i, pose, xc) : -1});
+        return out;
+      };
       // The pose from the 468 points where there are any (better than the 68's on every
       // axis, docs/EVALUATION.md), else from the 68.
       const HeadPose* guess = it > 0 ? &res.poses[v] : nullptr;
+      std::vector<JawMatch> jaw;
       if (dense) {
         res.poses[v] =
             estimate_head_pose_dense(view.landmarks.mesh468, obj468, view.intrinsics, guess);
       } else {
+        // The pose from all 68 at their fixed vertices: on the tuning heads the turned
+        // views' yaw was better so (hybrid, in-model: MAE 1.5 against 3.2 deg with the
+        // contour matches, 1.9 without the jaw), and the matches are made for that pose.
         const std::vector<cv::Point2f> img(points.begin(), points.end());
         res.poses[v] = solve_head_pose(img, obj68, view.intrinsics, guess);
+        jaw = match_jaw(res.poses[v]);
       }
       const Eigen::Matrix3d& R = res.poses[v].camera_from_model;
       const Eigen::Vector3d& t = res.poses[v].translation_cm;
@@ -267,9 +299,17 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       };
       if (!dense) {
         const double sigma = p.sigma_iod > 0 ? p.sigma_iod * iod : p.sigma_px;
-        for (int i = use_outline ? 0 : 17; i < 68; ++i)
+        for (int i = 17; i < 68; ++i)
           add(obj68[i], points[i], landmark_basis_, landmark_expression_, i,
               sigma * p.point_scale[i]);
+        for (const JawMatch& m : jaw) {
+          const double sd = sigma * p.point_scale[m.i];
+          if (m.row < 0)
+            add(obj68[m.i], points[m.i], landmark_basis_, landmark_expression_, m.i, sd);
+          else
+            add(xc.segment<3>(3 * m.row), points[m.i], jaw_contour_.basis(),
+                jaw_contour_.expression_basis(), m.row, sd * p.contour_scale);
+        }
       }
       if (dense) {
         for (int i = 0; i < 468; ++i) {

@@ -7,7 +7,9 @@
 //
 // where L_i(c) = neutral_i + sum_k c_k identity_k,i is landmark vertex i. Gauss-Newton on
 // c, alternating with a PnP re-estimate of each view's pose. Several views (frontal and
-// about ±30 degrees yaw) constrain depth that one frontal view cannot.
+// about ±30 degrees yaw) constrain depth that one frontal view cannot; in the turned ones
+// the jaw points of the cheek turned away follow the model's occluding contour
+// (jaw_contour.h) instead of fixed vertices.
 //
 // With expression_prior_sd > 0 each view v also has its own ICT expression weights w_v
 // (in [0, 1]): L_vi = neutral_i + identity(c)_i + expression(w_v)_i, with a Gaussian
@@ -20,6 +22,7 @@
 #include <array>
 #include <vector>
 
+#include "core/fitting/jaw_contour.h"
 #include "core/landmarks/face_view.h"
 #include "core/landmarks/head_pose.h"
 #include "core/landmarks/mesh_ict_correspondence.h"
@@ -58,6 +61,21 @@ struct LandmarkFitParams {
   // keeps no expression in the joint fit: small expressions are explained as well by the
   // identity, and only a clear one (a smile, an open mouth) is worth the freedom.
   double expression_gate = 0;
+  // What the jaw contour (landmarks 1-17) counts for in a view turned 15 degrees or more
+  // from frontal, where a detector follows the visible outline, not fixed vertices:
+  //   kDrop:    not at all (only near frontal, at the fixed vertices);
+  //   kContour: the points of the side turned away (1-6 or 12-17) are contour
+  //             correspondences. Each is matched, every iteration, to the vertex of its
+  //             horizontal line across the cheek that lies outermost in the image at the
+  //             view's pose and current shape: the occluding contour ("landmark marching",
+  //             Zhu et al., CVPR 2015). The chin (7-11) and the side turned towards the
+  //             camera keep their fixed vertices.
+  // The pose itself is solved from the 68 fixed vertices either way (landmark_fit.cpp).
+  enum class TurnedJaw { kDrop, kContour };
+  TurnedJaw turned_jaw = TurnedJaw::kDrop;
+  // A contour correspondence's noise, as a multiple of the jaw point's: the match to the
+  // outermost vertex of a line is coarser than a fixed vertex.
+  double contour_scale = 1.0;
 
   static std::array<double, 68> uniform_point_scale() {
     std::array<double, 68> s;
@@ -93,6 +111,10 @@ class LandmarkFitter {
   // face area), with a small ridge: how the identity basis sees a given head.
   Eigen::VectorXd project_shape(const std::vector<float>& vertices) const;
 
+  // The contour candidates of jaw landmark i (0-based): model vertex indices, the
+  // landmark's own first; empty for the chin (6-10). For tests and tools.
+  std::vector<int> jaw_contour_candidates(int i) const;
+
   // Lets fits with dense_sigma_iod > 0 use the 468 mesh points, placed on the shape by
   // this table (mesh_ict_correspondence.h).
   void use_dense_points(const MeshIctCorrespondence& table);
@@ -116,6 +138,7 @@ class LandmarkFitter {
   Eigen::MatrixXf face_basis_;           // (face vertices*3) x modes, for project_shape
   Eigen::LDLT<Eigen::MatrixXd> face_normal_;  // (B^T B + ridge) of face_basis_
   std::vector<int> face_vertices_;
+  JawContour jaw_contour_;  // the turned views' jaw (TurnedJaw::kContour)
 };
 
 // The product's fitter: every identity mode, and the 468-point table from data/

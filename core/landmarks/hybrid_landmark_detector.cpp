@@ -77,7 +77,9 @@ class HybridLandmarkDetector final : public LandmarkDetector {
   void with_dlib_points(const cv::Mat& image, FaceLandmarks& f) {
     const cv::Rect2f box = detector_box_from_extent(f.points);
     if (!(box.width >= 1 && box.height >= 1)) return;  // keep the mesh's points
-    f.points = points_->fit(image, box).points;
+    FaceLandmarks d = points_->fit(image, box);
+    f.points = d.points;
+    f.jaw_follows_outline = d.jaw_follows_outline;
     f.box = box;
   }
 

@@ -29,6 +29,12 @@ struct FaceLandmarks {
   // The mesh landmarker's 468 points (x, y image pixels; z relative depth at the scale of
   // x, larger = further away; see face_mesh.h); empty for dlib.
   std::vector<cv::Point3f> mesh468;
+  // Whether the jaw points (1-17) follow the face's visible outline when the head is
+  // turned, as a 2D predictor trained on 300-W places them (dlib, and the hybrid's 68);
+  // false where they are fixed places on the face (the mesh landmarker's face oval, exact
+  // projections of model vertices). The shape fit matches outline points to the model's
+  // occluding contour (LandmarkFitParams::turned_jaw) and fixed ones to fixed vertices.
+  bool jaw_follows_outline = true;
 };
 
 // Implementations are not thread-safe: use one instance per thread (or one thread at a

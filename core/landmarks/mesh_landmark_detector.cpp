@@ -89,6 +89,7 @@ class MeshLandmarkDetector final : public LandmarkDetector {
     FaceLandmarks f;
     f.box = m.roi.bounds();
     f.confidence = m.presence;
+    f.jaw_follows_outline = false;  // the face oval is a fixed ring of the network's mesh
     f.mesh468.assign(m.points.begin(), m.points.end());
     for (int i = 0; i < 68; ++i) {
       const cv::Point3f& p = m.points[kMeshToIbug68[i]];

@@ -24,8 +24,15 @@ LandmarkFitParams ShapeMethodParams::uniform_fit_params() {
 // expression_leak_test.cpp): prior sd 1 and gate 0.3 chosen on the tuning subjects (sd 1
 // and 4, gate 0, 0.3 and 0.5 tried; hybrid robust-fit -3.3 / -11.1 % against the mean head
 // without, -4.0 / -11.6 % with) and the leak test (0.27 mm; 1.33 mm without).
+// In turned views the jaw points of the side turned away are contour correspondences
+// (LandmarkFitParams::TurnedJaw::kContour): on the tuning subjects (hybrid) -4.0 / -11.6 %
+// against the mean head without, -3.0 / -15.9 % with; the contour's noise as the jaw's
+// (0.8x, 1.25x, 1.6x, 2.5x tried: within 1.5 % on Surrey heads, worse beyond 1.25x). Both
+// other variants (the chin and the near side dropped too, or only the near side) and a pose
+// solved on the matched contour were worse (docs/EVALUATION.md).
 LandmarkFitParams ShapeMethodParams::robust_fit_params() {
   LandmarkFitParams p;
+  p.turned_jaw = LandmarkFitParams::TurnedJaw::kContour;
   p.point_scale = dlib_point_scale();
   p.sigma_iod = 0.10;
   p.expression_prior_sd = 1.0;

@@ -36,6 +36,7 @@ struct DetectedView {
   bool found = false;
   Landmarks2d landmarks;
   std::vector<cv::Point3f> mesh468;  // the mesh landmarker's points (empty for dlib)
+  bool jaw_follows_outline = true;   // FaceLandmarks::jaw_follows_outline
 };
 
 double angle_error(double a, double b) { return std::abs(std::remainder(a - b, 360.0)); }
@@ -218,9 +219,11 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
         d.found = true;
         d.landmarks = faces.front().points;
         d.mesh468.assign(faces.front().mesh468.begin(), faces.front().mesh468.end());
+        d.jaw_follows_outline = faces.front().jaw_follows_outline;
         const auto& defined = still.frame.defined;
         if (o.exact_landmarks && std::all_of(defined.begin(), defined.end(), [](bool b) { return b; })) {
           d.landmarks = still.frame.landmarks;
+          d.jaw_follows_outline = false;  // the projections of the landmark vertices
           // The 468 points too, where the head is an ICT one: the table's points projected.
           if (d.mesh468.size() == 468 && subject.mesh.vertices_cm.size() == model.neutral().size()) {
             const std::vector<Eigen::Vector3d> p = dense_table.points(subject.mesh.vertices_cm);
@@ -261,6 +264,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
       if (d.found) {
         views.push_back(FaceView::of_points(d.still->frame.image, d.landmarks, d.still->frame.intrinsics));
         views.back().landmarks.mesh468.assign(d.mesh468.begin(), d.mesh468.end());
+        views.back().landmarks.jaw_follows_outline = d.jaw_follows_outline;
         view_truth.push_back(&d.still->frame);
       }
     const std::vector<Eigen::Vector3d> scan_landmarks(subject.now_landmarks_mm.begin(),

@@ -76,6 +76,24 @@ TEST(HybridLandmarker, GivesDlibThePointsAndTheBoxDlibWouldHave) {
   EXPECT_LT(vs_dlib, 0.015);  // measured 0.9 %
 }
 
+// Whether the jaw points follow the outline of a turned face (the shape fit's contour
+// correspondences, core/fitting/jaw_contour.h): dlib's predictor's and so the hybrid's do;
+// the mesh's 68 are its face oval, a fixed ring of the network's mesh.
+TEST(HybridLandmarker, SaysWhoseJawFollowsTheOutline) {
+  const cv::Mat photo = cv::imread(kData + "/samples/frontal.jpg");
+  ASSERT_FALSE(photo.empty());
+  const auto h = hybrid().detect(photo);
+  const auto d = make_landmark_detector(Landmarker::kDlib)->detect(photo);
+  const auto m = make_landmark_detector(Landmarker::kMesh)->detect(photo);
+  ASSERT_EQ(h.size(), 1u);
+  ASSERT_EQ(d.size(), 1u);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_TRUE(h[0].jaw_follows_outline);
+  EXPECT_TRUE(d[0].jaw_follows_outline);
+  EXPECT_FALSE(m[0].jaw_follows_outline);
+  EXPECT_TRUE(hybrid().follow(photo, h[0]).jaw_follows_outline) << "and while it follows";
+}
+
 // A group photo (dlib's example, six faces of 34-53 px in 500x375): BlazeFace's short-range
 // model finds none of them, dlib's HOG detector all six; the hybrid finds all six and gives
 // each the network's 468 points.

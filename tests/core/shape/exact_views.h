@@ -27,6 +27,7 @@ inline std::vector<FaceView> exact_views(const FaceModel& model, const std::vect
     const HeadRender r = render_head(model, shape, s, mask);
     views.push_back(FaceView::of_points(r.image, r.landmarks,
                                         {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
+    views.back().landmarks.jaw_follows_outline = false;  // fixed vertices, not the outline
     for (const Eigen::Vector3d& p : dense) {
       const Eigen::Vector2d q = r.camera.project(p);
       views.back().landmarks.mesh468.emplace_back(float(q.x()), float(q.y()), 0.f);
