@@ -192,6 +192,11 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
   // Views whose weights stay at 0: all in phase 0; in phase 2 those whose largest weight
   // in phase 1 stayed below expression_gate.
   std::vector<bool> neutral(views.size(), true);
+  // One view's weighted Jacobians (transposed: a column per residual) and residuals, for
+  // the most points a view can have (468 dense, or 68 with the jaw).
+  const int max_rows = 2 * std::max(468, 68);
+  Eigen::MatrixXd Jc(K, max_rows), Je(E, max_rows);
+  Eigen::VectorXd rj(max_rows);
   for (size_t it = 0; it < phase_of.size(); ++it) {
     const int phase = phase_of[it];
     if (phase == 1 && phase_of[it - 1] == 0) neutral.assign(views.size(), false);
@@ -270,6 +275,11 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       // fixed vertices: those points count only in views within 15 degrees of frontal.
       const bool use_outline = std::abs(res.poses[v].yaw_deg) < 15;
       const double iod = cv::norm(points[36] - points[45]);
+      // Each point's weighted Jacobian rows go into the view's columns of Jc (identity) and
+      // Je (expression), transposed so that a point writes contiguous memory; the normal
+      // equations are then one symmetric rank update per view instead of one per point
+      // (the same sums in another order; the fits about 2x faster, docs/PERFORMANCE.md).
+      int rows = 0;
       auto add = [&](const Eigen::Vector3d& X, const cv::Point2f& observed,
                      const Eigen::MatrixXd& basis, const Eigen::MatrixXd& expression_basis, int i,
                      double sd) {
@@ -279,21 +289,17 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
         const Eigen::Vector2d r(observed.x - proj.x(), observed.y - proj.y());
         double w_data = 1.0 / (sd * sd);
         if (p.huber_k > 0 && r.norm() > p.huber_k * sd) w_data *= p.huber_k * sd / r.norm();
+        const double s = std::sqrt(w_data);
         Eigen::Matrix<double, 2, 3> dproj;
         dproj << k.fx * iz, 0, -k.fx * P.x() * iz * iz, 0, k.fy * iz, -k.fy * P.y() * iz * iz;
-        const Eigen::Matrix<double, 2, 3> dR = dproj * R;
-        Eigen::MatrixXd J;
-        if (identity_step) {
-          J = dR * basis.middleRows(3 * i, 3);  // 2 x K
-          A.noalias() += w_data * J.transpose() * J;
-          b.noalias() += w_data * J.transpose() * r;
-        }
-        if (weight_step) {
-          const Eigen::MatrixXd Jw = dR * expression_basis.middleRows(3 * i, 3);  // 2 x E
-          if (identity_step) A_cw.noalias() += w_data * J.transpose() * Jw;
-          A_ww.noalias() += w_data * Jw.transpose() * Jw;
-          b_w.noalias() += w_data * Jw.transpose() * r;
-        }
+        const Eigen::Matrix<double, 3, 2> dRt = s * (dproj * R).transpose();
+        if (identity_step)
+          Jc.middleCols(rows, 2).noalias() = basis.middleRows(3 * i, 3).transpose() * dRt;
+        if (weight_step)
+          Je.middleCols(rows, 2).noalias() =
+              expression_basis.middleRows(3 * i, 3).transpose() * dRt;
+        rj.segment<2>(rows) = s * r;
+        rows += 2;
         sq += r.squaredNorm();
         ++n;
       };
@@ -318,6 +324,18 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
           add(obj468[i], cv::Point2f(m.x, m.y), dense_basis_, dense_expression_, i,
               p.dense_sigma_iod * iod);
         }
+      }
+      const auto jc = Jc.leftCols(rows);
+      const auto je = Je.leftCols(rows);
+      const auto rr = rj.head(rows);
+      if (identity_step) {
+        A.selfadjointView<Eigen::Lower>().rankUpdate(jc);  // the solve reads the lower half
+        b.noalias() += jc * rr;
+      }
+      if (weight_step) {
+        if (identity_step) A_cw.noalias() += jc * je.transpose();
+        A_ww.noalias() += je * je.transpose();
+        b_w.noalias() += je * rr;
       }
       if (weight_step) {
         // The view's weights for the current identity, then the identity's right-hand side
