@@ -18,7 +18,8 @@ target_link_libraries(headcast_log PUBLIC headcast_capture gRPC::grpc++)
 add_library(headcast_service STATIC
   avatar_hub.cpp avatar_store.cpp daemon.cpp daemon_config.cpp error_boundary.cpp
   listen_address.cpp
-  headcast_service.cpp identity_guard.cpp metrics_server.cpp pipeline.cpp push_frame_filter.cpp
+  headcast_service.cpp identity_guard.cpp kiosk_follow.cpp metrics_server.cpp pipeline.cpp
+  push_frame_filter.cpp
   reconstruction_worker.cpp request_checks.cpp session_archive.cpp session_controller.cpp session_messages.cpp
   stats_report.cpp)
 target_link_libraries(headcast_service PUBLIC headcast_wire headcast_log headcast_capture headcast_dlib

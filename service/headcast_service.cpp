@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "core/model/face_model.h"
+#include "service/kiosk_follow.h"
 #include "service/log.h"
 #include "service/same_secret.h"
 #include "service/session_messages.h"
@@ -230,19 +231,28 @@ grpc::Status HeadcastService::subscribe_stream(const v1::SubscribeRequest& reque
 
   SubscriberStream stream(writer, topology_message_, topology_without_rig_, encoding,
                           req->skip_texture(), limits_.chunk_bytes, stats_);
+  KioskFollow follow;  // without a session id: which sessions, in which order
   while (!cancelled()) {
     std::optional<SessionPtr> woke = slot->take(kWake);
     if (slot->closed()) return shutting_down();
     if (!woke) continue;
+    if (wanted.empty()) {
+      for (const SessionPtr& view : follow.on_wake(*woke, hub_.sessions()))
+        if (!stream.send(*view)) {
+          HC_LOG_INFO("subscriber %s left", peer_name.c_str());
+          return {grpc::StatusCode::CANCELLED, "client went away"};
+        }
+      continue;
+    }
     // A subscriber of one session reads that session's own latest view: the slot may hold
     // another session's (it only says that something changed).
-    const SessionPtr view = wanted.empty() ? *woke : hub_.find(wanted);
+    const SessionPtr view = hub_.find(wanted);
     if (!view) return {grpc::StatusCode::NOT_FOUND, "session '" + quote(wanted) + "' was dropped"};
     if (!stream.send(*view)) {
       HC_LOG_INFO("subscriber %s left", peer_name.c_str());
       return {grpc::StatusCode::CANCELLED, "client went away"};
     }
-    if (!wanted.empty() && view->state != SessionState::kLive) return grpc::Status::OK;
+    if (view->state != SessionState::kLive) return grpc::Status::OK;
   }
   HC_LOG_INFO("subscriber %s cancelled", peer_name.c_str());
   return {grpc::StatusCode::CANCELLED, "cancelled"};
