@@ -17,6 +17,7 @@
 #include "core/render/head_render.h"
 #include "core/shape/shape_methods.h"
 #include "tests/core/shape/exact_views.h"
+#include "tests/core/shape/face_distance.h"
 
 namespace headcast {
 namespace {
@@ -51,20 +52,7 @@ TEST(JawContour, EachCheekPointHasAHorizontalLineFromItsVertexInwards) {
   }
 }
 
-// Mean distance over the face (ICT narrow face area), mm, after a similarity alignment of
-// b onto a: NoW's measure (docs/EVALUATION.md).
-double mean_face_distance_mm(const std::vector<float>& a, const std::vector<float>& b) {
-  const int n = kNarrowFaceLast + 1;
-  Eigen::Matrix3Xd pa(3, n), pb(3, n);
-  for (int v = 0; v < n; ++v) {
-    pa.col(v) = Eigen::Vector3d(a[3 * v], a[3 * v + 1], a[3 * v + 2]);
-    pb.col(v) = Eigen::Vector3d(b[3 * v], b[3 * v + 1], b[3 * v + 2]);
-  }
-  const Eigen::Matrix4d t = Eigen::umeyama(pb, pa, true);
-  const Eigen::Matrix3Xd aligned =
-      (t.topLeftCorner<3, 3>() * pb).colwise() + t.topRightCorner<3, 1>();
-  return 10 * (aligned - pa).colwise().norm().mean();
-}
+using testing::mean_face_distance_mm;
 
 // The head's exact views (0, -30, +30 degrees), with the jaw points of the side turned
 // away in each turned view moved onto the face's silhouette: on the landmark's image row,

@@ -16,6 +16,7 @@
 #include "core/render/head_render.h"
 #include "core/shape/shape_methods.h"
 #include "tests/core/shape/exact_views.h"
+#include "tests/core/shape/face_distance.h"
 
 namespace headcast {
 namespace {
@@ -40,22 +41,7 @@ std::vector<FaceView> views_of(const std::vector<float>& shape,
   return testing::exact_views(model(), shape, visible_surface_mask(model()), &table);
 }
 
-// Mean distance between two shapes over the face (ICT narrow face area), mm, after a
-// similarity alignment of b onto a on those vertices: NoW's measure (docs/EVALUATION.md)
-// aligns the same way, and one landmark camera cannot tell the head's size from its
-// distance.
-double mean_face_distance_mm(const std::vector<float>& a, const std::vector<float>& b) {
-  const int n = 6706;
-  Eigen::Matrix3Xd pa(3, n), pb(3, n);
-  for (int v = 0; v < n; ++v) {
-    pa.col(v) = Eigen::Vector3d(a[3 * v], a[3 * v + 1], a[3 * v + 2]);
-    pb.col(v) = Eigen::Vector3d(b[3 * v], b[3 * v + 1], b[3 * v + 2]);
-  }
-  const Eigen::Matrix4d t = Eigen::umeyama(pb, pa, true);
-  const Eigen::Matrix3Xd aligned =
-      (t.topLeftCorner<3, 3>() * pb).colwise() + t.topRightCorner<3, 1>();
-  return 10 * (aligned - pa).colwise().norm().mean();
-}
+using testing::mean_face_distance_mm;
 
 int expression_index(const std::string& name) {
   for (int j = 0; j < model().num_expressions(); ++j)
