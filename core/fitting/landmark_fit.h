@@ -69,12 +69,14 @@ struct LandmarkFitParams {
   //             horizontal line across the cheek that lies outermost in the image at the
   //             view's pose and current shape: the occluding contour ("landmark marching",
   //             Zhu et al., CVPR 2015). The chin (7-11) and the side turned towards the
-  //             camera keep their fixed vertices.
-  // The pose itself is solved from the 68 fixed vertices either way (landmark_fit.cpp).
+  //             camera keep their fixed vertices (core/fitting/jaw_contour.h).
+  // Views whose FaceLandmarks::jaw_follows_outline is false (fixed places, not an outline)
+  // drop the turned jaw either way. The pose itself is solved from the 68 fixed vertices
+  // (landmark_fit.cpp says why).
   enum class TurnedJaw { kDrop, kContour };
   TurnedJaw turned_jaw = TurnedJaw::kDrop;
-  // A contour correspondence's noise, as a multiple of the jaw point's: the match to the
-  // outermost vertex of a line is coarser than a fixed vertex.
+  // A contour correspondence's noise, as a multiple of the jaw point's (robust-fit: 1, the
+  // same; ShapeMethodParams says what else was tried).
   double contour_scale = 1.0;
 
   static std::array<double, 68> uniform_point_scale() {
