@@ -7,18 +7,13 @@
 
 #include "core/common/error.h"
 #include "core/common/paths.h"
+#include "core/landmarks/detector_box.h"
 #include "core/landmarks/onnx_net.h"
 
 namespace headcast {
 namespace {
 
 constexpr float kNmsIou = 0.3f;
-
-float iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const float inter = (a & b).area();
-  const float uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0;
-}
 
 }  // namespace
 

@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
+#include "core/landmarks/detector_box.h"
 
 namespace headcast {
 namespace {
@@ -69,11 +70,6 @@ std::vector<ReferenceFace> reference_faces(const std::string& image_name) {
       faces.back().points.emplace_back(std::stof(m[1]), std::stof(m[2]));
   }
   return faces;
-}
-
-double iou(const cv::Rect2f& a, const cv::Rect2f& b) {
-  const float inter = (a & b).area();
-  return inter / (a.area() + b.area() - inter);
 }
 
 TEST(DlibLandmarkDetector, FindsTheFacesWithTheirPointsInTheBox) {
