@@ -68,7 +68,12 @@ class Pipeline {
   std::string source_description() const { return source_->describe(); }
 
   // Session control. Both return the session's new view, or null when none is live.
-  SessionPtr reset_live() { return sessions_.reset_live(); }
+  // The record says "discarded" before the call returns: the worker, which may still be
+  // busy with the session's last shape or texture, gets to the reset later.
+  SessionPtr reset_live() {
+    const SessionPtr s = sessions_.reset_live();
+    return s ? archive_.discard(s->id) : s;
+  }
   SessionPtr finalise_live() { return sessions_.finalise_live(); }
 
  private:

@@ -10,13 +10,20 @@ SessionArchive::SessionArchive(const FaceModel& model, AvatarHub& hub, AvatarSto
                                DaemonStats& stats)
     : model_(model), hub_(hub), stats_(stats), store_(std::move(store), stats) {}
 
-void SessionArchive::discard(const std::string& session) {
-  hub_.update(session, [&](SessionView& v) {
+// Called twice for one reset: by the operator's call, so that the record says so at once,
+// and by the worker when it reaches the reset (it drops its state for the session then).
+// The second changes nothing and is not counted.
+SessionPtr SessionArchive::discard(const std::string& session) {
+  bool changed = false;
+  SessionPtr view = hub_.update(session, [&](SessionView& v) {
+    if (v.state == SessionState::kDiscarded) return;
+    changed = true;
     v.state = SessionState::kDiscarded;
     v.ended_unix_ms = unix_ms();
     v.message = "reset by the operator";
   });
-  ++stats_.sessions_finished;
+  if (changed) ++stats_.sessions_finished;
+  return view;
 }
 
 // A failed write is retried by the store in the background; the session is finished either way.

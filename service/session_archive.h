@@ -22,8 +22,9 @@ class SessionArchive {
 
   // The session ended: its latest version goes to disk (if --out-dir), its record says so.
   void finish(const std::string& session);
-  // The operator reset the session: nothing is written.
-  void discard(const std::string& session);
+  // The operator reset the session: nothing is written. Returns the record (null if the
+  // hub no longer has it); a session already discarded is left as it is.
+  SessionPtr discard(const std::string& session);
   // Failed writes get one last try (AvatarStore::stop).
   void stop() { store_.stop(); }
 

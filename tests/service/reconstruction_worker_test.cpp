@@ -174,5 +174,22 @@ TEST(ReconstructionWorker, AFinishingSessionGetsItsTextureEvenWhenTheNextPersons
   EXPECT_EQ(textures, 2);
 }
 
+// A reset is marked in the record by the operator's call at once, and again when the worker
+// reaches the job: the second changes nothing and is not counted as another finished session.
+TEST(SessionArchive, AResetIsMarkedOnceHoweverOftenItIsMarked) {
+  Rig rig;
+  rig.start_session("s1");
+  const SessionPtr first = rig.archive.discard("s1");
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->state, SessionState::kDiscarded);
+  EXPECT_EQ(rig.stats.sessions_finished, 1u);
+  const SessionPtr again = rig.archive.discard("s1");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->state, SessionState::kDiscarded);
+  EXPECT_EQ(again->ended_unix_ms, first->ended_unix_ms);
+  EXPECT_EQ(rig.stats.sessions_finished, 1u);
+  EXPECT_FALSE(rig.archive.discard("unknown")) << "a session the hub does not have";
+}
+
 }  // namespace
 }  // namespace headcast::service

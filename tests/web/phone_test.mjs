@@ -30,8 +30,10 @@ try {
   await waitFor(phone, 'the daemon acknowledges pushed frames', () => window.__hc.push && window.__hc.push.ok >= 10);
   const status = await waitFor(phone, 'the daemon reconstructs the person the phone films', () => window.__hc.status && window.__hc.status.mesh_version >= 1 && window.__hc.status, undefined, 60000);
   check(status.slots[0].filled, `the frontal slot is filled from the phone's frames (mesh v${status.mesh_version})`);
-  const guidance = await phone.evaluate(() => document.getElementById('guidance-text').textContent);
-  check(guidance.length > 0 && guidance === status.guidance, `the phone shows the daemon's guidance ("${guidance}")`);
+  // The shown text and the latest status in one read: a status that arrives in between
+  // (the guidance moves on as the slots fill) changes both at once.
+  const [guidance, latest] = await phone.evaluate(() => [document.getElementById('guidance-text').textContent, window.__hc.status.guidance]);
+  check(guidance.length > 0 && guidance === latest, `the phone shows the daemon's guidance ("${guidance}")`);
   const push = await phone.evaluate(() => window.__hc.push);
   check(push.ok >= 10, `${push.ok} of ${push.sent} frames taken, ${push.refused} refused${push.lastRefusal ? ' (' + push.lastRefusal + ')' : ''}`);
   if (process.env.HEADCAST_SCREENSHOTS) await phone.screenshot({ path: path.join(process.env.HEADCAST_SCREENSHOTS, 'phone.png') });
