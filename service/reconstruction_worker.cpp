@@ -73,7 +73,8 @@ void ReconstructionWorker::loop() {
 
 void ReconstructionWorker::run_job(ReconstructionJob& job) {
   if (job.discard) {
-    archive_.discard(job.session_id);
+    // The record was marked discarded by the reset itself (Pipeline::reset_live): the
+    // worker only drops what it kept for the session.
     if (session_ == job.session_id) avatar_.reset();
     return;
   }

@@ -10,9 +10,8 @@ SessionArchive::SessionArchive(const FaceModel& model, AvatarHub& hub, AvatarSto
                                DaemonStats& stats)
     : model_(model), hub_(hub), stats_(stats), store_(std::move(store), stats) {}
 
-// Called twice for one reset: by the operator's call, so that the record says so at once,
-// and by the worker when it reaches the reset (it drops its state for the session then).
-// The second changes nothing and is not counted.
+// The operator's reset marks the record at once (Pipeline::reset_live), before the worker
+// reaches the reset. A second call for the same session changes nothing and is not counted.
 SessionPtr SessionArchive::discard(const std::string& session) {
   bool changed = false;
   SessionPtr view = hub_.update(session, [&](SessionView& v) {

@@ -12,6 +12,9 @@
 namespace headcast {
 namespace {
 constexpr int kNarrowFaceLast = 6705;  // ICT narrow face area: vertices 0..6705
+// A view turned this far from frontal has a jaw contour that follows the silhouette, not
+// fixed vertices (LandmarkFitParams::turned_jaw; the face oval of the 468 points likewise).
+constexpr double kOutlineYawDeg = 15;
 
 // The expressions the fit solves per view: the large ones a person in a booth shows (a
 // smile, an open mouth, a blink, a pout). With all 53 free (gaze and cheekPuff excepted)
@@ -225,16 +228,17 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
         obj468 = points_of(x468);
       }
       // The 68 points' jaw: fixed vertices near frontal; in a turned view what
-      // p.turned_jaw says, matched at the view's pose.
+      // p.turned_jaw says, matched at the view's pose (the candidates' positions, xc, are
+      // computed only then).
       Eigen::VectorXd xc;
-      if (!dense && p.turned_jaw == LandmarkFitParams::TurnedJaw::kContour)
-        xc = jaw_contour_.positions(res.coeffs, expressions ? w[v] : Eigen::VectorXd());
       auto match_jaw = [&](const HeadPose& pose) {
         std::vector<JawMatch> out;
-        const bool turned = std::abs(pose.yaw_deg) >= 15;
+        const bool turned = std::abs(pose.yaw_deg) >= kOutlineYawDeg;
         if (turned && (p.turned_jaw == LandmarkFitParams::TurnedJaw::kDrop ||
                        !view.landmarks.jaw_follows_outline))
           return out;
+        if (turned)
+          xc = jaw_contour_.positions(res.coeffs, expressions ? w[v] : Eigen::VectorXd());
         for (int i = 0; i < 17; ++i)
           out.push_back({i, turned ? jaw_contour_.match(i, pose, xc) : -1});
         return out;
@@ -273,7 +277,7 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       }
       // In a turned view the jaw contour (and the face oval) follows the silhouette, not
       // fixed vertices: those points count only in views within 15 degrees of frontal.
-      const bool use_outline = std::abs(res.poses[v].yaw_deg) < 15;
+      const bool use_outline = std::abs(res.poses[v].yaw_deg) < kOutlineYawDeg;
       const double iod = cv::norm(points[36] - points[45]);
       // Each point's weighted Jacobian rows go into the view's columns of Jc (identity) and
       // Je (expression), transposed so that a point writes contiguous memory; the normal
@@ -336,8 +340,6 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
         if (identity_step) A_cw.noalias() += jc * je.transpose();
         A_ww.noalias() += je * je.transpose();
         b_w.noalias() += je * rr;
-      }
-      if (weight_step) {
         // The view's weights for the current identity, then the identity's right-hand side
         // with that change of the weights taken out.
         Eigen::VectorXd dw = Eigen::VectorXd::Zero(E);

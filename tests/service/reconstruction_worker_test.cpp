@@ -174,8 +174,8 @@ TEST(ReconstructionWorker, AFinishingSessionGetsItsTextureEvenWhenTheNextPersons
   EXPECT_EQ(textures, 2);
 }
 
-// A reset is marked in the record by the operator's call at once, and again when the worker
-// reaches the job: the second changes nothing and is not counted as another finished session.
+// A reset is marked in the record by the operator's call at once; marking it again changes
+// nothing and is not counted as another finished session.
 TEST(SessionArchive, AResetIsMarkedOnceHoweverOftenItIsMarked) {
   Rig rig;
   rig.start_session("s1");

@@ -68,13 +68,7 @@ std::vector<FaceView> silhouette_views(const std::vector<float>& shape, int* mov
   for (FaceView& v : views) v.landmarks.jaw_follows_outline = true;  // as a detector's
   const double yaws[3] = {0, -30, 30};                               // exact_views' order
   for (int v = 1; v < 3; ++v) {
-    HeadRenderSetup s;
-    s.width = 640;
-    s.height = 480;
-    s.horizontal_fov_deg = 50;
-    s.distance_cm = 55;
-    s.rotation.yaw_deg = yaws[v];
-    const HeadRender r = render_head(model(), shape, s, narrow);
+    const HeadRender r = render_head(model(), shape, testing::exact_view_setup(yaws[v]), narrow);
     cv::Mat gray;
     cv::cvtColor(r.image, gray, cv::COLOR_BGR2GRAY);
     for (int i = 0; i < 17; ++i) {

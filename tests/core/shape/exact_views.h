@@ -11,6 +11,17 @@
 
 namespace headcast::testing {
 
+// The camera of the exact views at one yaw.
+inline HeadRenderSetup exact_view_setup(double yaw_deg) {
+  HeadRenderSetup s;
+  s.width = 640;
+  s.height = 480;
+  s.horizontal_fov_deg = 50;
+  s.distance_cm = 55;
+  s.rotation.yaw_deg = yaw_deg;
+  return s;
+}
+
 inline std::vector<FaceView> exact_views(const FaceModel& model, const std::vector<float>& shape,
                                          const std::vector<uint8_t>& mask,
                                          const MeshIctCorrespondence* table = nullptr) {
@@ -18,13 +29,7 @@ inline std::vector<FaceView> exact_views(const FaceModel& model, const std::vect
   const std::vector<Eigen::Vector3d> dense =
       table ? table->points(shape) : std::vector<Eigen::Vector3d>{};
   for (double yaw : {0.0, -30.0, 30.0}) {
-    HeadRenderSetup s;
-    s.width = 640;
-    s.height = 480;
-    s.horizontal_fov_deg = 50;
-    s.distance_cm = 55;
-    s.rotation.yaw_deg = yaw;
-    const HeadRender r = render_head(model, shape, s, mask);
+    const HeadRender r = render_head(model, shape, exact_view_setup(yaw), mask);
     views.push_back(FaceView::of_points(r.image, r.landmarks,
                                         {r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy}));
     views.back().landmarks.jaw_follows_outline = false;  // fixed vertices, not the outline
