@@ -83,7 +83,7 @@ unset(HEADCAST_TEST_EXTRA_PROPERTIES)
 add_dependencies(capture_tests headcast_v4l2_emulator)
 headcast_test_suite(tracking_tests core/tracking headcast_dlib headcast_capture headcast_eval_subjects)
 # IncrementalAvatar on a real photo's landmarks, the topology against the export mesh.
-headcast_test_suite(avatar_tests core/avatar headcast_dlib)
+headcast_test_suite(avatar_tests core/avatar headcast_dlib headcast_eval_subjects)
 # Live expression (core/expression): the solver, and on a rendered clip whose mouth opens.
 headcast_test_suite(expression_tests core/expression headcast_mouth_solve)
 # The evaluation's pieces (NoW-style metric, Surrey fixture) and its CI subset.

@@ -64,7 +64,9 @@ class AvatarBuilder {
 
 // The view as the texture stage sees it: through the camera that maps `vertices_cm` (a
 // head in the model's frame) onto the view's landmarks, found by PnP through the view's
-// intrinsics.
+// intrinsics: on the landmarker's 468 dense points where the view has them (their places
+// on this head by data/mediapipe/ict_correspondence.txt, estimate_head_pose_dense), else
+// on the 68.
 TextureView texture_view(const FaceView& view, const std::vector<float>& vertices_cm,
                          const FaceModel& model);
 

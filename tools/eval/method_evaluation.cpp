@@ -122,7 +122,9 @@ Appearance appearance(const FaceModel& model, const TextureBuilder& builder, con
   for (const DetectedView& v : views) {
     if (!v.found) continue;
     const EvalFrame& f = v.still->frame;
-    tviews.push_back(texture_view(FaceView::of_points(f.image, v.landmarks, f.intrinsics), vertices, model));
+    FaceView view = FaceView::of_points(f.image, v.landmarks, f.intrinsics);
+    view.landmarks.mesh468.assign(v.mesh468.begin(), v.mesh468.end());
+    tviews.push_back(texture_view(view, vertices, model));
     if (v.still->slot == Slot::kFrontal) frontal = &v;
   }
   const TextureResult tex = builder.build(vertices, tviews);
