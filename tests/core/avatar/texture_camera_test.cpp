@@ -42,8 +42,10 @@ TEST(TextureCamera, DensePointsPlaceTheHeadOnThePhoto) {
   const std::unique_ptr<LandmarkDetector> detector = make_landmark_detector(Landmarker::kHybrid);
   const SubjectSetup setup;  // an ICT head not in any database, 640x480, fx = width
   const SyntheticSubject subject(model(), setup);
-  const std::vector<float> head = sample_database_heads(model(), 1, setup.identity_seed)[0].vertices;
-  const PoseIntrinsics intrinsics = PoseIntrinsics::for_image({setup.width, setup.height}, subject.focal_px());
+  const std::vector<float> head =
+      sample_database_heads(model(), 1, setup.identity_seed)[0].vertices;
+  const PoseIntrinsics intrinsics =
+      PoseIntrinsics::for_image({setup.width, setup.height}, subject.focal_px());
   double dense_sum = 0, sparse_sum = 0;
   const double yaws[] = {0, -30, 30};
   for (double yaw : yaws) {
@@ -61,12 +63,12 @@ TEST(TextureCamera, DensePointsPlaceTheHeadOnThePhoto) {
     dense_sum += d;
     sparse_sum += s;
     // The head is ~180 px tall; a pixel here is a texel smear of ~2 mm on the face.
-    EXPECT_LT(d, 3.0) << "yaw " << yaw << ": dense camera off the truth by " << d << " px (68 points: " << s
-                      << ")";
+    EXPECT_LT(d, 3.0) << "yaw " << yaw << ": dense camera off the truth by " << d
+                      << " px (68 points: " << s << ")";
   }
   EXPECT_LT(dense_sum / 3, 2.0) << "mean over the three views";
-  EXPECT_LT(dense_sum, 0.8 * sparse_sum) << "dense " << dense_sum / 3 << " px, 68 points " << sparse_sum / 3
-                                         << " px on average";
+  EXPECT_LT(dense_sum, 0.8 * sparse_sum)
+      << "dense " << dense_sum / 3 << " px, 68 points " << sparse_sum / 3 << " px on average";
 }
 
 }  // namespace
