@@ -2,7 +2,8 @@
 // (frontal, +30, -30 degrees yaw; a face at 55 cm through a 40 degree lens has about the
 // pixels per centimetre of a 720p webcam's), one thread, for both methods; with the photo
 // part at the adaptive work size (the default) and forced to full size. Also the one-time
-// setup (TextureBuilder) and the JPEG/PNG encoding of the result.
+// setup (TextureBuilder), the JPEG/PNG encoding of the result, and the alignment of the
+// views' cameras that comes before a build.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
@@ -15,6 +16,7 @@
 #include "core/texture/texture_builder.h"
 #include "core/texture/texture_encoding.h"
 #include "core/texture/texture_evaluation.h"
+#include "core/texture/view_alignment.h"
 
 namespace headcast {
 namespace {
@@ -95,6 +97,21 @@ void BM_TextureBuilderSetup(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TextureBuilderSetup)->Unit(benchmark::kMillisecond);
+
+// The side views' cameras aligned on the frontal view (view_alignment.h), which
+// AvatarBuilder runs before every texture build: part of the texture step's budget.
+void BM_ViewAlignment(benchmark::State& state) {
+  Fixture& f = fixture();
+  int points = 0;
+  for (auto _ : state) {
+    std::vector<TextureView> views = f.views;
+    const ViewAlignment a = align_view_cameras(f.model, f.head, views, 0);
+    points = a.points[1] + a.points[2];
+    benchmark::DoNotOptimize(views.data());
+  }
+  state.counters["points"] = points;
+}
+BENCHMARK(BM_ViewAlignment)->Unit(benchmark::kMillisecond);
 
 void BM_EncodeTexture(benchmark::State& state) {
   Fixture& f = fixture();

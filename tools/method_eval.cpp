@@ -52,7 +52,8 @@ void print_usage() {
       "      [--turned-jaw drop|contour] [--contour-scale S]\n"
       "      [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats]\n"
       "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n"
-      "      [--fill-tone-sigma S] (the texture fill's tone continuation, fraction of the tile; 0: off)\n\n"
+      "      [--fill-tone-sigma S] (the texture fill's tone continuation, fraction of the tile; 0: off)\n"
+      "      [--no-view-alignment] (texture through the landmarks' cameras, as before view_alignment.h)\n\n"
       "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
 }
 
@@ -82,6 +83,7 @@ int main(int argc, char** argv) {
       else if (a == "--out-of-model") out_of_model = std::stoi(value());
       else if (a == "--videos") o.selection_subjects = std::stoi(value());
       else if (a == "--no-texture") o.texture = false;
+      else if (a == "--no-view-alignment") o.align_views = false;
       else if (a == "--fill-tone-sigma") {
         o.fill_tone.sigma = std::stof(value());
         o.fill_tone.enabled = o.fill_tone.sigma > 0;
@@ -129,7 +131,7 @@ int main(int argc, char** argv) {
         for (std::string m; std::getline(list, m, ',');) o.methods.push_back(parse_shape_method(m));
       } else {
         throw Error("unknown option '" + a +
-                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --fill-tone-sigma S, "
+                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --fill-tone-sigma S, --no-view-alignment, "
                     "--methods LIST, --stills DIR, --quiet; --help for all)");
       }
     }

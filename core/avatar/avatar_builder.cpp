@@ -1,5 +1,7 @@
 #include "core/avatar/avatar_builder.h"
 
+#include <cmath>
+
 #include "core/common/error.h"
 #include "core/io/material_names.h"
 #include "core/landmarks/dense_head_pose.h"
@@ -62,6 +64,13 @@ std::optional<AvatarTextures> AvatarBuilder::textures(const std::vector<float>& 
   // Frontal first: the builder measures the person's skin colour in the view with the
   // smallest |yaw|, and the order keeps that one first either way.
   for (const FaceView& v : views) seen.push_back(texture_view(v, vertices_cm, model_));
+  // The most frontal view is the reference the others are aligned to.
+  if (params_.align_views) {
+    size_t frontal = 0;
+    for (size_t k = 1; k < seen.size(); ++k)
+      if (std::abs(seen[k].yaw_deg) < std::abs(seen[frontal].yaw_deg)) frontal = k;
+    align_view_cameras(model_, vertices_cm, seen, frontal, *params_.align_views);
+  }
   const TextureResult tex = texture_->build(vertices_cm, seen);
   const bool png = params_.png_textures;
   const std::string mime = texture_mime(png);

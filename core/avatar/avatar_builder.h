@@ -23,6 +23,7 @@
 #include "core/landmarks/face_view.h"
 #include "core/shape/shape_methods.h"
 #include "core/texture/texture_builder.h"
+#include "core/texture/view_alignment.h"
 
 namespace headcast {
 
@@ -33,6 +34,9 @@ struct AvatarBuilderParams {
   std::optional<TextureParams> texture = TextureParams{};  // nullopt: untextured avatars
   bool png_textures = false;                               // else JPEG at jpeg_quality
   int jpeg_quality = 90;
+  // The side views' cameras refined on the frontal view's detail before texturing
+  // (view_alignment.h); nullopt: the landmarks' cameras as they are.
+  std::optional<ViewAlignmentParams> align_views = ViewAlignmentParams{};
 };
 
 class AvatarBuilder {

@@ -21,6 +21,7 @@
 #include "core/texture/texture_builder.h"
 #include "core/texture/seam_score.h"
 #include "core/texture/texture_evaluation.h"
+#include "core/texture/view_alignment.h"
 #include "core/tracking/face_tracker.h"
 #include "core/tracking/frame_selector.h"
 #include "tools/eval/synthetic_head_turn.h"
@@ -116,7 +117,8 @@ std::vector<EvalFrame> novel_truths(const EvalSubject& subject) {
 }
 
 Appearance appearance(const FaceModel& model, const TextureBuilder& builder, const std::vector<EvalFrame>& truths,
-                      const std::vector<float>& vertices, const std::vector<DetectedView>& views) {
+                      const std::vector<float>& vertices, const std::vector<DetectedView>& views,
+                      bool align_views) {
   std::vector<TextureView> tviews;
   const DetectedView* frontal = nullptr;
   for (const DetectedView& v : views) {
@@ -127,6 +129,8 @@ Appearance appearance(const FaceModel& model, const TextureBuilder& builder, con
     tviews.push_back(texture_view(view, vertices, model));
     if (v.still->slot == Slot::kFrontal) frontal = &v;
   }
+  // As AvatarBuilder::textures does: the side views' cameras aligned on the frontal one.
+  if (align_views) align_view_cameras(model, vertices, tviews, 0);
   const TextureResult tex = builder.build(vertices, tviews);
   Appearance out;
   out.back = evaluate_texture(model, vertices, tex.face_bgr, tviews);
@@ -292,7 +296,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
         }
       }
       if (o.texture) {
-        const Appearance a = appearance(model, builder, truths, shape.vertices, detected);
+        const Appearance a = appearance(model, builder, truths, shape.vertices, detected, o.align_views);
         ssim_sum[m] += a.back.ssim;
         psnr_sum[m] += a.back.psnr;
         novel_sum[m] += a.novel_mean;
