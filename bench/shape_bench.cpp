@@ -90,9 +90,9 @@ void BM_ShapeMethod(benchmark::State& state) {
     benchmark::DoNotOptimize(r.vertices.data());
   }
 }
-BENCHMARK(BM_ShapeMethod)->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShapeMethod)->DenseRange(0, 6)->Unit(benchmark::kMillisecond);
 
-// robust-fit (4) and dense-fit (5) as the product runs them: on the default landmarker's
+// robust-fit (4), dense-fit (5) and photo-fit (6) as the product runs them: on the default landmarker's
 // points of the three standard views of a textured evaluation head (tools/eval, in-model,
 // tuning seed), where the turned views' jaw follows the outline and the expression gate
 // decides per view. The exact projections above are fixed vertices, so they take neither
@@ -128,7 +128,7 @@ void BM_ShapeMethodOnDetectedViews(benchmark::State& state) {
     benchmark::DoNotOptimize(r.vertices.data());
   }
 }
-BENCHMARK(BM_ShapeMethodOnDetectedViews)->DenseRange(4, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ShapeMethodOnDetectedViews)->DenseRange(4, 6)->Unit(benchmark::kMillisecond);
 
 void BM_LoadDatabase217(benchmark::State& state) {
   Fixture& f = fixture();

@@ -75,7 +75,8 @@ const std::vector<DaemonOption>& daemon_options() {
        &C::source},
       {"listen", "gRPC address, host:port (port 0 picks one)", &C::listen},
       {"method",
-       "Shape method: mean, regions, fit, regions-fit or robust-fit (docs/EVALUATION.md); mean, "
+       "Shape method: mean, regions, fit, regions-fit, robust-fit, dense-fit or photo-fit "
+       "(docs/EVALUATION.md); mean, "
        "regions and regions-fit load the head database (--db)",
        &C::method},
       {"db",

@@ -61,7 +61,7 @@ endfunction()
 headcast_test_suite(core_tests "core/common;core/model;core/render;core/io" headcast_core)
 headcast_test_suite(regions_tests core/regions headcast_core_regions)
 headcast_test_suite(shape_tests "core/database;core/fitting;core/shape" headcast_core headcast_eval_subjects)
-headcast_test_suite(texture_tests core/texture headcast_core)
+headcast_test_suite(texture_tests "core/texture;core/photometric" headcast_core)
 # Export tests (tests/core/io/export_*): tinygltf reads our GLBs back in the round-trip test
 # only. Without it that test fails and says to run scripts/setup.sh.
 find_package(TinyGLTF QUIET)

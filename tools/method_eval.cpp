@@ -10,6 +10,7 @@
 //   diagnostics and tuning: [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]
 //               [--part-scale PART=S] (robust-fit's relative noise of jaw, brows, nose, eyes, mouth)
 //               [--turned-jaw drop|contour] [--contour-scale S] (the jaw of turned views)
+//               [--photo-weight W] [--photo-iterations N] [--photo-margin-iod M] [--photo-detail-px S]
 //               [--prior-sd S] [--landmark-stats] [--in-model-seed N] [--out-of-model-seed N]
 //               [--no-morph]
 //
@@ -44,12 +45,13 @@ void print_usage() {
       "method_eval: every shape method on held-out in-model and out-of-model heads\n"
       "(docs/EVALUATION.md)\n\n"
       "  method_eval [--in-model N] [--out-of-model N] [--videos N] [--no-texture]\n"
-      "      [--landmarker dlib|mesh|hybrid] [--methods mean,regions,fit,regions-fit,robust-fit,dense-fit]\n"
+      "      [--landmarker dlib|mesh|hybrid] [--methods mean,regions,fit,regions-fit,robust-fit,dense-fit,photo-fit]\n"
       "      [--dense-sigma-iod S] [--dense-prior-sd S] [--dense-table PATH] [--stills DIR] [--quiet]\n"
       "  diagnostics and tuning:\n"
       "      [--frontal-only] [--exact-landmarks] [--sigma-px S] [--robust-sigma-px S] [--huber K]\n"
       "      [--part-scale PART=S] (PART: jaw, brows, nose, eyes, mouth) [--prior-sd S]\n"
       "      [--turned-jaw drop|contour] [--contour-scale S]\n"
+      "      [--photo-weight W] [--photo-iterations N] [--photo-margin-iod M] [--photo-detail-px S] (photo-fit)\n"
       "      [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats]\n"
       "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n"
       "      [--fill-tone-sigma S] (the texture fill's tone continuation, fraction of the tile; 0: off)\n"
@@ -102,6 +104,10 @@ int main(int argc, char** argv) {
       else if (a == "--dense-table") o.dense_table = value();
       else if (a == "--dense-prior-sd") o.fit.dense.prior_sd = std::stod(value());
       else if (a == "--huber") o.fit.robust.huber_k = std::stod(value());
+      else if (a == "--photo-weight") o.fit.photo.weight = std::stod(value());
+      else if (a == "--photo-iterations") o.fit.photo.iterations = std::stoi(value());
+      else if (a == "--photo-margin-iod") o.fit.photo.inner_margin_iod = std::stod(value());
+      else if (a == "--photo-detail-px") o.fit.photo.detail_sigma_px = std::stod(value());
       else if (a == "--turned-jaw") {  // drop | contour (LandmarkFitParams::TurnedJaw)
         const std::string s = value();
         if (s != "drop" && s != "contour") throw Error("--turned-jaw wants drop or contour");

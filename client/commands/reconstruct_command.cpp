@@ -177,8 +177,8 @@ CommandRegistrar registrar([](CLI::App& app) {
                   "Shape method: mean (the average head), regions (the paper's), fit (landmark fit of the "
                   "identity modes over all views), regions-fit (the paper's head refined by that fit), "
                   "robust-fit (the fit with dlib's measured per-part landmark noise; default, measured best: "
-                  "docs/EVALUATION.md) or dense-fit (robust-fit over the mesh landmarker's 468 points where "
-                  "there are any)")
+                  "docs/EVALUATION.md), dense-fit (robust-fit over the mesh landmarker's 468 points where "
+                  "there are any) or photo-fit (robust-fit refined by the views' photo-consistency)")
       ->check(CLI::IsMember(shape_method_names()))
       ->capture_default_str();
   cmd->add_flag("--png-texture", o->png_texture, "Embed PNG textures instead of JPEG");

@@ -22,41 +22,6 @@ MethodShape AvatarBuilder::shape(const std::vector<FaceView>& views) const {
   return shape_.reconstruct(params_.method, views);
 }
 
-namespace {
-
-// Loaded on the first view that has dense points, then shared: it is read-only.
-const MeshIctCorrespondence& dense_table() {
-  static const MeshIctCorrespondence table = MeshIctCorrespondence::load();
-  return table;
-}
-
-}  // namespace
-
-TextureView texture_view(const FaceView& v, const std::vector<float>& vertices_cm,
-                         const FaceModel& model) {
-  const LandmarkTargets t =
-      landmark_targets(vertices_cm, model.landmark_vertices(), v.landmarks.points, v.intrinsics,
-                       v.image.cols, v.image.rows);
-  TextureView out{v.image, v.landmarks.points, t.camera, t.rotation.yaw_deg};
-  if (v.landmarks.mesh468.size() != 468) return out;
-  // The dense points place the head on the photo far better than the 68 (whose jaw follows
-  // the outline of a turned head): novel-view SSIM 0.60 -> 0.72 on four in-model heads
-  // (docs/EVALUATION.md). The 68-point camera starts the solve.
-  HeadPose start;
-  start.camera_from_model = t.camera.R;
-  start.translation_cm = t.camera.t;
-  try {
-    const HeadPose dense = estimate_head_pose_dense(v.landmarks.mesh468, dense_table().points(vertices_cm),
-                                                    v.intrinsics, &start);
-    out.camera.R = dense.camera_from_model;
-    out.camera.t = dense.translation_cm;
-    out.yaw_deg = dense.yaw_deg;
-  } catch (const Error&) {
-    // No dense pose in front of the camera: the 68-point one stands.
-  }
-  return out;
-}
-
 std::optional<AvatarTextures> AvatarBuilder::textures(const std::vector<float>& vertices_cm,
                                                       const std::vector<FaceView>& views) const {
   if (!texture_ || views.empty()) return std::nullopt;

@@ -21,6 +21,7 @@
 #include "core/avatar/avatar_version.h"
 #include "core/avatar/incremental_avatar.h"
 #include "core/landmarks/face_view.h"
+#include "core/photometric/view_cameras.h"  // texture_view
 #include "core/shape/shape_methods.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/view_alignment.h"
@@ -65,13 +66,5 @@ class AvatarBuilder {
   AvatarBuilderParams params_;
   std::optional<TextureBuilder> texture_;
 };
-
-// The view as the texture stage sees it: through the camera that maps `vertices_cm` (a
-// head in the model's frame) onto the view's landmarks, found by PnP through the view's
-// intrinsics: on the landmarker's 468 dense points where the view has them (their places
-// on this head by data/mediapipe/ict_correspondence.txt, estimate_head_pose_dense), else
-// on the 68.
-TextureView texture_view(const FaceView& view, const std::vector<float>& vertices_cm,
-                         const FaceModel& model);
 
 }  // namespace headcast

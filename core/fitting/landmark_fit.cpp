@@ -349,7 +349,10 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       }
     }
     res.rms_px = std::sqrt(sq / std::max(n, 1));
-    if (phase != 1) res.coeffs += A.ldlt().solve(b);
+    if (phase != 1) {
+      res.coeffs += A.ldlt().solve(b);
+      res.information = A.selfadjointView<Eigen::Lower>();
+    }
   }
   if (expressions)
     for (const Eigen::VectorXd& wv : w) {

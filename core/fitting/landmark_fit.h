@@ -99,6 +99,10 @@ struct LandmarkFitResult {
   // With expression_prior_sd > 0: each view's expression weights (53, FaceModel's order);
   // else empty.
   std::vector<std::vector<float>> expressions;
+  // The last identity step's Gauss-Newton normal matrix (modes x modes: the data term's
+  // J^T W J plus the prior's): the fit's cost near coeffs is (c - coeffs)^T information
+  // (c - coeffs) plus a constant, which lets another term join it (photo_identity.h).
+  Eigen::MatrixXd information;
 };
 
 class LandmarkFitter {
@@ -121,6 +125,11 @@ class LandmarkFitter {
   // this table (mesh_ict_correspondence.h).
   void use_dense_points(const MeshIctCorrespondence& table);
   bool has_dense_points() const { return dense_basis_.size() > 0; }
+  const FaceModel& model() const { return model_; }
+  // The identity basis at the face vertices (the ICT narrow face area, project_shape's):
+  // rows 3i..3i+2 are face_vertices()[i]'s x, y, z, one column per mode (cm per sd).
+  const Eigen::MatrixXf& face_basis() const { return face_basis_; }
+  const std::vector<int>& face_vertices() const { return face_vertices_; }
 
   // neutral + sum_k c_k identity_k (V*3 floats, cm).
   std::vector<float> shape(const Eigen::VectorXd& coeffs) const;

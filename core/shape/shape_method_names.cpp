@@ -16,7 +16,8 @@ constexpr NamedMethod kMethods[] = {{ShapeMethod::kMean, "mean"},
                                     {ShapeMethod::kFit, "fit"},
                                     {ShapeMethod::kRegionsFit, "regions-fit"},
                                     {ShapeMethod::kRobustFit, "robust-fit"},
-                                    {ShapeMethod::kDenseFit, "dense-fit"}};
+                                    {ShapeMethod::kDenseFit, "dense-fit"},
+                                    {ShapeMethod::kPhotoFit, "photo-fit"}};
 
 }  // namespace
 
@@ -35,7 +36,7 @@ std::vector<std::string> shape_method_names() {
 ShapeMethod parse_shape_method(const std::string& name) {
   for (const auto& m : kMethods)
     if (name == m.name) return m.method;
-  throw Error("unknown shape method '" + name + "' (use mean, regions, fit, regions-fit, robust-fit or dense-fit)");
+  throw Error("unknown shape method '" + name + "' (use mean, regions, fit, regions-fit, robust-fit, dense-fit or photo-fit)");
 }
 
 }  // namespace headcast

@@ -4,6 +4,8 @@
 
 #include "core/common/error.h"
 #include "core/database/head_database.h"
+#include "core/photometric/view_cameras.h"
+#include "core/texture/view_alignment.h"
 
 namespace headcast {
 // The noise the evaluation measured: dlib's mean landmark error is ~6 % of the outer
@@ -88,6 +90,18 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Face
       out.fit = fitter_.fit(views, params_.dense);
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
+    case ShapeMethod::kPhotoFit: {
+      out.fit = fitter_.fit(views, params_.robust);
+      const std::vector<float> x = fitter_.shape(out.fit->coeffs);
+      // The texture stage's cameras for the fitted head, the side views aligned on the
+      // frontal one's detail: the photometric fit starts where the texture would.
+      std::vector<TextureView> placed;
+      for (const FaceView& v : views) placed.push_back(texture_view(v, x, fitter_.model()));
+      if (placed.size() > 1) align_view_cameras(fitter_.model(), x, placed, 0);
+      out.fit->coeffs = refine_identity_photometric(fitter_.model(), fitter_, *out.fit, placed, params_.photo).coeffs;
+      out.vertices = fitter_.shape(out.fit->coeffs);
+      break;
+    }
     case ShapeMethod::kRegionsFit: {
       out.regions = regions_->reconstruct(frontal.image, frontal.landmarks.points, frontal.intrinsics);
       // The regions' head seen through the identity basis is the prior mean; only the

@@ -24,18 +24,19 @@
 #include <opencv2/core.hpp>
 
 #include "core/fitting/landmark_fit.h"
+#include "core/photometric/photo_identity.h"
 #include "core/shape/shape_reconstructor.h"
 
 namespace headcast {
 
-enum class ShapeMethod { kMean, kRegions, kFit, kRegionsFit, kRobustFit, kDenseFit };
+enum class ShapeMethod { kMean, kRegions, kFit, kRegionsFit, kRobustFit, kDenseFit, kPhotoFit };
 
 // Chosen by the evaluation (docs/EVALUATION.md): lowest shape error on both the in-model
 // and the out-of-model test heads.
 constexpr ShapeMethod kDefaultShapeMethod = ShapeMethod::kRobustFit;
 
 const char* shape_method_name(ShapeMethod method);
-// "mean", "regions", "fit", "regions-fit", "robust-fit", "dense-fit"; throws Error naming the valid ones otherwise.
+// "mean", "regions", "fit", "regions-fit", "robust-fit", "dense-fit", "photo-fit"; throws Error naming the valid ones otherwise.
 ShapeMethod parse_shape_method(const std::string& name);
 std::vector<std::string> shape_method_names();
 // mean, regions and regions-fit need the head database; the fits alone do not.
@@ -55,6 +56,9 @@ struct ShapeMethodParams {
   LandmarkFitParams robust = robust_fit_params();
   // dense-fit: robust-fit with the 468 points where there are any.
   LandmarkFitParams dense = dense_fit_params();
+  // photo-fit: robust-fit, then the identity and the side cameras refined on the views'
+  // photo-consistency (core/photometric/photo_identity.h).
+  PhotoIdentityParams photo;
 
   static LandmarkFitParams uniform_fit_params();
   static LandmarkFitParams robust_fit_params();

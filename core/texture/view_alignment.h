@@ -49,6 +49,9 @@ struct ViewAlignment {
   std::vector<double> shift_px;
   std::vector<int> points;
   std::vector<double> cost_before, cost_after;
+  // The robust spread (1.4826 MAD, grey levels of the finest band) of the view's residuals
+  // against the reference at its final camera: how well the two agree on this head.
+  std::vector<double> residual_sd;
 };
 
 // Refines views[k].camera for every k != reference in place (yaw_deg, which only ranks the

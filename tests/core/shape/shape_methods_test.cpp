@@ -23,7 +23,7 @@ namespace {
 TEST(ShapeMethods, NamesRoundTripAndUnknownNamesAreRejected) {
   for (const std::string& name : shape_method_names())
     EXPECT_EQ(shape_method_name(parse_shape_method(name)), name);
-  EXPECT_EQ(shape_method_names().size(), 6u);
+  EXPECT_EQ(shape_method_names().size(), 7u);
   EXPECT_STREQ(shape_method_name(kDefaultShapeMethod), "robust-fit");
   try {
     parse_shape_method("best");

@@ -1,0 +1,50 @@
+#pragma once
+// What photometric fits sample from a view (view_alignment.h and the photometric identity
+// fit): the grey image band-passed (a difference of Gaussians: the lights differ from view
+// to view, and skin's shading is smooth where its detail is not) with its gradient, and
+// where on the view a head's surface point may be sampled at all.
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "core/render/rasterizer.h"
+#include "core/texture/texture_types.h"
+
+namespace headcast {
+
+// The band over the face's part of the view only (its landmarks' box with a margin for the
+// blur), which is what makes it cheap. origin: the view's pixel of value(0, 0).
+struct ImageBand {
+  cv::Mat value, dx, dy;  // CV_32F
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+
+  // Bilinear at a view pixel position (camera.h's convention: the origin is the top-left
+  // pixel's corner); false outside the band.
+  bool sample(const Eigen::Vector2d& p, float& v) const;
+  bool sample(const Eigen::Vector2d& p, float& v, float& gx, float& gy) const;
+};
+
+// detail_sigma_px: the Gaussian of the detail kept; shading_sigma_px: of the shading removed.
+ImageBand band_pass(const TextureView& view, double detail_sigma_px, double shading_sigma_px);
+
+// Where a view may be sampled: inside its landmark hull and the rendered head, clear of
+// the head's silhouette, and the head's z-buffer for visibility.
+struct ViewSupport {
+  cv::Mat region;  // CV_8U
+  cv::Mat depth;   // CV_32F camera z (cm), +inf off the head
+
+  static ViewSupport of(const TextureView& view, const MeshView& mesh);
+  // In the region, not hidden, and facing the camera by at least min_cos (n: the unit
+  // normal at x, model frame).
+  bool sees(const TextureView& view, const Eigen::Vector3d& x, const Eigen::Vector3d& n,
+            float min_cos) const;
+};
+
+// The triangles of the surface a camera sees on the head (visible_surface_mask), as the
+// depth buffers want them.
+std::vector<int32_t> visible_triangles(const class FaceModel& model);
+
+// 1.4826 * median |v|: the standard deviation of Gaussian noise, robust to outliers.
+double robust_sd(std::vector<double> v);
+
+}  // namespace headcast

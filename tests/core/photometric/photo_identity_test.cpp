@@ -1,0 +1,87 @@
+// The photometric identity fit (core/photometric/photo_identity.h): a head that is not in
+// the database, with a detailed skin texture, rendered at yaw 0 and +-30 degrees; the
+// landmarks are its exact projections plus a detector's noise. From the same landmark fit,
+// the photo-consistency of the views must bring the shape closer to the truth than the
+// landmarks alone can.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <random>
+
+#include "core/common/error.h"
+#include "core/fitting/landmark_fit.h"
+#include "core/photometric/photo_identity.h"
+#include "core/photometric/view_cameras.h"
+#include "core/shape/shape_methods.h"
+#include "tests/core/shape/face_distance.h"
+#include "tests/core/texture/synthetic_views.h"
+
+namespace headcast {
+namespace {
+
+struct Scene {
+  test::SyntheticHead head = test::synthetic_head(1024);
+  std::vector<TextureView> rendered =
+      test::render_views(head, {{0, 0, 0}, {30, 0, 0}, {-30, 0, 0}}, head.truth);
+};
+
+const Scene& scene() {
+  static const Scene s;
+  return s;
+}
+
+// The views as a detector would give them: each landmark moved by Gaussian noise of sd_px
+// (seeded), the renders' intrinsics.
+std::vector<FaceView> detected_views(double sd_px, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.f, static_cast<float>(sd_px));
+  std::vector<FaceView> out;
+  for (const TextureView& v : scene().rendered) {
+    Landmarks2d points = v.landmarks;
+    for (cv::Point2f& p : points) p += cv::Point2f(noise(rng), noise(rng));
+    out.push_back(
+        FaceView::of_points(v.image, points, {v.camera.fx, v.camera.fy, v.camera.cx, v.camera.cy}));
+  }
+  return out;
+}
+
+// Measured 2026-12-24 (mean head 2.90 mm): robust-fit 1.84-1.97 mm, photo-fit 0.91-0.96 of
+// it over these seeds. The scene's lights move with the camera, as a booth's do while the
+// head turns, so the shading differs between the views; with a larger weight than the
+// product's the photo term alone would pull the shape the wrong way here (weight 0.2:
+// 2.3 mm), which is why it only refines the landmark fit.
+TEST(PhotoIdentity, ThePhotosBringTheShapeCloserThanTheLandmarksAlone) {
+  const LandmarkFitter fitter(test::ict_model());
+  const ShapeMethods methods(fitter);  // the product's parameters
+  double ratio_sum = 0;
+  const unsigned seeds[] = {1, 2, 3};
+  for (unsigned seed : seeds) {
+    const std::vector<FaceView> views = detected_views(1.5, seed);
+    const double landmarks_mm = testing::mean_face_distance_mm(
+        scene().head.truth, methods.reconstruct(ShapeMethod::kRobustFit, views).vertices);
+    const double photo_mm = testing::mean_face_distance_mm(
+        scene().head.truth, methods.reconstruct(ShapeMethod::kPhotoFit, views).vertices);
+    std::printf("seed %u: face distance to the truth robust-fit %.3f mm, photo-fit %.3f mm\n", seed,
+                landmarks_mm, photo_mm);
+    EXPECT_LT(photo_mm, landmarks_mm) << "seed " << seed;
+    EXPECT_LT(photo_mm, 1.85) << "seed " << seed;
+    ratio_sum += photo_mm / landmarks_mm;
+  }
+  EXPECT_LT(ratio_sum / 3, 0.96);
+}
+
+TEST(PhotoIdentity, OneViewOrNoInformationChangesNothingOrIsAnError) {
+  const LandmarkFitter fitter(test::ict_model());
+  const std::vector<FaceView> views = detected_views(1.5, 1);
+  LandmarkFitParams p = ShapeMethodParams::robust_fit_params();
+  const LandmarkFitResult fit = fitter.fit(views, p);
+  const std::vector<float> x = fitter.shape(fit.coeffs);
+  const std::vector<TextureView> one = {texture_view(views[0], x, test::ict_model())};
+  EXPECT_EQ(refine_identity_photometric(test::ict_model(), fitter, fit, one).coeffs, fit.coeffs);
+  LandmarkFitResult bare = fit;
+  bare.information.resize(0, 0);
+  EXPECT_THROW(refine_identity_photometric(test::ict_model(), fitter, bare, one), Error);
+}
+
+}  // namespace
+}  // namespace headcast
