@@ -24,15 +24,6 @@ Eigen::Matrix<double, 2, 3> projection_jacobian(const Camera& c, const Eigen::Ve
   return J;
 }
 
-void move_camera(Camera& c, const Eigen::Matrix<double, kPose, 1>& xi) {
-  const Eigen::Vector3d w = xi.head<3>();
-  const double angle = w.norm();
-  const Eigen::Matrix3d dR = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
-                                       : Eigen::Matrix3d::Identity();
-  c.R = dR * c.R;
-  c.t = dR * c.t + xi.tail<3>();
-}
-
 // 255 inside the hull of landmarks 18-68, grown by margin_iod times the eye distance.
 cv::Mat inner_face(const TextureView& v, double margin_iod) {
   std::vector<cv::Point> pts, hull;
@@ -194,7 +185,8 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
     out.coeffs += step.head(K);
     for (int si = 0; si < S; ++si) {
       const Eigen::Matrix<double, kPose, 1> d = step.segment<kPose>(K + kPose * si);
-      move_camera(out.views[sides[si]].camera, d);
+      Camera& c = out.views[sides[si]].camera;
+      c = c.moved(d.head<3>(), d.tail<3>());
       xi[si] += d;
     }
   }

@@ -1,5 +1,7 @@
 #include "core/render/camera.h"
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 
 namespace headcast {
@@ -25,13 +27,20 @@ HeadRotation head_rotation_from_matrix(const Eigen::Matrix3d& m) {
   return {a / kDegToRad, -b / kDegToRad, c / kDegToRad};
 }
 
-Eigen::Matrix3d frontal_camera_from_model() {
-  return Eigen::Vector3d(1, -1, -1).asDiagonal();
+Eigen::Matrix3d frontal_camera_from_model() { return Eigen::Vector3d(1, -1, -1).asDiagonal(); }
+
+Camera Camera::moved(const Eigen::Vector3d& w, const Eigen::Vector3d& d) const {
+  const double angle = w.norm();
+  const Eigen::Matrix3d dR = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                                       : Eigen::Matrix3d::Identity();
+  Camera out = *this;
+  out.R = dR * R;
+  out.t = dR * t + d;
+  return out;
 }
 
-Camera Camera::looking_at_head(int width, int height, double horizontal_fov_deg,
-                               double distance_cm, const Eigen::Vector3d& target,
-                               const HeadRotation& rotation) {
+Camera Camera::looking_at_head(int width, int height, double horizontal_fov_deg, double distance_cm,
+                               const Eigen::Vector3d& target, const HeadRotation& rotation) {
   Camera cam;
   cam.width = width;
   cam.height = height;

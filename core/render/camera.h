@@ -34,14 +34,21 @@ struct Camera {
   int width = 640, height = 480;
   double fx = 600, fy = 600, cx = 320, cy = 240;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // camera_from_model rotation
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();       // camera_from_model translation (cm)
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // camera_from_model translation (cm)
 
-  Eigen::Vector3d to_camera(const Eigen::Vector3d& model_point) const { return R * model_point + t; }
+  Eigen::Vector3d to_camera(const Eigen::Vector3d& model_point) const {
+    return R * model_point + t;
+  }
   // Pixel of a model point (x right, y down, origin at the top-left pixel's corner).
   Eigen::Vector2d project(const Eigen::Vector3d& model_point) const {
     const Eigen::Vector3d c = to_camera(model_point);
     return {fx * c.x() / c.z() + cx, fy * c.y() / c.z() + cy};
   }
+
+  // The camera after a small motion in its own frame, X_c -> exp([w]x) X_c + d (w: axis
+  // times angle, radians; d: cm): the step of the photometric fits (view_alignment.h,
+  // photo_identity.h).
+  Camera moved(const Eigen::Vector3d& w, const Eigen::Vector3d& d) const;
 
   // A camera `distance_cm` in front of `target` (model frame), looking at it, with the
   // head rotated by `rotation` about `target`, and a horizontal field of view in degrees.

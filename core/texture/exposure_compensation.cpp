@@ -7,10 +7,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
-#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/model/face_model.h"
+#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/render/rasterizer.h"
 #include "core/texture/depth_buffer.h"
+#include "core/texture/image_band.h"
 #include "core/texture/texture_evaluation.h"  // landmark_hull_mask
 
 namespace headcast {
@@ -79,16 +80,7 @@ double median(std::vector<double>& v) {
 ViewGains solve_view_gains(const FaceModel& model, const std::vector<float>& x,
                            const std::vector<TextureView>& views, size_t reference,
                            const ExposureParams& p) {
-  if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
-    throw Error("exposure: the mesh has the wrong number of vertices");
-  if (reference >= views.size())
-    throw Error("exposure: the reference view is not one of the views");
-  for (size_t k = 0; k < views.size(); ++k)
-    if (views[k].image.type() != CV_8UC3 || views[k].image.empty())
-      throw Error("exposure: view " + std::to_string(k) + " is not an 8-bit BGR image");
-    else if (views[k].camera.width != views[k].image.cols ||
-             views[k].camera.height != views[k].image.rows)
-      throw Error("texture: view " + std::to_string(k) + "'s camera is not the size of its image");
+  check_views_with_cameras(model, x, views, reference, "exposure");
   const int K = static_cast<int>(views.size());
   ViewGains out;
   out.reference = reference;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "core/common/error.h"
 #include "core/model/face_model.h"
 #include "core/render/head_render.h"  // visible_surface_mask
 #include "core/texture/depth_buffer.h"
@@ -85,6 +86,20 @@ std::vector<int32_t> visible_triangles(const FaceModel& model) {
     if (visible[t])
       triangles.insert(triangles.end(), &model.triangles()[3 * t], &model.triangles()[3 * t + 3]);
   return triangles;
+}
+
+void check_views_with_cameras(const FaceModel& model, const std::vector<float>& x,
+                              const std::vector<TextureView>& views, size_t reference,
+                              const std::string& what) {
+  if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
+    throw Error(what + ": the mesh has the wrong number of vertices");
+  if (reference >= views.size()) throw Error(what + ": the reference view is not one of the views");
+  for (size_t k = 0; k < views.size(); ++k)
+    if (views[k].image.type() != CV_8UC3 || views[k].image.empty())
+      throw Error(what + ": view " + std::to_string(k) + " is not an 8-bit BGR image");
+    else if (views[k].camera.width != views[k].image.cols ||
+             views[k].camera.height != views[k].image.rows)
+      throw Error(what + ": view " + std::to_string(k) + "'s camera is not the size of its image");
 }
 
 double robust_sd(std::vector<double> v) {

@@ -5,12 +5,15 @@
 // where on the view a head's surface point may be sampled at all.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "core/render/rasterizer.h"
 #include "core/texture/texture_types.h"
 
 namespace headcast {
+
+class FaceModel;
 
 // The band over the face's part of the view only (its landmarks' box with a margin for the
 // blur), which is what makes it cheap. origin: the view's pixel of value(0, 0).
@@ -42,7 +45,13 @@ struct ViewSupport {
 
 // The triangles of the surface a camera sees on the head (visible_surface_mask), as the
 // depth buffers want them.
-std::vector<int32_t> visible_triangles(const class FaceModel& model);
+std::vector<int32_t> visible_triangles(const FaceModel& model);
+
+// Throws Error, its message starting with `what`, unless `vertices` is a mesh of the model,
+// `reference` one of the views, and every view an 8-bit BGR image with a camera of its size.
+void check_views_with_cameras(const FaceModel& model, const std::vector<float>& vertices,
+                              const std::vector<TextureView>& views, size_t reference,
+                              const std::string& what);
 
 // 1.4826 * median |v|: the standard deviation of Gaussian noise, robust to outliers.
 double robust_sd(std::vector<double> v);

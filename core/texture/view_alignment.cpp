@@ -14,23 +14,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Camera moved(const Camera& c, const Eigen::Matrix<double, 6, 1>& xi) {
-  Camera out = c;
-  const Eigen::Vector3d w = xi.head<3>();
-  const double angle = w.norm();
-  const Eigen::Matrix3d dR = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
-                                       : Eigen::Matrix3d::Identity();
-  out.R = dR * c.R;
-  out.t = dR * c.t + xi.tail<3>();
-  return out;
-}
-
-// One side view against the reference on one band level: Gauss-Newton from `camera`.
-struct LevelResult {
-  Camera camera;
-  double cost_before = 0, cost_after = 0;
-};
-
+// One side view against the reference on one band level: Gauss-Newton from a camera.
 class Aligner {
  public:
   Aligner(const std::vector<Eigen::Vector3d>& points, const std::vector<float>& reference_values,
@@ -87,7 +71,7 @@ class Aligner {
       }
       const Eigen::Matrix<double, 6, 1> step = -H.ldlt().solve(g);
       if (!step.allFinite()) break;
-      c = moved(c, step);
+      c = c.moved(step.head<3>(), step.tail<3>());
       xi_total += step;
       if (step.head<3>().norm() < 1e-5 && step.tail<3>().norm() < 1e-4) break;
     }
@@ -116,17 +100,7 @@ double mean_shift_px(const Camera& a, const Camera& b, const std::vector<Eigen::
 ViewAlignment align_view_cameras(const FaceModel& model, const std::vector<float>& x,
                                  std::vector<TextureView>& views, size_t reference,
                                  const ViewAlignmentParams& p) {
-  if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
-    throw Error("view alignment: the mesh has the wrong number of vertices");
-  if (reference >= views.size())
-    throw Error("view alignment: the reference view is not one of the views");
-  for (size_t k = 0; k < views.size(); ++k)
-    if (views[k].image.type() != CV_8UC3 || views[k].image.empty())
-      throw Error("view alignment: view " + std::to_string(k) + " is not an 8-bit BGR image");
-    else if (views[k].camera.width != views[k].image.cols ||
-             views[k].camera.height != views[k].image.rows)
-      throw Error("view alignment: view " + std::to_string(k) +
-                  "'s camera is not the size of its image");
+  check_views_with_cameras(model, x, views, reference, "view alignment");
   const size_t K = views.size();
   ViewAlignment out;
   out.shift_px.assign(K, 0);
