@@ -237,8 +237,7 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
         if (turned && (p.turned_jaw == LandmarkFitParams::TurnedJaw::kDrop ||
                        !view.landmarks.jaw_follows_outline))
           return out;
-        if (turned)
-          xc = jaw_contour_.positions(res.coeffs, expressions ? w[v] : Eigen::VectorXd());
+        if (turned) xc = jaw_contour_.positions(res.coeffs, expressions ? w[v] : Eigen::VectorXd());
         for (int i = 0; i < 17; ++i)
           out.push_back({i, turned ? jaw_contour_.match(i, pose, xc) : -1});
         return out;
@@ -349,10 +348,9 @@ LandmarkFitResult LandmarkFitter::fit(const std::vector<FaceView>& views,
       }
     }
     res.rms_px = std::sqrt(sq / std::max(n, 1));
-    if (phase != 1) {
-      res.coeffs += A.ldlt().solve(b);
-      res.information = A.selfadjointView<Eigen::Lower>();
-    }
+    if (phase != 1) res.coeffs += A.ldlt().solve(b);
+    // The last step always solves the identity (phases end with 0 or 2).
+    if (it + 1 == phase_of.size()) res.information = A.selfadjointView<Eigen::Lower>();
   }
   if (expressions)
     for (const Eigen::VectorXd& wv : w) {

@@ -16,14 +16,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kPose = 6;  // a side camera's motion: rotation w, translation d
 
-// d pixel / d camera-frame point.
-Eigen::Matrix<double, 2, 3> projection_jacobian(const Camera& c, const Eigen::Vector3d& P) {
-  const double iz = 1.0 / P.z();
-  Eigen::Matrix<double, 2, 3> J;
-  J << c.fx * iz, 0, -c.fx * P.x() * iz * iz, 0, c.fy * iz, -c.fy * P.y() * iz * iz;
-  return J;
-}
-
 // 255 inside the hull of landmarks 18-68, grown by margin_iod times the eye distance.
 cv::Mat inner_face(const TextureView& v, double margin_iod) {
   std::vector<cv::Point> pts, hull;
@@ -51,11 +43,9 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
   const int K = static_cast<int>(B.cols());
   if (start.coeffs.size() != K || start.information.rows() != K || start.information.cols() != K)
     throw Error("photometric identity: the start has no information matrix of the fitter's size");
-  for (size_t k = 0; k < views.size(); ++k)
-    if (views[k].image.type() != CV_8UC3 || views[k].camera.width != views[k].image.cols ||
-        views[k].camera.height != views[k].image.rows)
-      throw Error("photometric identity: view " + std::to_string(k) +
-                  " is not an 8-bit BGR image with a camera of its size");
+  if (!views.empty())
+    // The shapes are the fitter's, always the model's size: only the views are checked.
+    check_views_with_cameras(model, model.neutral(), views, 0, "photometric identity");
   PhotoIdentityResult out;
   out.coeffs = start.coeffs;
   out.views = views;
@@ -149,9 +139,9 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
         // d e / d X_c of the side view and d e / d X (model frame) of both views.
         const Eigen::Vector3d Pk = sv.camera.to_camera(X);
         const Eigen::RowVector3d gk = (scale[si] / sigma[si]) * Eigen::RowVector2d(s.gkx, s.gky) *
-                                      projection_jacobian(sv.camera, Pk);
+                                      sv.camera.projection_jacobian(Pk);
         const Eigen::RowVector3d g0 = (1.0 / sigma[si]) * Eigen::RowVector2d(s.g0x, s.g0y) *
-                                      projection_jacobian(rv.camera, rv.camera.to_camera(X));
+                                      rv.camera.projection_jacobian(rv.camera.to_camera(X));
         const Eigen::RowVector3d dX = gk * sv.camera.R - g0 * rv.camera.R;
         auto col = Jt.col(rows);
         col.setZero();

@@ -45,6 +45,14 @@ struct Camera {
     return {fx * c.x() / c.z() + cx, fy * c.y() / c.z() + cy};
   }
 
+  // d pixel / d camera-frame point at camera-frame point p (project's derivative there).
+  Eigen::Matrix<double, 2, 3> projection_jacobian(const Eigen::Vector3d& p) const {
+    const double iz = 1.0 / p.z();
+    Eigen::Matrix<double, 2, 3> J;
+    J << fx * iz, 0, -fx * p.x() * iz * iz, 0, fy * iz, -fy * p.y() * iz * iz;
+    return J;
+  }
+
   // The camera after a small motion in its own frame, X_c -> exp([w]x) X_c + d (w: axis
   // times angle, radians; d: cm): the step of the photometric fits (view_alignment.h,
   // photo_identity.h).

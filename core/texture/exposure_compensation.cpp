@@ -8,7 +8,6 @@
 
 #include "core/common/error.h"
 #include "core/model/face_model.h"
-#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/render/rasterizer.h"
 #include "core/texture/depth_buffer.h"
 #include "core/texture/image_band.h"
@@ -88,11 +87,7 @@ ViewGains solve_view_gains(const FaceModel& model, const std::vector<float>& x,
   out.shared_points.assign(K, 0);
   if (K < 2) return out;
 
-  const std::vector<uint8_t> visible = visible_surface_mask(model);
-  std::vector<int32_t> triangles;
-  for (int t = 0; t < model.num_triangles(); ++t)
-    if (visible[t])
-      triangles.insert(triangles.end(), &model.triangles()[3 * t], &model.triangles()[3 * t + 3]);
+  const std::vector<int32_t> triangles = visible_triangles(model);
   const MeshView mesh{x.data(),         model.num_vertices(),
                       triangles.data(), static_cast<int>(triangles.size() / 3),
                       nullptr,          nullptr};

@@ -50,11 +50,9 @@ class Aligner {
         float h, gx, gy;
         if (!band_.sample(u, h, gx, gy)) continue;
         const double e = (scale * h - ref_[i]) / sigma_;
-        const double iz = 1.0 / X.z();
         // d u / d X_c, then d X_c / d (w, d) = [-[X_c]x | I].
-        Eigen::Matrix<double, 2, 3> Jp;
-        Jp << c.fx * iz, 0, -c.fx * X.x() * iz * iz, 0, c.fy * iz, -c.fy * X.y() * iz * iz;
-        const Eigen::RowVector3d gX = (scale / sigma_) * Eigen::RowVector2d(gx, gy) * Jp;
+        const Eigen::RowVector3d gX =
+            (scale / sigma_) * Eigen::RowVector2d(gx, gy) * c.projection_jacobian(X);
         Eigen::Matrix<double, 1, 6> J;
         J.head<3>() = X.transpose().cross(gX);  // gX . (w x X) = w . (X x gX)
         J.tail<3>() = gX;
