@@ -55,7 +55,8 @@ void print_usage() {
       "      [--sigma-iod S] [--robust-sigma-iod S] [--landmark-stats]\n"
       "      [--in-model-seed N] [--out-of-model-seed N] [--no-morph]\n"
       "      [--fill-tone-sigma S] (the texture fill's tone continuation, fraction of the tile; 0: off)\n"
-      "      [--no-view-alignment] (texture through the landmarks' cameras, as before view_alignment.h)\n\n"
+      "      [--no-view-alignment] (texture through the landmarks' cameras, as before view_alignment.h)\n"
+      "      [--plain-fill] (the fill as before the seam work: difference continuation only, one blend band)\n\n"
       "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
 }
 
@@ -86,6 +87,11 @@ int main(int argc, char** argv) {
       else if (a == "--videos") o.selection_subjects = std::stoi(value());
       else if (a == "--no-texture") o.texture = false;
       else if (a == "--no-view-alignment") o.align_views = false;
+      else if (a == "--plain-fill") {
+        o.fill_tone.colour_reach = 0;
+        o.fill_tone.relax = 0;
+        o.inner_feather = TextureParams{}.feather;
+      }
       else if (a == "--fill-tone-sigma") {
         o.fill_tone.sigma = std::stof(value());
         o.fill_tone.enabled = o.fill_tone.sigma > 0;
@@ -137,7 +143,7 @@ int main(int argc, char** argv) {
         for (std::string m; std::getline(list, m, ',');) o.methods.push_back(parse_shape_method(m));
       } else {
         throw Error("unknown option '" + a +
-                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --fill-tone-sigma S, --no-view-alignment, "
+                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --fill-tone-sigma S, --no-view-alignment, --plain-fill, "
                     "--methods LIST, --stills DIR, --quiet; --help for all)");
       }
     }

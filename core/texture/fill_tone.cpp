@@ -13,7 +13,7 @@ namespace {
 // Values (CV_32FC3) known where weight (CV_32F, 0..1) is 1, smoothly filled elsewhere:
 // pull the weighted values down a pyramid to 1x1, then push the coarser level's estimate
 // back up into the cells each level does not know (Gortler et al.'s push-pull).
-cv::Mat push_pull(const cv::Mat& values, const cv::Mat& weight) {
+cv::Mat push_pull(const cv::Mat& values, const cv::Mat& weight, int relax) {
   if (values.rows <= 1 || values.cols <= 1) return values.clone();
   cv::Mat w3;
   cv::merge(std::vector<cv::Mat>{weight, weight, weight}, w3);
@@ -24,10 +24,65 @@ cv::Mat push_pull(const cv::Mat& values, const cv::Mat& weight) {
   cv::Mat coarse_w3, coarse_values;
   cv::merge(std::vector<cv::Mat>{coarse_w, coarse_w, coarse_w}, coarse_w3);
   cv::divide(coarse_sum, cv::max(coarse_w3, 1e-6f), coarse_values);
-  cv::Mat filled = push_pull(coarse_values, cv::min(coarse_w * 4.0f, 1.0f));
+  cv::Mat filled = push_pull(coarse_values, cv::min(coarse_w * 4.0f, 1.0f), relax);
   cv::Mat up;
   cv::resize(filled, up, values.size(), 0, 0, cv::INTER_LINEAR);
-  return values.mul(w3) + up.mul(cv::Scalar::all(1) - w3);
+  const cv::Mat known = values.mul(w3), unknown = cv::Scalar::all(1) - w3;
+  cv::Mat out = known + up.mul(unknown);
+  // Relaxation towards the membrane (Laplace) solution at this level: each unknown cell
+  // takes its four neighbours' mean. The coarse estimate alone is a wide average, which
+  // next to the known cells differs from them (a step at the photo's edge); a few Jacobi
+  // sweeps per level, coarse to fine, is a multigrid cycle and removes it.
+  static const cv::Mat kNeighbours =
+      (cv::Mat_<float>(3, 3) << 0, 0.25f, 0, 0.25f, 0, 0.25f, 0, 0.25f, 0);
+  cv::Mat mean;
+  for (int i = 0; i < relax; ++i) {
+    cv::filter2D(out, mean, -1, kNeighbours, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+    out = known + mean.mul(unknown);
+  }
+  return out;
+}
+
+// Each unknown cell (known == 0) takes the value of the known cell nearest to it, softened
+// by a Gaussian of blur_cells: the colour right beyond the photo's edge, on either side of
+// a gap (the upper lid's above, the lower lid's below), where a membrane would already
+// be their mean.
+cv::Mat nearest_known(const cv::Mat& values, const cv::Mat& known, double blur_cells) {
+  cv::Mat dist, labels;
+  cv::distanceTransform(~known, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  std::vector<cv::Vec3f> at(1, cv::Vec3f(0, 0, 0));  // label -> the known cell's value
+  for (int y = 0; y < labels.rows; ++y) {
+    const uint8_t* k = known.ptr<uint8_t>(y);
+    const int* l = labels.ptr<int>(y);
+    const cv::Vec3f* v = values.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < labels.cols; ++x)
+      if (k[x]) {
+        if (static_cast<int>(at.size()) <= l[x]) at.resize(l[x] + 1, cv::Vec3f(0, 0, 0));
+        at[l[x]] = v[x];
+      }
+  }
+  cv::Mat out(values.size(), CV_32FC3);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    cv::Vec3f* o = out.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < labels.cols; ++x)
+      o[x] = l[x] > 0 && l[x] < static_cast<int>(at.size()) ? at[l[x]] : cv::Vec3f(0, 0, 0);
+  }
+  if (blur_cells > 0) cv::GaussianBlur(out, out, cv::Size(), blur_cells);
+  return out;
+}
+
+cv::Mat gaussian_of(const cv::Mat& dist, double sigma) {
+  cv::Mat g;
+  cv::exp(dist.mul(dist) * (-0.5 / (sigma * sigma)), g);
+  return g;
+}
+
+// a * w + b * (1 - w), w CV_32F, a and b CV_32FC3.
+cv::Mat mix(const cv::Mat& a, const cv::Mat& b, const cv::Mat& w) {
+  cv::Mat w3;
+  cv::merge(std::vector<cv::Mat>{w, w, w}, w3);
+  return a.mul(w3) + b.mul(cv::Scalar::all(1) - w3);
 }
 
 }  // namespace
@@ -68,10 +123,29 @@ void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv
   cv::merge(diff_c, diff_lo);
   // Push-pull: the difference, known on the photo cells, interpolated smoothly into the
   // others (exact on the photo cells, so the fill meets the photo part's tone at its edge).
-  diff_lo = push_pull(diff_lo, m);
-  // Fading with the distance to the photo part (Gaussian of sigma) and at the head border.
+  diff_lo = push_pull(diff_lo, m, p.relax);
   cv::Mat not_photo = ~cells, dist;
   cv::distanceTransform(not_photo, dist, cv::DIST_L2, 3);
+  if (p.colour_reach > 0) {
+    // Next to the photo part the fill continues the photo's colour itself rather than
+    // its difference from the average: in the narrow gaps that no view sees into (the lid
+    // and lip rims, the nostrils) the average's own low-frequency features (its lips, its
+    // lash line) are wrong for this person, and the photo on either side is the best
+    // guess. Right at the edge that colour is the nearest photo cell's; deeper in, the
+    // membrane's. The average keeps its finer detail (pores) everywhere.
+    std::vector<cv::Mat> colour_c(3);
+    for (int c = 0; c < 3; ++c) colour_c[c] = (photo_c[c] / safe_w).mul(m);
+    cv::Mat colour_lo;
+    cv::merge(colour_c, colour_lo);
+    const cv::Mat membrane = push_pull(colour_lo, m, p.relax);
+    const cv::Mat nearest = nearest_known(colour_lo, cells, 1.0);
+    const cv::Mat edge = gaussian_of(dist, std::max(1e-3, double(p.edge_reach) * n));
+    cv::Mat colour = mix(nearest, membrane, edge);
+    colour = mix(colour_lo, colour, m);  // exact on the photo cells
+    diff_lo = mix(colour - fill_lo, diff_lo,
+                  gaussian_of(dist, std::max(1e-3, double(p.colour_reach) * n)));
+  }
+  // Fading with the distance to the photo part (Gaussian of sigma) and at the head border.
   const double sigma = std::max(1e-3, double(p.sigma) * n);
   cv::Mat fade;
   cv::exp(dist.mul(dist) * (-0.5 / (sigma * sigma)), fade);

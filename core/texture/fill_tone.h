@@ -8,11 +8,12 @@
 //
 // So the low-frequency difference between the photo part and the fill, measured on a
 // coarse grid where the photos are fully used (alpha >= 99 %), is carried into the fill by
-// push-pull interpolation (exact on the photo cells, smooth beyond them, like a membrane
-// fill but in a few passes over a 256 grid), fading out with the distance to the photo
-// part (a Gaussian of `sigma`, a fraction of the tile side) and at the head border (where
-// the face tile meets the plain head tile's colour). Fine texture stays the average
-// skin's; only its tone changes.
+// push-pull interpolation relaxed towards the membrane (Laplace) solution at each level
+// (exact on the photo cells, smooth beyond them), fading out with the distance to the
+// photo part (a Gaussian of `sigma`, a fraction of the tile side) and at the head border
+// (where the face tile meets the plain head tile's colour). Next to the photo part the
+// photo's colour itself is carried on instead (colour_reach below). Fine texture stays
+// the average skin's; only its tone changes.
 #include <opencv2/core.hpp>
 
 #include "core/texture/skin_tone.h"
@@ -23,6 +24,12 @@ struct FillToneParams {
   bool enabled = true;
   float sigma = 0.1f;  // the continuation's reach, fraction of the tile side (tuned: docs/TEXTURE.md)
   int grid = 256;           // the low-frequency grid (at most the tile size)
+  // Next to the photo part the fill continues the photo's colour, not its difference
+  // from the average: over a Gaussian of colour_reach; within edge_reach of the photo
+  // cells as the nearest one's colour, beyond as the membrane's (fractions of the tile
+  // side; tuned on the evaluation's tuning heads, docs/EVALUATION.md). 0: off.
+  float colour_reach = 0.04f, edge_reach = 0.03f;
+  int relax = 8;  // Jacobi sweeps per pyramid level towards the membrane (0: plain push-pull)
 };
 
 // fill_out (CV_8UC3, face_bgr's size) = tone(average) + the photo part's continued tone

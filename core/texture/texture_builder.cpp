@@ -123,7 +123,8 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   // grid is the same at every work size, so the two ramps line up.
   const int k = static_cast<int>(std::lround(std::log2(static_cast<double>(params_.size) / work)));
   const int downscale = std::max(1, params_.feather_downscale >> k);
-  cv::Mat ramp = coarse_feather(coverage, not_chart_[k], params_.feather * work, downscale, ws.scratch);
+  cv::Mat ramp = coarse_feather(coverage, not_chart_[k], params_.feather * work, downscale, ws.scratch,
+                                layout_.outside, params_.inner_feather * work);
   cv::resize(ramp, ramp, border_ramp_.size(), 0, 0, cv::INTER_NEAREST);  // same size unless rounding differs
   cv::multiply(ramp, border_ramp_, ramp);
   blend_alpha(coverage, ramp, ws.alpha);

@@ -10,9 +10,10 @@
 namespace headcast {
 
 cv::Mat coarse_feather(const cv::Mat& coverage, const cv::Mat& ignore, float feather_px, int downscale,
-                       cv::Mat& scratch) {
+                       cv::Mat& scratch, const cv::Mat& outside, float inner_feather_px) {
   CV_Assert(coverage.type() == CV_8U && downscale >= 1);
   CV_Assert(ignore.empty() || (ignore.type() == CV_8U && ignore.size() == coverage.size()));
+  CV_Assert(outside.empty() || outside.type() == CV_8U);
   const cv::Size small((coverage.cols + downscale - 1) / downscale, (coverage.rows + downscale - 1) / downscale);
   create_large(scratch, coverage.rows, coverage.cols, CV_8U);
   cv::Mat& ok = scratch;
@@ -21,13 +22,44 @@ cv::Mat coarse_feather(const cv::Mat& coverage, const cv::Mat& ignore, float fea
   // An 8-bit area average is exactly 255 only where every texel of the cell is.
   cv::Mat cells;
   cv::resize(ok, cells, small, 0, 0, cv::INTER_AREA);
-  cv::Mat dist;
-  cv::distanceTransform(cells >= 255, dist, cv::DIST_L2, 3);
+  const cv::Mat good = cells >= 255;
   // Minus one cell: a cell next to a partly covered one is 0 too, so the bilinear
   // scale-up never lifts a texel of an uncovered cell above zero.
-  cv::Mat ramp = (dist - 1.0) * (downscale / std::max(1.f, feather_px));
-  cv::min(cv::max(ramp, 0.0), 1.0, ramp);
-  return ramp;
+  auto ramp_of = [&](const cv::Mat& not_gap, float px) {
+    cv::Mat dist;
+    cv::distanceTransform(not_gap, dist, cv::DIST_L2, 3);
+    cv::Mat ramp = (dist - 1.0) * (downscale / std::max(1.f, px));
+    cv::min(cv::max(ramp, 0.0), 1.0, ramp);
+    return ramp;
+  };
+  if (outside.empty() || inner_feather_px >= feather_px) return ramp_of(good, feather_px);
+  // Gaps enclosed by covered texels (folds the views do not see into: the lid and lip
+  // rims, the nostrils, under the jaw) take the narrower band: what surrounds them is
+  // seen well, and a wide band there only puts the average's colour over lids and lips.
+  // Gaps that reach the head border (past the side views' silhouettes) keep the wide one.
+  cv::Mat border;
+  cv::resize(outside, border, small, 0, 0, cv::INTER_AREA);
+  border = border > 0;
+  cv::dilate(border, border, cv::Mat());
+  cv::Mat labels;
+  const int n = cv::connectedComponents(~good, labels, 8, CV_32S);
+  std::vector<uint8_t> reaches(n, 0);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const uint8_t* b = border.ptr<uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x)
+      if (l[x] > 0 && (b[x] || x == 0 || y == 0 || x == labels.cols - 1 || y == labels.rows - 1))
+        reaches[l[x]] = 1;
+  }
+  cv::Mat not_outer = good.clone(), not_inner = good.clone();
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uint8_t* o = not_outer.ptr<uint8_t>(y);
+    uint8_t* i = not_inner.ptr<uint8_t>(y);
+    for (int x = 0; x < labels.cols; ++x)
+      if (l[x] > 0) (reaches[l[x]] ? i[x] : o[x]) = 255;
+  }
+  return cv::min(ramp_of(not_outer, feather_px), ramp_of(not_inner, inner_feather_px));
 }
 
 void blend_alpha(const cv::Mat& coverage, const cv::Mat& coarse_ramp, cv::Mat& alpha) {

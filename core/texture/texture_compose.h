@@ -17,8 +17,10 @@ namespace headcast {
 // feather_px texels inwards. The distance transform runs on the coarse grid: at
 // 2048 x 2048 it costs ~170 ms, on a grid 8 times coarser ~3 ms, and the ramp is smooth
 // either way. ignore may be empty; scratch is a full-size work buffer (reused if it fits).
+// With `outside` (CV_8U, any size: scaled to the grid; non-zero beyond the head border),
+// gaps that do not reach it (enclosed by covered texels) ramp over inner_feather_px instead.
 cv::Mat coarse_feather(const cv::Mat& coverage, const cv::Mat& ignore, float feather_px, int downscale,
-                       cv::Mat& scratch);
+                       cv::Mat& scratch, const cv::Mat& outside = cv::Mat(), float inner_feather_px = 0.f);
 
 // alpha (CV_8U, coverage's size) = coverage * ramp, the coarse ramp scaled up bilinearly.
 void blend_alpha(const cv::Mat& coverage, const cv::Mat& coarse_ramp, cv::Mat& alpha);

@@ -107,6 +107,7 @@ struct TextureParams {
   int head_size = 256;              // tile 1 (head, neck, sockets): a plain skin tone
   int eye_size = 256;               // eyeball texture
   float feather = 0.015f;           // photo -> average blend band, fraction of size
+  float inner_feather = 0.011f;     // the same around gaps enclosed by the photo part (texture_compose.h; tuned: docs/EVALUATION.md)
   int feather_downscale = 8;        // grid of the feather's distance transform
   PaperParams paper;
   ProjectiveParams projective;

@@ -186,8 +186,9 @@ std::vector<EvalSubject> in_model_subjects(const FaceModel& model, LandmarkDetec
   TextureParams params;
   params.size = kIctTextureSize;
   // The test heads stay what they were when the figures began: the product's texture
-  // changes (here: the fill's tone continuation) must not change the heads it is judged on.
+  // changes (here: the fill's tone continuation, the narrower band around enclosed gaps) must not change the heads it is judged on.
   params.fill_tone.enabled = false;
+  params.inner_feather = params.feather;
   const TextureBuilder builder(model, params);
   const std::vector<uint8_t> visible = visible_surface_mask(model);
   const std::vector<DatabaseHead> heads = sample_database_heads(model, n, seed);

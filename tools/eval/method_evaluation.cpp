@@ -193,6 +193,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
   tp.size = o.texture_size;
   tp.keep_photo_alpha = true;
   tp.fill_tone = o.fill_tone;
+  if (o.inner_feather >= 0) tp.inner_feather = o.inner_feather;
   const TextureBuilder builder(model, tp);
 
   SetReport report;

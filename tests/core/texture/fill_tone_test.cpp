@@ -1,7 +1,12 @@
 // core/texture/fill_tone: the fill next to the photo part takes the photo's tone, fades back
 // to the average's away from it and at the head border, and is the plain shifted average
-// when turned off.
+// when turned off; it follows the photo's local tone along the edge (the membrane, not a
+// wide average), and a gap enclosed by the photo takes the photo's colours on either
+// side rather than the average's own features.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "core/common/error.h"
 #include "core/texture/fill_tone.h"
@@ -59,6 +64,65 @@ TEST(FillTone, TheHeadBorderKeepsTheAverageAndOffIsThePlainShift) {
   EXPECT_EQ(fill.at<cv::Vec3b>(kSide / 2, kSide / 2 + 2), shifted);
   EXPECT_EQ(cv::countNonZero(fill.reshape(1) != cv::Mat(kSide, kSide, CV_8UC3, cv::Scalar(shifted[0], shifted[1], shifted[2])).reshape(1)), 0);
   EXPECT_THROW(continue_photo_tone(s.photo, s.alpha, s.average, tone, cv::Mat(4, 4, CV_8U), off, fill), Error);
+}
+
+// The photo's left half darkens from top to bottom (a shading ramp); the fill right of
+// its edge must follow the local tone, where plain push-pull takes a wide block's mean.
+TEST(FillTone, TheFillFollowsThePhotosLocalToneAlongTheEdge) {
+  Scene s = scene();
+  for (int y = 0; y < kSide; ++y) {
+    const int v = 200 - (140 * y) / kSide;
+    s.photo.row(y).setTo(cv::Scalar(v * 0.7, v * 0.85, v));
+  }
+  FillToneParams p;
+  p.colour_reach = 0;  // the difference continuation alone: the membrane's job
+  cv::Mat fill;
+  continue_photo_tone(s.photo, s.alpha, s.average, ToneShift{}, s.ramp, p, fill);
+  for (int y = 64; y < kSide - 64; y += 64) {
+    const int x = kSide / 2 + 3;
+    EXPECT_NEAR(fill.at<cv::Vec3b>(y, x)[2], s.photo.at<cv::Vec3b>(y, 0)[2], 5) << "row " << y;
+  }
+  // Plain push-pull (no relaxation) does not: the check above can fail.
+  p.relax = 0;
+  continue_photo_tone(s.photo, s.alpha, s.average, ToneShift{}, s.ramp, p, fill);
+  double worst = 0;
+  for (int y = 64; y < kSide - 64; y += 64)
+    worst = std::max(worst, std::abs(double(fill.at<cv::Vec3b>(y, kSide / 2 + 3)[2]) - s.photo.at<cv::Vec3b>(y, 0)[2]));
+  EXPECT_GT(worst, 5);
+}
+
+// A horizontal gap (a lid rim, a lip seam: no view sees into it) between a dark photo
+// above and a light one below, with the average's own red feature (its lips) inside.
+TEST(FillTone, AnEnclosedGapTakesThePhotoOnEitherSideNotTheAveragesFeature) {
+  Scene s = scene();
+  const cv::Vec3b dark(60, 70, 100), light(120, 140, 180);
+  s.photo.rowRange(0, kSide / 2).setTo(cv::Scalar(dark[0], dark[1], dark[2]));
+  s.photo.rowRange(kSide / 2, kSide).setTo(cv::Scalar(light[0], light[1], light[2]));
+  s.alpha.setTo(255);
+  const cv::Range gap(kSide / 2 - 16, kSide / 2 + 16);
+  s.alpha.rowRange(gap).setTo(0);
+  s.average.rowRange(gap).setTo(cv::Scalar(105, 105, 200));  // redder than the skin around it
+  cv::Mat fill;
+  continue_photo_tone(s.photo, s.alpha, s.average, ToneShift{}, s.ramp, FillToneParams{}, fill);
+  const int x = kSide / 4;
+  // A quarter into the gap from each edge: still that side's colour (a membrane would be a
+  // quarter of the way to the other side's).
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(fill.at<cv::Vec3b>(gap.start + 8, x)[c], dark[c], 13) << "channel " << c;
+    EXPECT_NEAR(fill.at<cv::Vec3b>(gap.end - 9, x)[c], light[c], 13) << "channel " << c;
+  }
+  // In the middle: between the two, and none of the average's red.
+  const cv::Vec3b mid = fill.at<cv::Vec3b>(kSide / 2, x);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_GE(mid[c], dark[c] - 4) << "channel " << c;
+    EXPECT_LE(mid[c], light[c] + 4) << "channel " << c;
+  }
+  // The difference continuation alone keeps the feature: the red stands out (the
+  // average's red 200 plus the photo's mean difference from the average's skin, -20).
+  FillToneParams difference_only;
+  difference_only.colour_reach = 0;
+  continue_photo_tone(s.photo, s.alpha, s.average, ToneShift{}, s.ramp, difference_only, fill);
+  EXPECT_GT(fill.at<cv::Vec3b>(kSide / 2, x)[2], mid[2] + 25);
 }
 
 }  // namespace
