@@ -169,13 +169,14 @@ cv::Mat make_skin_texture(const FaceUvLayout& layout, const SkinRecipe& r) {
   return out;
 }
 
-cv::Mat make_eye_texture(const FaceModel& model, int size, const EyeColours& c) {
-  cv::Mat out(size, size, CV_8UC3, cv::Scalar(c.sclera[0], c.sclera[1], c.sclera[2]));
+EyeTextureLayout eye_texture_layout(const FaceModel& model, int size, const EyeColours& c) {
+  EyeTextureLayout out;
+  out.part = cv::Mat(size, size, CV_8U, cv::Scalar(0));
+  out.factor = cv::Mat(size, size, CV_32F, cv::Scalar(1));
   const auto& x = model.neutral();
   const auto& tri = model.triangles();
   const auto& tuv = model.triangle_uv();
   const auto& uv = model.uv();
-  const cv::Vec3f sclera = c.sclera, iris = c.iris, pupil = c.pupil;
   for (int g : {kEyeballLeft, kEyeballRight}) {
     const GeometryRange& range = model.geometries()[g];
     // The eye's centre and forward axis: the middle of its bounding box and its
@@ -228,7 +229,8 @@ cv::Mat make_eye_texture(const FaceModel& model, int size, const EyeColours& c) 
       const float det = e1.cross(e2);
       if (std::abs(det) < 1e-9f) continue;
       for_each_triangle_span(q, size, size, [&](int y, int x0, int x1) {
-        cv::Vec3b* row = out.ptr<cv::Vec3b>(y);
+        uint8_t* part = out.part.ptr<uint8_t>(y);
+        float* factor = out.factor.ptr<float>(y);
         for (int xx = x0; xx < x1; ++xx) {
           const cv::Point2f d = cv::Point2f(xx + 0.5f, y + 0.5f) - q[0];
           const float b1 = d.cross(e2) / det, b2 = e1.cross(d) / det;
@@ -236,24 +238,44 @@ cv::Mat make_eye_texture(const FaceModel& model, int size, const EyeColours& c) 
           const float along = p.dot(axis);
           const float rs = p.dot(side), ru = p.dot(up);
           const float radial = std::sqrt(rs * rs + ru * ru);
-          cv::Vec3f col = sclera;
+          part[xx] = EyeTextureLayout::kSclera;
+          factor[xx] = 1.f;
           if (along > 0 && radial < c.pupil_radius_cm) {
-            col = pupil;
+            part[xx] = EyeTextureLayout::kPupil;
           } else if (along > 0 && radial < c.iris_radius_cm) {
             // Darker towards the limbus, with fine radial streaks.
             const float ring = (radial - c.pupil_radius_cm) / (c.iris_radius_cm - c.pupil_radius_cm);
             const float streak = 0.08f * std::sin(48.f * std::atan2(ru, rs));
-            col = iris * (1.05f - 0.35f * ring * ring + streak);
+            part[xx] = EyeTextureLayout::kIris;
+            factor[xx] = 1.05f - 0.35f * ring * ring + streak;
           } else if (along < 0) {
-            col = sclera * (1.f + 0.15f * along);  // duller and redder backwards: unseen anyway
+            factor[xx] = 1.f + 0.15f * along;  // duller backwards: unseen anyway
           }
-          row[xx] = cv::Vec3b(cv::saturate_cast<uint8_t>(col[0]), cv::saturate_cast<uint8_t>(col[1]),
-                              cv::saturate_cast<uint8_t>(col[2]));
         }
       });
     }
   }
   return out;
+}
+
+cv::Mat paint_eye_texture(const EyeTextureLayout& layout, const EyeColours& c) {
+  const cv::Vec3f colour[3] = {c.sclera, c.iris, c.pupil};
+  cv::Mat out(layout.part.size(), CV_8UC3);
+  for (int y = 0; y < out.rows; ++y) {
+    const uint8_t* part = layout.part.ptr<uint8_t>(y);
+    const float* factor = layout.factor.ptr<float>(y);
+    cv::Vec3b* row = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < out.cols; ++x) {
+      const cv::Vec3f col = colour[part[x]] * factor[x];
+      row[x] = cv::Vec3b(cv::saturate_cast<uint8_t>(col[0]), cv::saturate_cast<uint8_t>(col[1]),
+                         cv::saturate_cast<uint8_t>(col[2]));
+    }
+  }
+  return out;
+}
+
+cv::Mat make_eye_texture(const FaceModel& model, int size, const EyeColours& c) {
+  return paint_eye_texture(eye_texture_layout(model, size, c), c);
 }
 
 }  // namespace headcast

@@ -57,4 +57,15 @@ struct EyeColours {
 // outer sphere shows the iris where the cornea is.
 cv::Mat make_eye_texture(const FaceModel& model, int size, const EyeColours& colours = {});
 
+// The same in two steps, so that the eyes can be repainted in other colours cheaply (the
+// builder paints each avatar's from its frontal view, eye_colour.h): which part each texel
+// is (by the radii of `colours`) and its shade factor, then the colours times the factor.
+struct EyeTextureLayout {
+  enum Part : uint8_t { kSclera = 0, kIris = 1, kPupil = 2 };
+  cv::Mat part;    // CV_8U, Part
+  cv::Mat factor;  // CV_32F
+};
+EyeTextureLayout eye_texture_layout(const FaceModel& model, int size, const EyeColours& colours = {});
+cv::Mat paint_eye_texture(const EyeTextureLayout& layout, const EyeColours& colours);
+
 }  // namespace headcast

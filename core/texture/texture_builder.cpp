@@ -8,6 +8,7 @@
 #include "core/common/error.h"
 #include "core/model/face_model.h"
 #include "core/texture/exposure_compensation.h"
+#include "core/texture/eye_colour.h"
 #include "core/texture/large_buffers.h"
 #include "core/texture/skin_texture.h"
 #include "core/texture/skin_tone.h"
@@ -40,7 +41,8 @@ TextureBuilder::TextureBuilder(const FaceModel& model, const TextureParams& para
   cv::Mat scratch;
   border_ramp_ = coarse_feather(~layout_.outside, cv::Mat(), params_.average.border_fade * params_.size,
                                 params_.feather_downscale, scratch);
-  eyes_ = make_eye_texture(model, params_.eye_size, params_.eyes);
+  eye_layout_ = eye_texture_layout(model, params_.eye_size, params_.eyes);
+  eyes_ = paint_eye_texture(eye_layout_, params_.eyes);
   paper_ = headcast::paper_triangulation(layout_, params_.paper);
   for (int k = 1; k <= 3; ++k) {
     const cv::Size small(params_.size >> k, params_.size >> k);
@@ -161,6 +163,15 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   out.skin = tone.apply(params_.average.base);
   out.head_bgr = cv::Mat(params_.head_size, params_.head_size, CV_8UC3, cv::Scalar(out.skin[0], out.skin[1], out.skin[2]));
   out.eyes_bgr = eyes_.clone();
+  out.eye_colours = params_.eyes;
+  if (params_.eye_colours_from_photo) {
+    if (const auto e = estimate_eye_colours(f.image, f.landmarks, params_.eye_colour)) {
+      out.eye_colours.iris = e->iris;
+      if (e->sclera) out.eye_colours.sclera = *e->sclera;
+      out.eyes_bgr = paint_eye_texture(eye_layout_, out.eye_colours);
+      out.eye_colours_measured = true;
+    }
+  }
   const auto t2 = std::chrono::steady_clock::now();
   out.seconds_compose = std::chrono::duration<double>(t2 - t1).count();
   out.seconds = std::chrono::duration<double>(t2 - t0).count();

@@ -52,6 +52,7 @@ class TextureBuilder {
   std::vector<cv::Mat> not_chart_;  // 255 where no face triangle is drawn, at size / 2^k
   cv::Mat border_ramp_;      // coarse ramp: 0 at the head border, 1 inside (CV_32F)
   cv::Mat eyes_;
+  EyeTextureLayout eye_layout_;  // repainted with each avatar's eye colours
   PaperTriangulation paper_;
   std::unique_ptr<ProjectiveTexturer> projective_;
   // Work buffers kept between builds (large_buffers.h); a build that finds them in use

@@ -101,11 +101,62 @@ double masked_psnr(const cv::Mat& a_bgr, const cv::Mat& b_bgr, const cv::Mat& ma
   return mse <= 1e-10 ? 99.0 : 10.0 * std::log10(255.0 * 255.0 / mse);
 }
 
-TextureScore evaluate_texture(const FaceModel& model, const std::vector<float>& x, const cv::Mat& face_bgr,
-                              const std::vector<TextureView>& views) {
+TextureAtlas texture_atlas(const FaceModel& model, const TextureResult& tex) {
+  if (tex.face_bgr.type() != CV_8UC3 || tex.face_bgr.empty() || tex.head_bgr.type() != CV_8UC3 ||
+      tex.head_bgr.empty() || tex.eyes_bgr.type() != CV_8UC3 || tex.eyes_bgr.empty())
+    throw Error("texture: the atlas needs the face, head and eye textures (8-bit BGR)");
+  const int s = tex.face_bgr.rows;
+  TextureAtlas a;
+  a.bgr.create(s, 3 * s, CV_8UC3);
+  tex.face_bgr.copyTo(a.bgr(cv::Rect(0, 0, s, s)));
+  cv::resize(tex.head_bgr, a.bgr(cv::Rect(s, 0, s, s)), cv::Size(s, s));
+  cv::resize(tex.eyes_bgr, a.bgr(cv::Rect(2 * s, 0, s, s)), cv::Size(s, s));
+  a.uv = model.uv();
+  for (int i = 0; i < model.num_uvs(); ++i) {
+    float& u = a.uv[2 * i];
+    const int g = model.geometry_of_vertex(model.uv_vertex()[i]);
+    if (g == kFace)
+      u = u / 3;
+    else if (g == kEyeballLeft || g == kEyeballRight)
+      u = (u - std::floor(u)) / 3 + 2.f / 3;
+    else if (std::floor(u) == 1)
+      u = (u - 1) / 3 + 1.f / 3;
+    else
+      u += 16;  // no tile the renderer draws: the albedo
+  }
+  a.albedo = cv::Vec3f(tex.skin[0], tex.skin[1], tex.skin[2]) / 255.f;
+  return a;
+}
+
+cv::Mat render_avatar(const FaceModel& model, const std::vector<float>& x, const TextureAtlas& atlas,
+                      const Camera& camera, RenderOptions options) {
+  if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
+    throw Error("texture: the mesh to render has the wrong number of vertices");
+  const std::vector<uint8_t> mask = visible_surface_mask(model);
+  options.texture = &atlas.bgr;
+  options.texture_tile = 0;
+  options.triangle_mask = &mask;
+  options.albedo = atlas.albedo;
+  const MeshView mesh{x.data(),          model.num_vertices(), model.triangles().data(), model.num_triangles(),
+                      atlas.uv.data(), model.triangle_uv().data()};
+  return render_mesh(mesh, camera, options).color;
+}
+
+cv::Mat render_avatar_unlit(const FaceModel& model, const std::vector<float>& x, const TextureAtlas& atlas,
+                            const Camera& camera) {
+  RenderOptions o;
+  o.lights.clear();
+  o.ambient = 1.f;
+  return render_avatar(model, x, atlas, camera, o);
+}
+
+namespace {
+
+template <class Render>
+TextureScore score_views(const std::vector<TextureView>& views, const Render& render_view) {
   TextureScore out;
   for (const TextureView& v : views) {
-    const cv::Mat render = render_texture_unlit(model, x, face_bgr, v.camera);
+    const cv::Mat render = render_view(v.camera);
     if (render.size() != v.image.size()) throw Error("texture: a view's camera is not the size of its image");
     const cv::Mat mask = landmark_hull_mask(v.image.size(), v.landmarks);
     ViewScore s;
@@ -117,6 +168,18 @@ TextureScore evaluate_texture(const FaceModel& model, const std::vector<float>& 
     out.psnr += s.psnr / views.size();
   }
   return out;
+}
+
+}  // namespace
+
+TextureScore evaluate_texture(const FaceModel& model, const std::vector<float>& x, const cv::Mat& face_bgr,
+                              const std::vector<TextureView>& views) {
+  return score_views(views, [&](const Camera& c) { return render_texture_unlit(model, x, face_bgr, c); });
+}
+
+TextureScore evaluate_avatar(const FaceModel& model, const std::vector<float>& x, const TextureAtlas& atlas,
+                             const std::vector<TextureView>& views) {
+  return score_views(views, [&](const Camera& c) { return render_avatar_unlit(model, x, atlas, c); });
 }
 
 }  // namespace headcast

@@ -23,6 +23,23 @@ cv::Mat render_textured_head(const FaceModel& model, const std::vector<float>& m
 cv::Mat render_texture_unlit(const FaceModel& model, const std::vector<float>& mesh_vertices_cm,
                              const cv::Mat& face_bgr, const Camera& camera);
 
+// The avatar's textures in one image, so that one render pass draws them all: the face
+// tile, the head tile and the eyeballs' texture side by side (each at the face tile's
+// size), the model's UVs moved into their panel; the other parts (teeth, gums, shells) off
+// every panel, in `albedo` (the skin colour). Throws Error if a texture is missing.
+struct TextureAtlas {
+  cv::Mat bgr;
+  std::vector<float> uv;  // model.uv() moved into the panels
+  cv::Vec3f albedo;       // BGR 0..1
+};
+TextureAtlas texture_atlas(const FaceModel& model, const TextureResult& tex);
+
+// The whole avatar as a viewer shows it (face, head, eyes), drawn with `options`, and unlit.
+cv::Mat render_avatar(const FaceModel& model, const std::vector<float>& mesh_vertices_cm,
+                      const TextureAtlas& atlas, const Camera& camera, RenderOptions options);
+cv::Mat render_avatar_unlit(const FaceModel& model, const std::vector<float>& mesh_vertices_cm,
+                            const TextureAtlas& atlas, const Camera& camera);
+
 // CV_8U, 255 inside the convex hull of the landmarks.
 cv::Mat landmark_hull_mask(cv::Size size, const Landmarks2d& landmarks);
 
@@ -41,8 +58,11 @@ struct TextureScore {
   double ssim = 0, psnr = 0;  // means over the views
 };
 
-// Renders the textured mesh into every view (its camera) and scores the landmark hull.
+// Renders the textured mesh into every view (its camera) and scores the landmark hull:
+// the face tile alone (the eyes and everything else in a flat grey), and the whole avatar.
 TextureScore evaluate_texture(const FaceModel& model, const std::vector<float>& mesh_vertices_cm,
                               const cv::Mat& face_bgr, const std::vector<TextureView>& views);
+TextureScore evaluate_avatar(const FaceModel& model, const std::vector<float>& mesh_vertices_cm,
+                             const TextureAtlas& atlas, const std::vector<TextureView>& views);
 
 }  // namespace headcast

@@ -5,6 +5,7 @@
 
 #include "core/model/landmarks2d.h"
 #include "core/render/camera.h"
+#include "core/texture/eye_colour.h"
 #include "core/texture/fill_tone.h"
 #include "core/texture/skin_texture.h"
 
@@ -121,12 +122,17 @@ struct TextureParams {
   SkinRecipe average;               // the average texture's recipe
   FillToneParams fill_tone;         // the fill continues the photo's tone (fill_tone.h)
   EyeColours eyes;
+  // The iris and sclera colours from the frontal view (eye_colour.h); false: `eyes` as given.
+  bool eye_colours_from_photo = true;
+  EyeColourParams eye_colour;
 };
 
 struct TextureResult {
   cv::Mat face_bgr;   // tile 0 ("skin" material), size x size
   cv::Mat head_bgr;   // tile 1 ("head" material), head_size x head_size
   cv::Mat eyes_bgr;   // "eyes" material (eyeballs' own UVs), eye_size x eye_size
+  EyeColours eye_colours;  // what eyes_bgr was painted with (the photo's, where it showed them)
+  bool eye_colours_measured = false;
   // sRGB material colours (BGR) for the untextured primitives.
   cv::Vec3b skin, teeth{200, 222, 235}, gums{120, 110, 200};
   cv::Vec3b skin_median;  // the person's median skin colour (frontal view)

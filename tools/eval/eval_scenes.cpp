@@ -15,6 +15,7 @@
 #include "core/model/face_model.h"
 #include "core/shape/landmark_targets.h"
 #include "core/texture/texture_builder.h"
+#include "core/texture/texture_evaluation.h"
 #include "tools/eval/eval_random.h"
 #include "tools/eval/photo_faces.h"
 #include "tools/eval/surrey_model.h"
@@ -54,33 +55,27 @@ cv::Vec3b background(EvalRandom& rng) {
   return b;
 }
 
-// The face tile, the head tile and the eye texture side by side in one image, so that one
-// render pass (one texture) draws them all; UVs are moved into their panel.
-void ict_atlas(const FaceModel& m, const TextureResult& tex, EvalRenderMesh& mesh) {
-  const int s = tex.face_bgr.rows;
-  mesh.texture.create(s, 3 * s, CV_8UC3);
-  tex.face_bgr.copyTo(mesh.texture(cv::Rect(0, 0, s, s)));
-  cv::resize(tex.head_bgr, mesh.texture(cv::Rect(s, 0, s, s)), cv::Size(s, s));
-  cv::resize(tex.eyes_bgr, mesh.texture(cv::Rect(2 * s, 0, s, s)), cv::Size(s, s));
-  mesh.uv = m.uv();
-  for (int i = 0; i < m.num_uvs(); ++i) {
-    float& u = mesh.uv[2 * i];
-    const int g = m.geometry_of_vertex(m.uv_vertex()[i]);
-    if (g == kFace)
-      u = u / 3;
-    else if (g == kEyeballLeft || g == kEyeballRight)
-      u = (u - std::floor(u)) / 3 + 2.f / 3;
-    else if (std::floor(u) == 1)
-      u = (u - 1) / 3 + 1.f / 3;
-    else
-      u += 16;  // no tile the renderer draws: the albedo
-  }
-  mesh.triangle_uv = m.triangle_uv();
+// The eye colours of the in-model test heads: one of these per head, so that the avatar's
+// eyes must come from its views (eye_colour.h) to match, not from the default that also
+// painted the heads before.
+const EyeColours& test_eye_colours(uint64_t subject_seed) {
+  static const std::vector<EyeColours> palette = [] {
+    std::vector<EyeColours> p;
+    for (const cv::Vec3b& iris : {cv::Vec3b(45, 70, 105), cv::Vec3b(25, 40, 60), cv::Vec3b(45, 95, 120),
+                                 cv::Vec3b(75, 120, 95), cv::Vec3b(150, 115, 75), cv::Vec3b(125, 125, 115)}) {
+      EyeColours c;
+      c.iris = iris;
+      p.push_back(c);
+    }
+    return p;
+  }();
+  EvalRandom rng(subject_seed ^ 0x1a15c0105ull);
+  return palette[rng.below(static_cast<int>(palette.size()))];
 }
 
 EvalSubject ict_subject(const FaceModel& m, const TextureBuilder& builder,
                         const std::vector<float>& x, const PhotoFace& photo,
-                        const std::vector<uint8_t>& visible) {
+                        const std::vector<uint8_t>& visible, const EyeColours& eyes) {
   EvalSubject s;
   s.photo = photo.name;
   s.mesh.vertices_cm = x;
@@ -98,9 +93,13 @@ EvalSubject ict_subject(const FaceModel& m, const TextureBuilder& builder,
                        size.width, size.height);
   view.camera = t.camera;
   view.yaw_deg = t.rotation.yaw_deg;
-  const TextureResult tex = builder.build(x, {view});
-  ict_atlas(m, tex, s.mesh);
-  s.mesh.albedo = cv::Vec3f(tex.skin[0], tex.skin[1], tex.skin[2]) / 255.f;
+  TextureResult tex = builder.build(x, {view});
+  tex.eyes_bgr = make_eye_texture(m, tex.eyes_bgr.rows, eyes);
+  TextureAtlas atlas = texture_atlas(m, tex);
+  s.mesh.texture = atlas.bgr;
+  s.mesh.uv = std::move(atlas.uv);
+  s.mesh.triangle_uv = m.triangle_uv();
+  s.mesh.albedo = atlas.albedo;
 
   // Truth: the narrow face area of the Face geometry, compacted.
   std::vector<int> remap(m.num_vertices(), -1);
@@ -189,6 +188,7 @@ std::vector<EvalSubject> in_model_subjects(const FaceModel& model, LandmarkDetec
   // changes (here: the fill's tone continuation, the narrower band around enclosed gaps) must not change the heads it is judged on.
   params.fill_tone.enabled = false;
   params.inner_feather = params.feather;
+  params.eye_colours_from_photo = false;  // each head's own (test_eye_colours)
   const TextureBuilder builder(model, params);
   const std::vector<uint8_t> visible = visible_surface_mask(model);
   const std::vector<DatabaseHead> heads = sample_database_heads(model, n, seed);
@@ -203,7 +203,8 @@ std::vector<EvalSubject> in_model_subjects(const FaceModel& model, LandmarkDetec
     std::vector<float> x = heads[k].vertices;
     model.add_expression(weights, x);
     EvalSubject s =
-        ict_subject(model, builder, x, photo_face(k % num_photo_faces(), detector), visible);
+        ict_subject(model, builder, x, photo_face(k % num_photo_faces(), detector), visible,
+                    test_eye_colours(subject_seed));
     s.name = "ict-" + std::to_string(seed) + "-" + std::to_string(k);
     s.seed = subject_seed;
     s.mesh.background = background(sr);

@@ -118,7 +118,7 @@ std::vector<EvalFrame> novel_truths(const EvalSubject& subject) {
 
 Appearance appearance(const FaceModel& model, const TextureBuilder& builder, const std::vector<EvalFrame>& truths,
                       const std::vector<float>& vertices, const std::vector<DetectedView>& views,
-                      bool align_views) {
+                      bool align_views, bool face_tile_only) {
   std::vector<TextureView> tviews;
   const DetectedView* frontal = nullptr;
   for (const DetectedView& v : views) {
@@ -133,14 +133,19 @@ Appearance appearance(const FaceModel& model, const TextureBuilder& builder, con
   if (align_views) align_view_cameras(model, vertices, tviews, 0);
   const TextureResult tex = builder.build(vertices, tviews);
   Appearance out;
-  out.back = evaluate_texture(model, vertices, tex.face_bgr, tviews);
+  // The avatar as a viewer shows it (face, head, eyes); face_tile_only: the face tile with
+  // everything else flat grey, as the figures before 2026-12-25 were measured.
+  const TextureAtlas atlas = texture_atlas(model, tex);
+  out.back = face_tile_only ? evaluate_texture(model, vertices, tex.face_bgr, tviews)
+                            : evaluate_avatar(model, vertices, atlas, tviews);
   out.seam = seam_score(tex.face_bgr, tex.photo_alpha, builder.layout().chart);
   if (!frontal) return out;
   const Camera& ours_frontal = tviews.front().camera;  // the frontal view comes first
   for (size_t k = 0; k < truths.size(); ++k) {
     const EvalFrame& truth = truths[k];
     const Camera cam = novel_camera(ours_frontal, frontal->still->frame.camera, truth.camera);
-    const cv::Mat ours = render_texture_unlit(model, vertices, tex.face_bgr, cam);
+    const cv::Mat ours = face_tile_only ? render_texture_unlit(model, vertices, tex.face_bgr, cam)
+                                        : render_avatar_unlit(model, vertices, atlas, cam);
     out.novel[k] = masked_ssim(ours, truth.image, defined_hull(truth));
     out.novel_mean += out.novel[k] / std::size(kNovelYawsDeg);
   }
@@ -194,6 +199,7 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
   tp.keep_photo_alpha = true;
   tp.fill_tone = o.fill_tone;
   if (o.inner_feather >= 0) tp.inner_feather = o.inner_feather;
+  tp.eye_colours_from_photo = o.eye_colours_from_photo;
   const TextureBuilder builder(model, tp);
 
   SetReport report;
@@ -297,7 +303,8 @@ SetReport evaluate_set(const std::string& name, const std::vector<EvalSubject>& 
         }
       }
       if (o.texture) {
-        const Appearance a = appearance(model, builder, truths, shape.vertices, detected, o.align_views);
+        const Appearance a = appearance(model, builder, truths, shape.vertices, detected, o.align_views,
+                                            o.face_tile_render);
         ssim_sum[m] += a.back.ssim;
         psnr_sum[m] += a.back.psnr;
         novel_sum[m] += a.novel_mean;

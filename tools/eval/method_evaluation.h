@@ -39,6 +39,10 @@ struct EvaluationOptions {
   int texture_size = 1024;      // enough for 640x480 views: the score is measured in the views
   FillToneParams fill_tone;     // the texture's fill (core/texture/fill_tone.h; default: the product's)
   bool align_views = true;      // the side views' cameras aligned before texturing (view_alignment.h)
+  // Render-back and novel views of the face tile alone (eyes and the rest flat grey), as
+  // measured before 2026-12-25; false: the whole avatar (face, head, eyes).
+  bool face_tile_render = false;
+  bool eye_colours_from_photo = true;  // TextureParams::eye_colours_from_photo
   float inner_feather = -1;     // the texture's band around enclosed gaps (TextureParams; < 0: the product's)
   int selection_subjects = 0;   // head-turn videos for the first N subjects of each set
   std::string stills_dir;       // non-empty: write every subject's stills here

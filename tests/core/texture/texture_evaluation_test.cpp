@@ -11,7 +11,9 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "core/common/error.h"
 #include "core/database/head_database.h"
+#include "core/model/face_model.h"
 #include "core/shape/shape_reconstructor.h"
 #include "core/texture/texture_builder.h"
 #include "synthetic_views.h"
@@ -31,6 +33,45 @@ TEST(TextureEvaluation, ScoresAPerfectRenderAsPerfectAndNoiseAsWorse) {
   cv::add(a, noise, b, cv::noArray(), CV_8UC3);
   EXPECT_LT(masked_ssim(a, b, mask), 0.9);
   EXPECT_NEAR(masked_psnr(a, b, mask), 20 * std::log10(255 / 10.0), 1.5);
+}
+
+// The whole avatar's render (texture_atlas) shows the eyes' texture on the eyeballs and the
+// head tile's colour off the face; the face tile's render shows neither.
+TEST(TextureEvaluation, TheAvatarRenderShowsTheEyesAndTheHeadTile) {
+  const FaceModel& m = test::ict_model();
+  TextureResult tex;
+  tex.face_bgr = cv::Mat(256, 256, CV_8UC3, cv::Scalar(90, 120, 170));
+  tex.head_bgr = cv::Mat(64, 64, CV_8UC3, cv::Scalar(40, 200, 40));
+  tex.eyes_bgr = cv::Mat(64, 64, CV_8UC3, cv::Scalar(220, 60, 30));
+  tex.skin = cv::Vec3b(90, 120, 170);
+  const std::vector<float>& x = m.neutral();
+  // The front-most vertex of the left eyeball (the cornea's apex) and the face centre.
+  const GeometryRange& eye = m.geometries()[kEyeballLeft];
+  int front = eye.v_first;
+  for (int v = eye.v_first; v <= eye.v_last; ++v)
+    if (x[3 * v + 2] > x[3 * front + 2]) front = v;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int v : m.landmark_vertices()) centre += Eigen::Vector3d(x[3 * v], x[3 * v + 1], x[3 * v + 2]) / 68.0;
+  const Camera cam = Camera::looking_at_head(640, 480, 40, 60, centre, HeadRotation{});
+  const Eigen::Vector2d apex = cam.project(Eigen::Vector3d(x[3 * front], x[3 * front + 1], x[3 * front + 2]));
+  const cv::Point at(static_cast<int>(std::lround(apex.x())), static_cast<int>(std::lround(apex.y())));
+  const cv::Mat avatar = render_avatar_unlit(m, x, texture_atlas(m, tex), cam);
+  const cv::Mat face_only = render_texture_unlit(m, x, tex.face_bgr, cam);
+  const cv::Vec3b eye_px = avatar.at<cv::Vec3b>(at), flat_px = face_only.at<cv::Vec3b>(at);
+  EXPECT_NEAR(eye_px[0], 220, 3);
+  EXPECT_NEAR(eye_px[2], 30, 3);
+  EXPECT_LT(std::abs(int(flat_px[0]) - int(flat_px[2])), 10);  // the flat grey, no eye texture
+  // Somewhere on the scalp (head tile): its green in the avatar only.
+  int green = 0, green_face_only = 0;
+  for (int y = 0; y < avatar.rows; ++y)
+    for (int xx = 0; xx < avatar.cols; ++xx) {
+      green += avatar.at<cv::Vec3b>(y, xx) == cv::Vec3b(40, 200, 40);
+      green_face_only += face_only.at<cv::Vec3b>(y, xx) == cv::Vec3b(40, 200, 40);
+    }
+  EXPECT_GT(green, 1000);
+  EXPECT_EQ(green_face_only, 0);
+  tex.eyes_bgr.release();
+  EXPECT_THROW(texture_atlas(m, tex), Error);
 }
 
 TEST(TextureEvaluation, DefaultMethodReproducesTheViewsAndBeatsThePaperMethod) {
