@@ -13,6 +13,7 @@
 #include "core/shape/landmark_targets.h"
 #include "core/texture/face_uv.h"
 #include "core/texture/skin_texture.h"
+#include "core/texture/hair.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/texture_encoding.h"
 #include "core/texture/texture_evaluation.h"
@@ -53,11 +54,12 @@ Fixture& fixture() {
   return f;
 }
 
-void run_build(benchmark::State& state, TextureMethod method, bool full_size, bool exposure = true) {
+void run_build(benchmark::State& state, TextureMethod method, bool full_size, bool exposure = true, bool hair = true) {
   Fixture& f = fixture();
   TextureParams p;
   p.method = method;
   p.compensate_exposure = exposure;
+  p.hair.enabled = hair;
   if (full_size) p.min_texels_per_pixel = 0;
   const TextureBuilder builder(f.model, p);
   double exposure_s = 0, views = 0, texels = 0, compose = 0;
@@ -83,8 +85,36 @@ void BM_TexturePaper(benchmark::State& s) { run_build(s, TextureMethod::kPaper, 
 void BM_TexturePaperFullSize(benchmark::State& s) { run_build(s, TextureMethod::kPaper, true); }
 // The default without exposure compensation (exposure_compensation.h), for its cost.
 void BM_TextureProjectiveNoExposure(benchmark::State& s) { run_build(s, TextureMethod::kProjective, false, false); }
+// Without the hair detection (hair.h; the bench's head is bald, so nothing is painted).
+void BM_TextureProjectiveNoHair(benchmark::State& s) { run_build(s, TextureMethod::kProjective, false, true, false); }
 BENCHMARK(BM_TextureProjective)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TextureProjectiveNoExposure)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TextureProjectiveNoHair)->Unit(benchmark::kMillisecond);
+
+// Painting found hair into a 2048 face tile and the 256 head tile (hair.h), the hairline
+// 7 cm above the face centre at the front.
+void BM_HairPaint(benchmark::State& state) {
+  Fixture& f = fixture();
+  const FaceUvLayout layout = face_uv_layout(f.model, 2048);
+  HairEstimate h;
+  h.found = true;
+  h.front_y_cm = static_cast<float>(face_centre(f.model, f.head).y() + 7);
+  h.front_z_cm = static_cast<float>(face_centre(f.model, f.head).z() + 2);
+  const cv::Mat strands = hair_strands(256, 0.12f);
+  const cv::Mat alpha(2048, 2048, CV_8U, cv::Scalar(0));
+  const cv::Mat face0(2048, 2048, CV_8UC3, cv::Scalar(105, 135, 185)), head0(256, 256, CV_8UC3, cv::Scalar(105, 135, 185));
+  cv::Mat face, head;
+  for (auto _ : state) {
+    state.PauseTiming();
+    face0.copyTo(face);
+    head0.copyTo(head);
+    state.ResumeTiming();
+    paint_hair(f.model, layout, hair_weights(f.model, f.head, h, HairParams{}), cv::Vec3b(30, 42, 60), strands,
+               alpha, face, head);
+    benchmark::DoNotOptimize(face.data);
+  }
+}
+BENCHMARK(BM_HairPaint)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TextureProjectiveFullSize)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TexturePaper)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TexturePaperFullSize)->Unit(benchmark::kMillisecond);

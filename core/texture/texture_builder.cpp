@@ -9,6 +9,7 @@
 #include "core/model/face_model.h"
 #include "core/texture/exposure_compensation.h"
 #include "core/texture/eye_colour.h"
+#include "core/texture/hair.h"
 #include "core/texture/large_buffers.h"
 #include "core/texture/skin_texture.h"
 #include "core/texture/skin_tone.h"
@@ -42,6 +43,7 @@ TextureBuilder::TextureBuilder(const FaceModel& model, const TextureParams& para
   border_ramp_ = coarse_feather(~layout_.outside, cv::Mat(), params_.average.border_fade * params_.size,
                                 params_.feather_downscale, scratch);
   eye_layout_ = eye_texture_layout(model, params_.eye_size, params_.eyes);
+  strands_ = hair_strands(256, params_.hair.strand_contrast);
   eyes_ = paint_eye_texture(eye_layout_, params_.eyes);
   paper_ = headcast::paper_triangulation(layout_, params_.paper);
   for (int k = 1; k <= 3; ++k) {
@@ -162,6 +164,16 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   // The head tile is the shifted base tone: the face tile fades to exactly that colour.
   out.skin = tone.apply(params_.average.base);
   out.head_bgr = cv::Mat(params_.head_size, params_.head_size, CV_8UC3, cv::Scalar(out.skin[0], out.skin[1], out.skin[2]));
+  // Hair on the scalp where the frontal view shows it (hair.h); bald heads stay bald.
+  if (params_.hair.enabled && cameras) {
+    const HairEstimate hair = estimate_hair(model_, x, f, params_.hair);
+    if (hair.found) {
+      paint_hair(model_, layout_, hair_weights(model_, x, hair, params_.hair), hair.colour, strands_, *alpha,
+                 out.face_bgr, out.head_bgr);
+      out.hair = true;
+      out.hair_colour = hair.colour;
+    }
+  }
   out.eyes_bgr = eyes_.clone();
   out.eye_colours = params_.eyes;
   if (params_.eye_colours_from_photo) {

@@ -53,6 +53,7 @@ class TextureBuilder {
   cv::Mat border_ramp_;      // coarse ramp: 0 at the head border, 1 inside (CV_32F)
   cv::Mat eyes_;
   EyeTextureLayout eye_layout_;  // repainted with each avatar's eye colours
+  cv::Mat strands_;              // the hair's strand pattern (hair.h)
   PaperTriangulation paper_;
   std::unique_ptr<ProjectiveTexturer> projective_;
   // Work buffers kept between builds (large_buffers.h); a build that finds them in use

@@ -95,6 +95,21 @@ struct ExposureParams {
   float max_gain = 2.0f;  // solved gains are clamped to [1 / max_gain, max_gain]
 };
 
+// Hair colour on the scalp (hair.h).
+struct HairParams {
+  bool enabled = true;
+  float skip_iod = 0.15f;      // the scan up the forehead starts this far above the brows (eye distances)
+  int run_px = 3;              // non-skin pixels in a row that make a column's hairline
+  float min_hair_iod = 0.25f;  // hair above the hairline at least this tall on the mesh
+  float min_cover = 0.6f;      // and at least this fraction of it not skin
+  float min_columns = 0.5f;    // fraction of the forehead's columns with a hairline: hair
+  // The "hair" must differ from the image's outer frame (the wall) by this much (BGR levels,
+  // Euclidean), or it is the background above a mesh taller than the head.
+  float min_background_distance = 30.f;
+  float band_cm = 0.8f;        // the hairline's soft edge on the mesh
+  float strand_contrast = 0.12f;
+};
+
 struct TextureParams {
   int size = 2048;                  // face tile (tile 0) side, texels
   // The photo part of the face tile is computed at the coarsest size / 2^k (k <= 3) that
@@ -125,6 +140,7 @@ struct TextureParams {
   // The iris and sclera colours from the frontal view (eye_colour.h); false: `eyes` as given.
   bool eye_colours_from_photo = true;
   EyeColourParams eye_colour;
+  HairParams hair;
 };
 
 struct TextureResult {
@@ -133,6 +149,8 @@ struct TextureResult {
   cv::Mat eyes_bgr;   // "eyes" material (eyeballs' own UVs), eye_size x eye_size
   EyeColours eye_colours;  // what eyes_bgr was painted with (the photo's, where it showed them)
   bool eye_colours_measured = false;
+  bool hair = false;           // the frontal view showed hair: the scalp has its colour (hair.h)
+  cv::Vec3b hair_colour{0, 0, 0};
   // sRGB material colours (BGR) for the untextured primitives.
   cv::Vec3b skin, teeth{200, 222, 235}, gums{120, 110, 200};
   cv::Vec3b skin_median;  // the person's median skin colour (frontal view)

@@ -189,6 +189,7 @@ std::vector<EvalSubject> in_model_subjects(const FaceModel& model, LandmarkDetec
   params.fill_tone.enabled = false;
   params.inner_feather = params.feather;
   params.eye_colours_from_photo = false;  // each head's own (test_eye_colours)
+  params.hair.enabled = false;            // the test heads are bald
   const TextureBuilder builder(model, params);
   const std::vector<uint8_t> visible = visible_surface_mask(model);
   const std::vector<DatabaseHead> heads = sample_database_heads(model, n, seed);

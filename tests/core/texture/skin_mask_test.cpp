@@ -129,6 +129,9 @@ TEST(SkinMask, TheTextureKeepsTheHairOffTheForehead) {
   for (const View& v : views()) tv.push_back(v.view);
   TextureParams p;
   p.size = kTex;
+  // The skin mask's part alone: the hair colour painted back above the hairline (hair.h,
+  // tests/core/texture/hair_test.cpp) would put dark texels there on purpose.
+  p.hair.enabled = false;
   const TextureBuilder with(m, p);
   p.projective.skin_only = false;
   const TextureBuilder without(m, p);
