@@ -58,6 +58,7 @@ void print_usage() {
       "      [--no-view-alignment] (texture through the landmarks' cameras, as before view_alignment.h)\n"
       "      [--plain-fill] (the fill as before the seam work: difference continuation only, one blend band)\n"
       "      [--face-tile-render] (render-back and novel views of the face tile alone, as before 2026-12-25)\n"
+      "      [--texture-size N] (the face tile's side; 1024 by default, the product's is 2048)\n"
       "      [--default-eyes] (the avatar's eyes in the default colours, not the frontal view's)\n\n"
       "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
 }
@@ -90,6 +91,7 @@ int main(int argc, char** argv) {
       else if (a == "--no-texture") o.texture = false;
       else if (a == "--no-view-alignment") o.align_views = false;
       else if (a == "--face-tile-render") o.face_tile_render = true;
+      else if (a == "--texture-size") o.texture_size = std::stoi(value());
       else if (a == "--default-eyes") o.eye_colours_from_photo = false;
       else if (a == "--plain-fill") {
         o.fill_tone.colour_reach = 0;
@@ -147,7 +149,7 @@ int main(int argc, char** argv) {
         for (std::string m; std::getline(list, m, ',');) o.methods.push_back(parse_shape_method(m));
       } else {
         throw Error("unknown option '" + a +
-                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --fill-tone-sigma S, --no-view-alignment, --plain-fill, --face-tile-render, --default-eyes, "
+                    "' (use --in-model N, --out-of-model N, --videos N, --no-texture, --fill-tone-sigma S, --no-view-alignment, --plain-fill, --face-tile-render, --default-eyes, --texture-size N, "
                     "--methods LIST, --stills DIR, --quiet; --help for all)");
       }
     }
