@@ -146,9 +146,7 @@ void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv
                   gaussian_of(dist, std::max(1e-3, double(p.colour_reach) * n)));
   }
   // Fading with the distance to the photo part (Gaussian of sigma) and at the head border.
-  const double sigma = std::max(1e-3, double(p.sigma) * n);
-  cv::Mat fade;
-  cv::exp(dist.mul(dist) * (-0.5 / (sigma * sigma)), fade);
+  cv::Mat fade = gaussian_of(dist, std::max(1e-3, double(p.sigma) * n));
   cv::Mat ramp;
   cv::resize(border_ramp, ramp, grid, 0, 0, cv::INTER_LINEAR);
   fade = fade.mul(ramp);

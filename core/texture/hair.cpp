@@ -55,9 +55,14 @@ cv::Range rasterise(const std::vector<cv::Point2f>& corners,
 
 HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mesh,
                            const TextureView& view, const HairParams& p) {
+  return estimate_hair(model, mesh, view, visible_triangles(model), p);
+}
+
+HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mesh,
+                           const TextureView& view, const std::vector<int32_t>& tris,
+                           const HairParams& p) {
   HairEstimate out;
   if (!p.enabled || view.image.empty() || view.camera.width != view.image.cols) return out;
-  const std::vector<int32_t> tris = visible_triangles(model);
   const MeshView surface{mesh.data(), model.num_vertices(),
                          tris.data(), static_cast<int>(tris.size() / 3),
                          nullptr,     nullptr};

@@ -41,6 +41,11 @@ struct HairEstimate {
 // frontal: the frontal view with its camera; mesh: the reconstructed head (model vertices).
 HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mesh,
                            const TextureView& frontal, const HairParams& params);
+// The same with the model's visible surface (visible_triangles, image_band.h) given, as a
+// builder that keeps it does, rather than collected again.
+HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mesh,
+                           const TextureView& frontal,
+                           const std::vector<int32_t>& visible_triangles, const HairParams& params);
 
 // Per model vertex: 0 (skin) .. 1 (hair) for the estimate; all 0 if !hair.found.
 std::vector<float> hair_weights(const FaceModel& model, const std::vector<float>& mesh,

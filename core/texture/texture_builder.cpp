@@ -10,6 +10,7 @@
 #include "core/texture/exposure_compensation.h"
 #include "core/texture/eye_colour.h"
 #include "core/texture/hair.h"
+#include "core/texture/image_band.h"
 #include "core/texture/large_buffers.h"
 #include "core/texture/skin_texture.h"
 #include "core/texture/skin_tone.h"
@@ -44,6 +45,11 @@ TextureBuilder::TextureBuilder(const FaceModel& model, const TextureParams& para
                                 params_.feather_downscale, scratch);
   eye_layout_ = eye_texture_layout(model, params_.eye_size, params_.eyes);
   strands_ = hair_strands(256, params_.hair.strand_contrast);
+  visible_triangles_ = visible_triangles(model);
+  // The head border on the feather's grid, once: what coarse_feather would scale down per build.
+  const int cells = (params_.size + params_.feather_downscale - 1) / params_.feather_downscale;
+  cv::resize(layout_.outside, outside_cells_, cv::Size(cells, cells), 0, 0, cv::INTER_AREA);
+  outside_cells_ = outside_cells_ > 0;
   eyes_ = paint_eye_texture(eye_layout_, params_.eyes);
   paper_ = headcast::paper_triangulation(layout_, params_.paper);
   for (int k = 1; k <= 3; ++k) {
@@ -128,7 +134,7 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   const int k = static_cast<int>(std::lround(std::log2(static_cast<double>(params_.size) / work)));
   const int downscale = std::max(1, params_.feather_downscale >> k);
   cv::Mat ramp = coarse_feather(coverage, not_chart_[k], params_.feather * work, downscale, ws.scratch,
-                                layout_.outside, params_.inner_feather * work);
+                                outside_cells_, params_.inner_feather * work);
   cv::resize(ramp, ramp, border_ramp_.size(), 0, 0, cv::INTER_NEAREST);  // same size unless rounding differs
   cv::multiply(ramp, border_ramp_, ramp);
   blend_alpha(coverage, ramp, ws.alpha);
@@ -166,7 +172,7 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   out.head_bgr = cv::Mat(params_.head_size, params_.head_size, CV_8UC3, cv::Scalar(out.skin[0], out.skin[1], out.skin[2]));
   // Hair on the scalp where the frontal view shows it (hair.h); bald heads stay bald.
   if (params_.hair.enabled && cameras) {
-    const HairEstimate hair = estimate_hair(model_, x, f, params_.hair);
+    const HairEstimate hair = estimate_hair(model_, x, f, visible_triangles_, params_.hair);
     if (hair.found) {
       paint_hair(model_, layout_, hair_weights(model_, x, hair, params_.hair), hair.colour, strands_, *alpha,
                  out.face_bgr, out.head_bgr);

@@ -54,6 +54,8 @@ class TextureBuilder {
   cv::Mat eyes_;
   EyeTextureLayout eye_layout_;  // repainted with each avatar's eye colours
   cv::Mat strands_;              // the hair's strand pattern (hair.h)
+  std::vector<int32_t> visible_triangles_;  // the surface a camera sees (image_band.h)
+  cv::Mat outside_cells_;                   // layout_.outside on the feather's grid
   PaperTriangulation paper_;
   std::unique_ptr<ProjectiveTexturer> projective_;
   // Work buffers kept between builds (large_buffers.h); a build that finds them in use
