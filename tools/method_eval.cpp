@@ -40,6 +40,18 @@ void print_landmark_stats(const eval::SetReport& r) {
   std::printf("\n");
 }
 
+// The expression of tests/core/shape/expression_leak_test.cpp on a rendered head (the
+// in-model heads' meshes are the model's): the truth stays neutral.
+void add_smile(const FaceModel& model, std::vector<float>& vertices_cm) {
+  std::vector<float> w(model.num_expressions(), 0.f);
+  for (int j = 0; j < model.num_expressions(); ++j) {
+    const std::string& name = model.expression_names()[j];
+    if (name == "mouthSmile_L" || name == "mouthSmile_R") w[j] = 0.7f;
+    if (name == "jawOpen") w[j] = 0.5f;
+  }
+  model.add_expression(w, vertices_cm);
+}
+
 void print_usage() {
   std::printf(
       "method_eval: every shape method on held-out in-model and out-of-model heads\n"
@@ -59,7 +71,9 @@ void print_usage() {
       "      [--plain-fill] (the fill as before the seam work: difference continuation only, one blend band)\n"
       "      [--face-tile-render] (render-back and novel views of the face tile alone, as before 2026-12-25)\n"
       "      [--texture-size N] (the face tile's side; 1024 by default, the product's is 2048)\n"
-      "      [--default-eyes] (the avatar's eyes in the default colours, not the frontal view's)\n\n"
+      "      [--default-eyes] (the avatar's eyes in the default colours, not the frontal view's)\n"
+      "      [--smile] (the in-model heads seen smiling with the mouth open, mouthSmile 0.7, jawOpen 0.5;\n"
+      "       their truth stays the neutral head: how much of the expression leaks into the shape)\n\n"
       "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
 }
 
@@ -71,7 +85,7 @@ int main(int argc, char** argv) {
     // The reported table uses the default seeds; parameters were tuned on others
     // (--in-model-seed 555 --out-of-model-seed 3030), so the table is not fitted to itself.
     uint64_t in_model_seed = 777, out_of_model_seed = 2016;
-    bool landmark_stats = false;
+    bool landmark_stats = false, smile = false;
     eval::EvaluationOptions o;
     o.selection_subjects = 3;
     o.verbose = true;
@@ -141,6 +155,9 @@ int main(int argc, char** argv) {
       }
       else if (a == "--no-morph") o.shape.apply_morph = false;
       else if (a == "--landmark-stats") landmark_stats = true;
+      else if (a == "--smile") smile = true;
+      else if (a == "--photo-expression-cm") o.fit.photo.expression_moved_cm = std::stod(value());
+      else if (a == "--photo-neutral-cameras") o.fit.photo.cameras_with_expression = false;
       else if (a == "--in-model-seed") in_model_seed = std::stoull(value());
       else if (a == "--out-of-model-seed") out_of_model_seed = std::stoull(value());
       else if (a == "--methods") {
@@ -164,7 +181,9 @@ int main(int argc, char** argv) {
     std::printf("# headcast evaluation: %d in-model + %d out-of-model subjects, default method %s, landmarker %s\n\n", in_model,
                 out_of_model, shape_method_name(kDefaultShapeMethod), landmarker_name(o.landmarker));
     if (in_model > 0) {
-      const auto subjects = eval::in_model_subjects(model, scenes, in_model, in_model_seed);
+      auto subjects = eval::in_model_subjects(model, scenes, in_model, in_model_seed);
+      if (smile)
+        for (eval::EvalSubject& s : subjects) add_smile(model, s.mesh.vertices_cm);
       const eval::SetReport r = eval::evaluate_set("in-model", subjects, model, db, *detector, o);
       std::printf("%s\n", eval::markdown_table(r).c_str());
       if (landmark_stats) print_landmark_stats(r);

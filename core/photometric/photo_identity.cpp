@@ -16,19 +16,45 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kPose = 6;  // a side camera's motion: rotation w, translation d
 
-// 255 inside the hull of landmarks 18-68, grown by margin_iod times the eye distance.
+// 255 inside the hull of landmarks 18-68, grown by margin_iod times the eye distance. The
+// hull is convex, so growing it by a disc is the hull of its corners moved around a circle
+// (a 24-gon, within 1 % of the radius): as exact as a morphological dilation with an
+// elliptic kernel of that size, which cost ~8 ms a view.
 cv::Mat inner_face(const TextureView& v, double margin_iod) {
-  std::vector<cv::Point> pts, hull;
-  for (int i = 17; i < kNumLandmarks; ++i)
-    pts.emplace_back(cvRound(v.landmarks[i].x), cvRound(v.landmarks[i].y));
+  std::vector<cv::Point2f> pts, hull;
+  for (int i = 17; i < kNumLandmarks; ++i) pts.push_back(v.landmarks[i]);
   cv::convexHull(pts, hull);
+  const double grow = std::max(0.0, margin_iod * cv::norm(v.landmarks[36] - v.landmarks[45]));
+  std::vector<cv::Point2f> grown;
+  constexpr int kSides = 24;
+  for (const cv::Point2f& p : hull)
+    for (int a = 0; a < kSides; ++a) {
+      const double t = 2 * kPi * a / kSides;
+      grown.emplace_back(float(p.x + grow * std::cos(t)), float(p.y + grow * std::sin(t)));
+    }
+  std::vector<cv::Point2f> outline;
+  cv::convexHull(grown, outline);
+  std::vector<cv::Point> corners;
+  for (const cv::Point2f& p : outline) corners.emplace_back(cvRound(p.x), cvRound(p.y));
   cv::Mat m(v.image.size(), CV_8U, cv::Scalar(0));
-  cv::fillConvexPoly(m, hull, cv::Scalar(255));
-  const int grow = cvRound(margin_iod * cv::norm(v.landmarks[36] - v.landmarks[45]));
-  if (grow > 0)
-    cv::dilate(m, m,
-               cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * grow + 1, 2 * grow + 1)));
+  cv::fillConvexPoly(m, corners, cv::Scalar(255));
   return m;
+}
+
+// Per vertex, whether the view's solved expression moves it by more than limit_cm.
+std::vector<uint8_t> moved_by_expression(const FaceModel& model, const std::vector<float>& weights,
+                                         double limit_cm) {
+  std::vector<uint8_t> moved(model.num_vertices(), 0);
+  if (limit_cm <= 0 || static_cast<int>(weights.size()) != model.num_expressions()) return moved;
+  std::vector<float> d(3 * static_cast<size_t>(model.num_vertices()), 0.f);
+  model.add_expression(weights, d);
+  const double limit2 = limit_cm * limit_cm;
+  for (int v = 0; v < model.num_vertices(); ++v) {
+    const double n2 = double(d[3 * v]) * d[3 * v] + double(d[3 * v + 1]) * d[3 * v + 1] +
+                      double(d[3 * v + 2]) * d[3 * v + 2];
+    moved[v] = n2 > limit2;
+  }
+  return moved;
 }
 
 }  // namespace
@@ -66,20 +92,25 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
     inner.push_back(inner_face(v, p.inner_margin_iod));
   }
   const std::vector<int32_t> triangles = visible_triangles(model);
+  std::vector<std::vector<uint8_t>> moved;  // per view; empty without solved expressions
+  if (start.expressions.size() == views.size())
+    for (const auto& w : start.expressions)
+      moved.push_back(moved_by_expression(model, w, p.expression_moved_cm));
   // Per side view, its contrast match s_k and noise sigma_k, fixed at the start so that
   // the cost keeps its scale over the iterations.
   std::vector<double> scale(S, 1.0), sigma(S, 0.0);
   std::vector<Eigen::Matrix<double, kPose, 1>> xi(S, Eigen::Matrix<double, kPose, 1>::Zero());
   const double wsd = p.rotation_sd_deg * kPi / 180, tsd = p.translation_sd_cm;
 
-  const int max_rows = static_cast<int>(fv.size()) * S;
-  Eigen::MatrixXd Jt(N, max_rows);
-  Eigen::VectorXd r(max_rows);
-  // One head for all views: the expressions the landmark fit gave each view, applied per
-  // view, made the fit worse on the tuning heads (1.108 -> 1.211 mm in-model, 1.134 ->
-  // 1.185 on Surrey heads; docs/EVALUATION.md): their noise misregisters the views.
-  for (int it = 0; it < p.iterations; ++it) {
-    const std::vector<float> x = fitter.shape(out.coeffs);
+  // Which vertices each side view's pairs use is decided once, on the start's shape: the
+  // identity's steps move the face by a millimetre or two, which changes what the views
+  // see only at the border of the inner face, and the depth buffers and normals were most of
+  // the time of every step. The positions themselves follow the identity (the basis is
+  // linear: X_j(c) = X_j(c_start) + B_j (c - c_start)).
+  const std::vector<float> x_start = fitter.shape(start.coeffs);
+  std::vector<std::vector<int>> pairs(S);  // indices into fv
+  {
+    const std::vector<float>& x = x_start;
     const MeshView mesh{x.data(),         model.num_vertices(),
                         triangles.data(), static_cast<int>(triangles.size() / 3),
                         nullptr,          nullptr};
@@ -92,6 +123,35 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
     auto at = [](const std::vector<float>& a, int v) {
       return Eigen::Vector3d(a[3 * v], a[3 * v + 1], a[3 * v + 2]);
     };
+    for (int si = 0; si < S; ++si) {
+      const size_t k = sides[si];
+      for (size_t j = 0; j < fv.size(); j += static_cast<size_t>(std::max(1, p.vertex_step))) {
+        const int v = fv[j];
+        if (!moved.empty() && (moved[ref][v] || moved[k][v])) continue;
+        const Eigen::Vector3d X = at(x, v), n = at(normals, v);
+        if (support[ref].sees(out.views[ref], X, n, p.min_cos) &&
+            support[k].sees(out.views[k], X, n, p.min_cos))
+          pairs[si].push_back(static_cast<int>(j));
+      }
+    }
+  }
+  Eigen::Index max_rows = 0;
+  for (const auto& list : pairs) max_rows += static_cast<Eigen::Index>(list.size());
+  Eigen::MatrixXd Jt(N, max_rows);  // one column per pair (J^T): a pair's row is contiguous
+  Eigen::VectorXd r(max_rows);
+  // One neutral head for all views (a view's expression only places its camera, in
+  // ShapeMethods, and masks what it moved, above): the expressions the landmark fit gave
+  // each view, applied to the sampled head per view, made the fit worse on the tuning heads (1.108
+  // -> 1.211 mm in-model, 1.134 -> 1.185 on Surrey heads; docs/EVALUATION.md): their noise
+  // misregisters the views.
+  for (int it = 0; it < p.iterations; ++it) {
+    const Eigen::VectorXf dc = (out.coeffs - start.coeffs).cast<float>();
+    auto position = [&](int j) {
+      const int v = fv[j];
+      const Eigen::Vector3f d = B.middleRows(3 * j, 3) * dc;
+      return Eigen::Vector3d(x_start[3 * v] + d.x(), x_start[3 * v + 1] + d.y(),
+                             x_start[3 * v + 2] + d.z());
+    };
     const TextureView& rv = out.views[ref];
     int rows = 0;
     for (int si = 0; si < S; ++si) {
@@ -100,19 +160,17 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
       const ImageBand& bk = bands[sides[si]];
       struct Sample {
         int j;
+        Eigen::Vector3d X;
         float h0, g0x, g0y, hk, gkx, gky;
       };
       std::vector<Sample> samples;
-      for (size_t j = 0; j < fv.size(); j += static_cast<size_t>(std::max(1, p.vertex_step))) {
-        const int v = fv[j];
-        const size_t k = sides[si];
-        const Eigen::Vector3d X = at(x, v), n = at(normals, v);
-        if (!support[ref].sees(rv, X, n, p.min_cos) || !support[k].sees(sv, X, n, p.min_cos))
-          continue;
+      samples.reserve(pairs[si].size());
+      for (const int j : pairs[si]) {
         Sample s;
-        s.j = static_cast<int>(j);
-        if (!b0.sample(rv.camera.project(X), s.h0, s.g0x, s.g0y)) continue;
-        if (!bk.sample(sv.camera.project(X), s.hk, s.gkx, s.gky)) continue;
+        s.j = j;
+        s.X = position(j);
+        if (!b0.sample(rv.camera.project(s.X), s.h0, s.g0x, s.g0y)) continue;
+        if (!bk.sample(sv.camera.project(s.X), s.hk, s.gkx, s.gky)) continue;
         samples.push_back(s);
       }
       if (static_cast<int>(samples.size()) < p.min_points) continue;
@@ -131,8 +189,7 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
       if (sigma[si] <= 0) continue;
       const double sw = std::sqrt(p.weight);
       for (const Sample& s : samples) {
-        const int v = fv[s.j];
-        const Eigen::Vector3d X = at(x, v);
+        const Eigen::Vector3d& X = s.X;
         const double en = (scale[si] * s.hk - s.h0) / sigma[si];
         const double a = std::abs(en);
         const double f = sw * std::sqrt(a <= p.huber_k ? 1.0 : p.huber_k / a);

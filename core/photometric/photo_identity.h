@@ -14,7 +14,9 @@
 //                  + sum_k |w_k / w_sd|^2 + |d_k / d_sd|^2 ]
 //
 // over the face vertices X_i(c) = neutral_i + B_i c (the fitter's face basis) that the
-// reference view (the smallest |yaw|) and side view k both see well, within the inner face
+// reference view (the smallest |yaw|) and side view k both see well on the start's shape
+// (decided once: the steps move the face by a millimetre or two), that neither view's
+// solved expression moves (expression_moved_cm), within the inner face
 // (the hull of landmarks 18-68, grown by inner_margin_iod): the outer cheeks and jaw
 // border on hair, ears and background in real photos, and on the test heads outside the
 // model their detail pulled the fit the wrong way (docs/EVALUATION.md). H is the
@@ -43,6 +45,16 @@ struct PhotoIdentityParams {
   int vertex_step = 1;  // every n-th face vertex
   double rotation_sd_deg = 2.0, translation_sd_cm = 0.5;  // the side cameras' prior
   int min_points = 200;  // shared points a side view needs to count
+  // A vertex that a view's solved expression (LandmarkFitResult::expressions) moves by more
+  // than this is left out of that view's pairs: where a smile or an open mouth moved the
+  // surface, the shared neutral head cannot match the view's detail. 0.45 cm was chosen on
+  // the tuning heads seen smiling (method_eval --smile; docs/EVALUATION.md); <= 0: every
+  // vertex is used.
+  double expression_moved_cm = 0.45;
+  // For ShapeMethods' photo-fit, which places the views' cameras before this fit: each
+  // view's camera found on the head with that view's solved expression (texture_view), not
+  // on the neutral head, whose mouth and cheeks a smile's points do not fit.
+  bool cameras_with_expression = true;
 };
 
 struct PhotoIdentityResult {

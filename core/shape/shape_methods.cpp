@@ -4,6 +4,7 @@
 
 #include "core/common/error.h"
 #include "core/database/head_database.h"
+#include "core/model/face_model.h"
 #include "core/photometric/view_cameras.h"
 #include "core/texture/view_alignment.h"
 
@@ -95,8 +96,16 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Face
       const std::vector<float> x = fitter_.shape(out.fit->coeffs);
       // The texture stage's cameras for the fitted head, the side views aligned on the
       // frontal one's detail: the photometric fit starts where the texture would.
+      // Each view's camera is placed on the head as that view shows it, with its solved
+      // expression: the points of a smile placed on the neutral head tilt and shift the
+      // camera, which the photometric term then reads as identity.
       std::vector<TextureView> placed;
-      for (const FaceView& v : views) placed.push_back(texture_view(v, x, fitter_.model()));
+      for (size_t k = 0; k < views.size(); ++k) {
+        std::vector<float> xk = x;
+        if (params_.photo.cameras_with_expression && out.fit->expressions.size() == views.size())
+          fitter_.model().add_expression(out.fit->expressions[k], xk);
+        placed.push_back(texture_view(views[k], xk, fitter_.model()));
+      }
       if (placed.size() > 1) align_view_cameras(fitter_.model(), x, placed, 0);
       out.fit->coeffs = refine_identity_photometric(fitter_.model(), fitter_, *out.fit, placed, params_.photo).coeffs;
       out.vertices = fitter_.shape(out.fit->coeffs);
