@@ -195,7 +195,11 @@ ExpressionResult ExpressionSolver::solve_impl(const std::array<cv::Point2f, 68>&
         r.segment<2>(2 * o) *= f;
       }
     }
-    const Eigen::MatrixXd H = J.transpose() * J;
+    // J^T J by its lower half (symmetric): with the 468 dense points J has ~1070 rows, and
+    // this product was most of a solve.
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kPose + ne, kPose + ne);
+    H.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
+    H.triangularView<Eigen::StrictlyUpper>() = H.transpose();
     const Eigen::VectorXd g = J.transpose() * r;
     Eigen::MatrixXd Hr = H.bottomRightCorner(ne, ne);
     Eigen::VectorXd gr = g.tail(ne);
