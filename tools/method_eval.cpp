@@ -73,7 +73,7 @@ void print_usage() {
       "      [--texture-size N] (the face tile's side; 1024 by default, the product's is 2048)\n"
       "      [--default-eyes] (the avatar's eyes in the default colours, not the frontal view's)\n"
       "      [--smile] (the in-model heads seen smiling with the mouth open, mouthSmile 0.7, jawOpen 0.5;\n"
-      "       their truth stays the neutral head: how much of the expression leaks into the shape)\n\n"
+      "       their truth, and the novel views', stay the neutral head: how much of the expression leaks into the avatar)\n\n"
       "Defaults: 12 + 12 subjects, 3 head-turn videos per set; about 3 minutes on 2 cores.\n");
 }
 
@@ -183,7 +183,10 @@ int main(int argc, char** argv) {
     if (in_model > 0) {
       auto subjects = eval::in_model_subjects(model, scenes, in_model, in_model_seed);
       if (smile)
-        for (eval::EvalSubject& s : subjects) add_smile(model, s.mesh.vertices_cm);
+        for (eval::EvalSubject& s : subjects) {
+          s.novel_vertices_cm = s.mesh.vertices_cm;  // the avatar is neutral: judged against the neutral head
+          add_smile(model, s.mesh.vertices_cm);
+        }
       const eval::SetReport r = eval::evaluate_set("in-model", subjects, model, db, *detector, o);
       std::printf("%s\n", eval::markdown_table(r).c_str());
       if (landmark_stats) print_landmark_stats(r);

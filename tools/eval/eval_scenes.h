@@ -91,6 +91,10 @@ struct EvalSubject {
   std::vector<float> scan_points_mm;  // N*3
   std::array<Eigen::Vector3d, 7> now_landmarks_mm;
   EvalRenderMesh mesh;
+  // The head the novel views' truth is drawn from, when it is not the one the stills show
+  // (method_eval --smile: smiling stills, a neutral avatar judged against the neutral
+  // head); empty: mesh.vertices_cm.
+  std::vector<float> novel_vertices_cm;
 
   // The head rotated by `rotation` about its face centre, kDistanceCm in front of a camera
   // with fx = image width; lit by `lighting`. focal_scale != 1: fx = focal_scale * width and

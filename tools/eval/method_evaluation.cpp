@@ -111,8 +111,10 @@ cv::Mat defined_hull(const EvalFrame& f) {
 // as its stills are by default, ours unlit as the texture is), and its seam score.
 // The true head at the novel yaws: the same for every method.
 std::vector<EvalFrame> novel_truths(const EvalSubject& subject) {
+  EvalSubject seen = subject;
+  if (!subject.novel_vertices_cm.empty()) seen.mesh.vertices_cm = subject.novel_vertices_cm;
   std::vector<EvalFrame> out;
-  for (double yaw : kNovelYawsDeg) out.push_back(subject.render({yaw, 0, 0}));
+  for (double yaw : kNovelYawsDeg) out.push_back(seen.render({yaw, 0, 0}));
   return out;
 }
 
