@@ -40,18 +40,6 @@ void print_landmark_stats(const eval::SetReport& r) {
   std::printf("\n");
 }
 
-// The expression of tests/core/shape/expression_leak_test.cpp on a rendered head (the
-// in-model heads' meshes are the model's): the truth stays neutral.
-void add_smile(const FaceModel& model, std::vector<float>& vertices_cm) {
-  std::vector<float> w(model.num_expressions(), 0.f);
-  for (int j = 0; j < model.num_expressions(); ++j) {
-    const std::string& name = model.expression_names()[j];
-    if (name == "mouthSmile_L" || name == "mouthSmile_R") w[j] = 0.7f;
-    if (name == "jawOpen") w[j] = 0.5f;
-  }
-  model.add_expression(w, vertices_cm);
-}
-
 void print_usage() {
   std::printf(
       "method_eval: every shape method on held-out in-model and out-of-model heads\n"
@@ -185,7 +173,7 @@ int main(int argc, char** argv) {
       if (smile)
         for (eval::EvalSubject& s : subjects) {
           s.novel_vertices_cm = s.mesh.vertices_cm;  // the avatar is neutral: judged against the neutral head
-          add_smile(model, s.mesh.vertices_cm);
+          eval::add_open_smile(model, s.mesh.vertices_cm);
         }
       const eval::SetReport r = eval::evaluate_set("in-model", subjects, model, db, *detector, o);
       std::printf("%s\n", eval::markdown_table(r).c_str());

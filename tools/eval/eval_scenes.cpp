@@ -250,6 +250,16 @@ std::vector<EvalSubject> out_of_model_subjects(const SurreyModel& sfm, LandmarkD
   return out;
 }
 
+void add_open_smile(const FaceModel& model, std::vector<float>& vertices_cm) {
+  std::vector<float> w(model.num_expressions(), 0.f);
+  for (int j = 0; j < model.num_expressions(); ++j) {
+    const std::string& name = model.expression_names()[j];
+    if (name == "mouthSmile_L" || name == "mouthSmile_R") w[j] = 0.7f;
+    if (name == "jawOpen") w[j] = 0.5f;
+  }
+  model.add_expression(w, vertices_cm);
+}
+
 std::vector<EvalStill> standard_views(const EvalSubject& subject) {
   EvalRandom rng(subject.seed ^ 0x9e3779b97f4a7c15ull);
   std::vector<EvalStill> out;

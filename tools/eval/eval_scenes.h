@@ -119,6 +119,11 @@ struct EvalStill {
   EvalLighting lighting;
   EvalFrame frame;
 };
+// The smile of the expression tests (mouthSmile_L/R 0.7, jawOpen 0.5; issue 10's "smiling
+// with the mouth open") added to a head of the model's topology: method_eval --smile and
+// tests/tools/eval/textured_expression_leak_test.cpp.
+void add_open_smile(const FaceModel& model, std::vector<float>& vertices_cm);
+
 // Frontal (yaw 0), left (yaw -30: the camera sees the subject's left cheek, Slot::kLeft)
 // and right (yaw +30), each with pitch and roll jitter U(-3, 3) degrees and its own
 // varied_lighting(): deterministic in subject.seed.

@@ -27,16 +27,6 @@
 namespace headcast::eval {
 namespace {
 
-void add_smile(const FaceModel& model, std::vector<float>& vertices_cm) {
-  std::vector<float> w(model.num_expressions(), 0.f);
-  for (int j = 0; j < model.num_expressions(); ++j) {
-    const std::string& name = model.expression_names()[j];
-    if (name == "mouthSmile_L" || name == "mouthSmile_R") w[j] = 0.7f;
-    if (name == "jawOpen") w[j] = 0.5f;
-  }
-  model.add_expression(w, vertices_cm);
-}
-
 std::vector<FaceView> exact_stills(const EvalSubject& subject) {
   std::vector<FaceView> views;
   for (const EvalStill& still : standard_views(subject)) {
@@ -60,7 +50,7 @@ TEST(TexturedExpressionLeak, ASmileWithTheMouthOpenKeepsThePhotoFitIdentity) {
   double leak = 0, leak_plain = 0, leak_robust = 0;
   for (EvalSubject& s : subjects) {
     const std::vector<FaceView> neutral = exact_stills(s);
-    add_smile(model, s.mesh.vertices_cm);
+    add_open_smile(model, s.mesh.vertices_cm);
     const std::vector<FaceView> smiling = exact_stills(s);
     auto between = [&](const ShapeMethods& m, ShapeMethod method) {
       return testing::mean_face_distance_mm(m.reconstruct(method, neutral).vertices,
