@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
+#include "core/model/landmark_ratios.h"
 
 namespace headcast {
 namespace {
@@ -37,14 +38,8 @@ std::optional<EyeColourEstimate> estimate_eye_colours(const cv::Mat& image, cons
                                                       const EyeColourParams& p) {
   if (image.type() != CV_8UC3 || image.empty())
     throw Error("eye colour: the view is not an 8-bit BGR image");
-  // Closed eyes show lid, not iris: the eye aspect ratio (lid opening over the eye's width,
-  // as frame_quality.h measures it for the selector), both eyes' mean.
-  double ratio = 0;
-  for (int first : {36, 42}) {
-    const auto d = [&](int a, int b) { return cv::norm(lm[first + a] - lm[first + b]); };
-    ratio += (d(1, 5) + d(2, 4)) / (2 * std::max(1e-6, d(0, 3))) / 2;
-  }
-  if (!(ratio >= p.min_open_ratio)) return std::nullopt;
+  // Closed eyes show lid, not iris: the eye aspect ratio, as the frame selector measures it.
+  if (!(eye_aspect_ratio(lm) >= p.min_open_ratio)) return std::nullopt;
   cv::Mat mask(image.size(), CV_8U, cv::Scalar(0));
   for (int first : {36, 42}) {
     cv::Point2f centre(0, 0);

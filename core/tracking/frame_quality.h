@@ -5,6 +5,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/model/landmark_ratios.h"  // eye_aspect_ratio, mouth_aspect_ratio
+
 namespace headcast {
 
 // 100 * var(Laplacian) / var(intensity) of the face box, grey, resized to 96x96 px:
@@ -15,15 +17,7 @@ namespace headcast {
 // head renders 20-36. 0 where the box is outside the image or flat.
 double face_sharpness(const cv::Mat& image, const cv::Rect2f& box);
 
-// Eye aspect ratio (Soukupova and Cech 2016), the mean of both eyes: the lid opening
-// over the eye's width, from landmarks 37-42 and 43-48. Open eyes ~0.25 (frontal; more
-// when the head is turned, as the eye's width foreshortens), closed < 0.15.
-double eye_aspect_ratio(const std::array<cv::Point2f, 68>& points);
-
-// Mouth aspect ratio: the inner lips' opening over the mouth's width, from landmarks
-// 61-68 (the mean of the three gaps 62-68, 63-67, 64-66 over the corners 61-65). A closed
-// mouth ~0-0.05 (dlib puts the inner lips on each other), speech 0.1-0.3, jaw open > 0.4.
-double mouth_aspect_ratio(const std::array<cv::Point2f, 68>& points);
+// eye_aspect_ratio() and mouth_aspect_ratio(): core/model/landmark_ratios.h.
 
 // The face's height in pixels: the landmarks' vertical extent (brows to chin), which
 // does not shrink as the head turns.
