@@ -180,7 +180,6 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
       out.hair_colour = hair.colour;
     }
   }
-  out.eyes_bgr = eyes_.clone();
   out.eye_colours = params_.eyes;
   if (params_.eye_colours_from_photo) {
     if (const auto e = estimate_eye_colours(f.image, f.landmarks, params_.eye_colour)) {
@@ -190,6 +189,7 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
       out.eye_colours_measured = true;
     }
   }
+  if (!out.eye_colours_measured) out.eyes_bgr = eyes_.clone();  // the default colours
   const auto t2 = std::chrono::steady_clock::now();
   out.seconds_compose = std::chrono::duration<double>(t2 - t1).count();
   out.seconds = std::chrono::duration<double>(t2 - t0).count();
