@@ -110,8 +110,7 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
   const std::vector<float> x_start = fitter.shape(start.coeffs);
   std::vector<std::vector<int>> pairs(S);  // indices into fv
   {
-    const std::vector<float>& x = x_start;
-    const MeshView mesh{x.data(),         model.num_vertices(),
+    const MeshView mesh{x_start.data(),   model.num_vertices(),
                         triangles.data(), static_cast<int>(triangles.size() / 3),
                         nullptr,          nullptr};
     const std::vector<float> normals = vertex_normals(mesh);
@@ -128,7 +127,7 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
       for (size_t j = 0; j < fv.size(); j += static_cast<size_t>(std::max(1, p.vertex_step))) {
         const int v = fv[j];
         if (!moved.empty() && (moved[ref][v] || moved[k][v])) continue;
-        const Eigen::Vector3d X = at(x, v), n = at(normals, v);
+        const Eigen::Vector3d X = at(x_start, v), n = at(normals, v);
         if (support[ref].sees(out.views[ref], X, n, p.min_cos) &&
             support[k].sees(out.views[k], X, n, p.min_cos))
           pairs[si].push_back(static_cast<int>(j));

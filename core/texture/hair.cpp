@@ -61,8 +61,7 @@ HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mes
 HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mesh,
                            const TextureView& view, const std::vector<int32_t>& tris,
                            const HairParams& p) {
-  HairEstimate out;
-  if (!p.enabled || view.image.empty() || view.camera.width != view.image.cols) return out;
+  if (!p.enabled || view.image.empty() || view.camera.width != view.image.cols) return {};
   const MeshView surface{mesh.data(), model.num_vertices(),
                          tris.data(), static_cast<int>(tris.size() / 3),
                          nullptr,     nullptr};
@@ -72,8 +71,17 @@ HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mes
   try {
     skin = skin_mask(view, depth, SkinMaskParams{});
   } catch (const Error&) {
-    return out;  // no clean cheek to learn the skin colour from
+    return {};  // no clean cheek to learn the skin colour from
   }
+  return estimate_hair(view, depth, skin, p);
+}
+
+HairEstimate estimate_hair(const TextureView& view, const cv::Mat& depth, const cv::Mat& skin,
+                           const HairParams& p) {
+  HairEstimate out;
+  if (!p.enabled || view.image.empty() || depth.size() != view.image.size() ||
+      skin.size() != view.image.size())
+    return out;
   const Landmarks2d& lm = view.landmarks;
   const float iod = static_cast<float>(cv::norm(lm[36] - lm[45]));
   if (!(iod > 4)) return out;
@@ -126,11 +134,7 @@ HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mes
   if (columns == 0) return out;
   out.columns = static_cast<float>(with_hairline) / columns;
   if (out.columns < p.min_columns || b.size() < 20) return out;
-  const auto median = [](std::vector<uint8_t>& v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  const auto median_d = [](std::vector<double>& v) {
+  const auto median = [](auto& v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
@@ -153,8 +157,8 @@ HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mes
   }
   out.found = true;
   out.colour = colour;
-  out.front_y_cm = static_cast<float>(median_d(ys));
-  out.front_z_cm = static_cast<float>(median_d(zs));
+  out.front_y_cm = static_cast<float>(median(ys));
+  out.front_z_cm = static_cast<float>(median(zs));
   return out;
 }
 

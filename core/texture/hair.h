@@ -47,6 +47,13 @@ HairEstimate estimate_hair(const FaceModel& model, const std::vector<float>& mes
                            const TextureView& frontal,
                            const std::vector<int32_t>& visible_triangles, const HairParams& params);
 
+// The same from the view's z-buffer of the visible surface (CV_32F camera z, +inf off the
+// head) and its skin mask (skin_mask.h), as the projective texture has made them for that
+// view (ViewEvidence): nothing is rendered again. Not found if either is empty or not the
+// image's size.
+HairEstimate estimate_hair(const TextureView& frontal, const cv::Mat& depth, const cv::Mat& skin,
+                           const HairParams& params);
+
 // Per model vertex: 0 (skin) .. 1 (hair) for the estimate; all 0 if !hair.found.
 std::vector<float> hair_weights(const FaceModel& model, const std::vector<float>& mesh,
                                 const HairEstimate& hair, const HairParams& params);

@@ -112,12 +112,14 @@ void project_views(const MeshView& surface, const std::vector<cv::Point2f>& texe
       throw Error("texture: view " + std::to_string(k) + "'s camera is not the size of its image");
     ViewVisibility& vis = scratch[k];
     view_visibility(occluders, cam, params, vis);
+    vis.skin.release();
     if (params.skin_only) {
       try {
         // Softened by a 3x3 box so that the weight does not step at the mask's edge.
-        cv::Mat skin = skin_mask(views[k], vis.depth, params.skin), soft;
-        cv::blur(skin, skin, cv::Size(3, 3));
-        skin.convertTo(soft, CV_32F, 1.0 / 255);
+        vis.skin = skin_mask(views[k], vis.depth, params.skin);
+        cv::Mat blurred, soft;
+        cv::blur(vis.skin, blurred, cv::Size(3, 3));
+        blurred.convertTo(soft, CV_32F, 1.0 / 255);
         cv::multiply(vis.pixel_weight, soft, vis.pixel_weight);
       } catch (const Error&) {
         // Too little clean cheek to learn the skin colour from (a tiny or overexposed
@@ -177,7 +179,8 @@ void project_views(const MeshView& surface, const std::vector<cv::Point2f>& texe
 
 void ProjectiveTexturer::partial_texture(const std::vector<float>& x, const std::vector<TextureView>& views,
                                          const ProjectiveParams& params, int work_size, cv::Mat& colour,
-                                         cv::Mat& coverage, double* seconds_views) const {
+                                         cv::Mat& coverage, double* seconds_views, size_t evidence_view,
+                                         ViewEvidence* evidence) const {
   if (x.size() != static_cast<size_t>(model_.num_vertices()) * 3)
     throw Error("texture: the mesh has " + std::to_string(x.size() / 3) + " vertices, the model " +
                 std::to_string(model_.num_vertices()));
@@ -193,6 +196,11 @@ void ProjectiveTexturer::partial_texture(const std::vector<float>& x, const std:
   Workspace& ws = lock.owns_lock() ? workspace_ : own;
   project_views(face, layout_.corners, static_cast<float>(work_size) / layout_.size, normals, occluders, views,
                 params, work_size, ws.views, colour, coverage, seconds_views);
+  if (evidence != nullptr && evidence_view < views.size()) {
+    // Copies: the workspace is the next build's.
+    evidence->depth = ws.views[evidence_view].depth.clone();
+    evidence->skin = ws.views[evidence_view].skin.clone();
+  }
 }
 
 }  // namespace headcast

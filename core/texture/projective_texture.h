@@ -31,7 +31,16 @@ class FaceModel;
 // (CV_32F 0..1: the silhouette, depth-edge and border falloff), plus scratch space.
 struct ViewVisibility {
   cv::Mat depth, pixel_weight;
+  cv::Mat skin;                          // the view's skin mask (params.skin_only), else empty
   cv::Mat good, edges, dist, edge_dist;  // scratch
+};
+
+// What a partial texture learnt about one view and can hand on (the hair estimate wants
+// the frontal view's): its z-buffer of the visible surface (render_depth) and its skin
+// mask (skin_mask.h; empty without ProjectiveParams::skin_only or where it could not be
+// learnt).
+struct ViewEvidence {
+  cv::Mat depth, skin;
 };
 
 // Fills `out` for the mesh seen by the camera, reusing its buffers where they fit.
@@ -58,11 +67,13 @@ class ProjectiveTexturer {
   // The partial texture, work_size squared (the layout scaled; see TextureParams::
   // max_texels_per_pixel): colour (CV_8UC3, undefined where coverage is 0) and coverage
   // (CV_8U, view_blend.h). seconds_views, if given, receives the time spent on the
-  // views' z-buffers. Throws Error if the mesh has the wrong size or a view is not an
-  // 8-bit BGR image with a camera of its size.
+  // views' z-buffers; evidence, if given, a copy of view evidence_view's z-buffer and skin
+  // mask. Throws Error if the mesh has the wrong size or a view is not an 8-bit BGR image
+  // with a camera of its size.
   void partial_texture(const std::vector<float>& mesh_vertices_cm, const std::vector<TextureView>& views,
                        const ProjectiveParams& params, int work_size, cv::Mat& colour, cv::Mat& coverage,
-                       double* seconds_views = nullptr) const;
+                       double* seconds_views = nullptr, size_t evidence_view = 0,
+                       ViewEvidence* evidence = nullptr) const;
 
  private:
   struct Workspace {

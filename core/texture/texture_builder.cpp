@@ -121,10 +121,12 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   create_large(out.face_bgr, params_.size, params_.size, CV_8UC3);
   cv::Mat& colour = work == params_.size ? out.face_bgr : ws.colour;
   cv::Mat& coverage = ws.coverage;
+  ViewEvidence frontal_evidence;  // the frontal view's z-buffer and skin mask, for the hair
   if (params_.method == TextureMethod::kPaper) {
     paper_partial_texture(paper_, params_.size, work, used, params_.paper, colour, coverage);
   } else {
-    projective_->partial_texture(x, used, params_.projective, work, colour, coverage, &out.seconds_views);
+    projective_->partial_texture(x, used, params_.projective, work, colour, coverage, &out.seconds_views,
+                                 frontal, &frontal_evidence);
   }
   const auto t1 = std::chrono::steady_clock::now();
   out.seconds_texels = std::chrono::duration<double>(t1 - t0).count() - out.seconds_views - out.seconds_exposure;
@@ -172,7 +174,11 @@ TextureResult TextureBuilder::build(const std::vector<float>& x, const std::vect
   out.head_bgr = cv::Mat(params_.head_size, params_.head_size, CV_8UC3, cv::Scalar(out.skin[0], out.skin[1], out.skin[2]));
   // Hair on the scalp where the frontal view shows it (hair.h); bald heads stay bald.
   if (params_.hair.enabled && cameras) {
-    const HairEstimate hair = estimate_hair(model_, x, f, visible_triangles_, params_.hair);
+    // The projective pass has the frontal view's z-buffer and skin mask already; the paper
+    // mode, or a texture without the skin mask, renders them here.
+    const HairEstimate hair = !frontal_evidence.skin.empty()
+                                  ? estimate_hair(f, frontal_evidence.depth, frontal_evidence.skin, params_.hair)
+                                  : estimate_hair(model_, x, f, visible_triangles_, params_.hair);
     if (hair.found) {
       paint_hair(model_, layout_, hair_weights(model_, x, hair, params_.hair), hair.colour, strands_, *alpha,
                  out.face_bgr, out.head_bgr);

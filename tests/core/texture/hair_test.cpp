@@ -8,8 +8,11 @@
 
 #include "core/render/head_render.h"
 #include "core/render/rasterizer.h"
+#include "core/texture/depth_buffer.h"
 #include "core/texture/face_uv.h"
 #include "core/texture/hair.h"
+#include "core/texture/image_band.h"
+#include "core/texture/skin_mask.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/texture_evaluation.h"
 #include "synthetic_views.h"
@@ -58,12 +61,7 @@ Scene scene(bool hair) {
   RenderOptions lit;
   lit.background = cv::Vec3b(60, 120, 150);
   s.view.image = render_avatar(m, head.truth, texture_atlas(m, tex), cam, lit);
-  for (int i = 0; i < kNumLandmarks; ++i) {
-    const int vi = m.landmark_vertices()[i];
-    const Eigen::Vector2d p = cam.project(
-        Eigen::Vector3d(head.truth[3 * vi], head.truth[3 * vi + 1], head.truth[3 * vi + 2]));
-    s.view.landmarks[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
-  }
+  s.view.landmarks = test::exact_landmarks(m, head.truth, cam);
   s.view.camera = cam;
   return s;
 }
@@ -80,6 +78,19 @@ TEST(Hair, FoundWithItsColourAndHairlineAndBaldIsBald) {
   EXPECT_LT(h.colour[0], h.colour[1]);
   EXPECT_LT(h.colour[1], h.colour[2]);
   EXPECT_NEAR(h.front_y_cm, s.hairline_y_cm, 0.8);
+  // From a z-buffer and skin mask made beforehand (as the texture builder hands them on):
+  // the same estimate.
+  cv::Mat depth;
+  const std::vector<int32_t> tris = visible_triangles(m);
+  render_depth(
+      MeshView{head.truth.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3)},
+      s.view.camera, depth);
+  const HairEstimate given =
+      estimate_hair(s.view, depth, skin_mask(s.view, depth, SkinMaskParams{}), HairParams{});
+  ASSERT_TRUE(given.found);
+  EXPECT_EQ(given.colour, h.colour);
+  EXPECT_EQ(given.front_y_cm, h.front_y_cm);
+  EXPECT_FALSE(estimate_hair(s.view, cv::Mat(), cv::Mat(), HairParams{}).found);
 
   const HairEstimate bald = estimate_hair(m, head.truth, scene(false).view, HairParams{});
   EXPECT_FALSE(bald.found);

@@ -64,12 +64,7 @@ std::vector<View> scene() {
         cv::Vec3f(105 / 255.f, 135 / 255.f, 185 / 255.f);  // head and neck in the face's tone
     View v;
     v.view.image = render_textured_head(m, head.truth, texture, cam, lit);
-    for (int i = 0; i < kNumLandmarks; ++i) {
-      const int vi = m.landmark_vertices()[i];
-      const Eigen::Vector2d p = cam.project(
-          Eigen::Vector3d(head.truth[3 * vi], head.truth[3 * vi + 1], head.truth[3 * vi + 2]));
-      v.view.landmarks[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
-    }
+    v.view.landmarks = test::exact_landmarks(m, head.truth, cam);
     v.view.camera = cam;
     const RenderOutput r = render_mesh(mesh, cam, RenderOptions{});
     v.depth = r.depth;

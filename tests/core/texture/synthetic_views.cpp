@@ -32,6 +32,16 @@ SyntheticHead synthetic_head(int texture_size) {
   return h;
 }
 
+Landmarks2d exact_landmarks(const FaceModel& m, const std::vector<float>& x, const Camera& cam) {
+  Landmarks2d out;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const int vi = m.landmark_vertices()[i];
+    const Eigen::Vector2d p = cam.project(Eigen::Vector3d(x[3 * vi], x[3 * vi + 1], x[3 * vi + 2]));
+    out[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+  }
+  return out;
+}
+
 std::vector<TextureView> render_views(const SyntheticHead& head, const std::vector<HeadRotation>& rotations,
                                       const std::vector<float>& mesh) {
   const FaceModel& m = ict_model();
@@ -42,11 +52,7 @@ std::vector<TextureView> render_views(const SyntheticHead& head, const std::vect
     lit.background = cv::Vec3b(120, 110, 90);
     TextureView v;
     v.image = render_textured_head(m, head.truth, head.texture, cam, lit);
-    for (int i = 0; i < kNumLandmarks; ++i) {
-      const int vi = m.landmark_vertices()[i];
-      const Eigen::Vector2d p = cam.project(Eigen::Vector3d(head.truth[3 * vi], head.truth[3 * vi + 1], head.truth[3 * vi + 2]));
-      v.landmarks[i] = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
-    }
+    v.landmarks = exact_landmarks(m, head.truth, cam);
     const PoseIntrinsics k{cam.fx, cam.fy, cam.cx, cam.cy};
     const LandmarkTargets t = landmark_targets(mesh, m.landmark_vertices(), v.landmarks, k, cam.width, cam.height);
     v.camera = t.camera;

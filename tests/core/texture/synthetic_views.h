@@ -23,6 +23,10 @@ struct SyntheticHead {
 };
 SyntheticHead synthetic_head(int texture_size);
 
+// The exact projections of the model's 68 landmark vertices of `vertices` through `camera`.
+Landmarks2d exact_landmarks(const FaceModel& model, const std::vector<float>& vertices,
+                            const Camera& camera);
+
 // Lit renders (paper's five lights, 640x480, 40 degree field of view, 55 cm) of the head
 // with its texture, one per rotation; landmarks are the exact projections. The cameras
 // are estimated for `mesh` by landmark_targets, as the product does (yaw from PnP too).
