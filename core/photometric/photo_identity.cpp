@@ -62,6 +62,7 @@ std::vector<uint8_t> moved_by_expression(const FaceModel& model, const std::vect
 PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
                                                 const LandmarkFitter& fitter,
                                                 const LandmarkFitResult& start,
+                                                const std::vector<float>& x_start,
                                                 const std::vector<TextureView>& views,
                                                 const PhotoIdentityParams& p) {
   const Eigen::MatrixXf& B = fitter.face_basis();
@@ -69,9 +70,9 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
   const int K = static_cast<int>(B.cols());
   if (start.coeffs.size() != K || start.information.rows() != K || start.information.cols() != K)
     throw Error("photometric identity: the start has no information matrix of the fitter's size");
-  if (!views.empty())
-    // The shapes are the fitter's, always the model's size: only the views are checked.
-    check_views_with_cameras(model, model.neutral(), views, 0, "photometric identity");
+  if (x_start.size() != model.neutral().size())
+    throw Error("photometric identity: the start's shape is not of the model's size");
+  if (!views.empty()) check_views_with_cameras(model, x_start, views, 0, "photometric identity");
   PhotoIdentityResult out;
   out.coeffs = start.coeffs;
   out.views = views;
@@ -107,7 +108,6 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
   // see only at the border of the inner face, and the depth buffers and normals were most of
   // the time of every step. The positions themselves follow the identity (the basis is
   // linear: X_j(c) = X_j(c_start) + B_j (c - c_start)).
-  const std::vector<float> x_start = fitter.shape(start.coeffs);
   std::vector<std::vector<int>> pairs(S);  // indices into fv
   {
     const MeshView mesh{x_start.data(),   model.num_vertices(),
@@ -134,10 +134,27 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
       }
     }
   }
+  // The basis rows of the paired vertices, gathered once into one row-major block: a
+  // vertex's 3 x K rows of the column-major face basis lie K cache lines apart, and every
+  // step reads them twice per pair (position and Jacobian).
+  std::vector<int> slot(fv.size(), -1);
+  std::vector<int> gathered;  // indices into fv, in slot order
+  for (const auto& list : pairs)
+    for (const int j : list)
+      if (slot[j] < 0) {
+        slot[j] = static_cast<int>(gathered.size());
+        gathered.push_back(j);
+      }
+  Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> Bp(3 * gathered.size(), K);
+  for (size_t u = 0; u < gathered.size(); ++u)
+    Bp.middleRows<3>(3 * u) = B.middleRows<3>(3 * gathered[u]);
   Eigen::Index max_rows = 0;
   for (const auto& list : pairs) max_rows += static_cast<Eigen::Index>(list.size());
-  Eigen::MatrixXd Jt(N, max_rows);  // one column per pair (J^T): a pair's row is contiguous
-  Eigen::VectorXd r(max_rows);
+  // One column per pair (J^T: a pair's row is contiguous). Single precision for the normal
+  // equations' rank update, which was half of a step in double: its terms are O(1) after
+  // the division by sigma, and the 112 x 112 system is solved in double.
+  Eigen::MatrixXf Jt(N, max_rows);
+  Eigen::VectorXf r(max_rows);
   // One neutral head for all views (a view's expression only places its camera, in
   // ShapeMethods, and masks what it moved, above): the expressions the landmark fit gave
   // each view, applied to the sampled head per view, made the fit worse on the tuning heads (1.108
@@ -147,7 +164,7 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
     const Eigen::VectorXf dc = (out.coeffs - start.coeffs).cast<float>();
     auto position = [&](int j) {
       const int v = fv[j];
-      const Eigen::Vector3f d = B.middleRows(3 * j, 3) * dc;
+      const Eigen::Vector3f d = Bp.middleRows<3>(3 * slot[j]) * dc;
       return Eigen::Vector3d(x_start[3 * v] + d.x(), x_start[3 * v + 1] + d.y(),
                              x_start[3 * v + 2] + d.z());
     };
@@ -198,15 +215,15 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
                                       sv.camera.projection_jacobian(Pk);
         const Eigen::RowVector3d g0 = (1.0 / sigma[si]) * Eigen::RowVector2d(s.g0x, s.g0y) *
                                       rv.camera.projection_jacobian(rv.camera.to_camera(X));
-        const Eigen::RowVector3d dX = gk * sv.camera.R - g0 * rv.camera.R;
+        const Eigen::Vector3f dX =
+            (f * (gk * sv.camera.R - g0 * rv.camera.R)).transpose().cast<float>();
         auto col = Jt.col(rows);
-        col.setZero();
-        col.head(K).noalias() =
-            f * (B.middleRows(3 * s.j, 3).cast<double>().transpose() * dX.transpose());
+        col.head(K).noalias() = Bp.middleRows<3>(3 * slot[s.j]).transpose() * dX;
         // The side camera's motion: X_c -> X_c + w x X_c + d, so gk . (w x X_c) = w . (X_c x gk).
-        col.segment<3>(K + kPose * si) = f * Pk.cross(gk.transpose());
-        col.segment<3>(K + kPose * si + 3) = f * gk.transpose();
-        r(rows) = f * en;
+        col.tail(N - K).setZero();
+        col.segment<3>(K + kPose * si) = (f * Pk.cross(gk.transpose())).cast<float>();
+        col.segment<3>(K + kPose * si + 3) = (f * gk.transpose()).cast<float>();
+        r(rows) = static_cast<float>(f * en);
         ++rows;
       }
     }
@@ -223,9 +240,11 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
         b(K + kPose * si + j) -= prec * xi[si](j);
       }
     const auto J = Jt.leftCols(rows);
-    A.selfadjointView<Eigen::Lower>().rankUpdate(J);
-    A.triangularView<Eigen::StrictlyUpper>() = A.transpose();
-    b.noalias() -= J * r.head(rows);
+    Eigen::MatrixXf JJt = Eigen::MatrixXf::Zero(N, N);
+    JJt.selfadjointView<Eigen::Lower>().rankUpdate(J);
+    JJt.triangularView<Eigen::StrictlyUpper>() = JJt.transpose();
+    A += JJt.cast<double>();
+    b -= (J * r.head(rows)).cast<double>();
     const Eigen::VectorXd step = A.ldlt().solve(b);
     if (!step.allFinite()) break;
     out.coeffs += step.head(K);

@@ -55,19 +55,26 @@ LandmarkFitParams ShapeMethodParams::dense_fit_params() {
 }
 
 bool shape_method_needs_database(ShapeMethod method) {
-  return method == ShapeMethod::kMean || method == ShapeMethod::kRegions || method == ShapeMethod::kRegionsFit;
+  return method == ShapeMethod::kMean || method == ShapeMethod::kRegions ||
+         method == ShapeMethod::kRegionsFit;
 }
 
-ShapeMethods::ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter, ShapeMethodParams params)
-    : regions_(&regions), mean_head_(regions.database().mean_head()), fitter_(fitter), params_(params) {}
+ShapeMethods::ShapeMethods(const ShapeReconstructor& regions, const LandmarkFitter& fitter,
+                           ShapeMethodParams params)
+    : regions_(&regions),
+      mean_head_(regions.database().mean_head()),
+      fitter_(fitter),
+      params_(params) {}
 
 ShapeMethods::ShapeMethods(const LandmarkFitter& fitter, ShapeMethodParams params)
     : regions_(nullptr), fitter_(fitter), params_(params) {}
 
-MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<FaceView>& views) const {
+MethodShape ShapeMethods::reconstruct(ShapeMethod method,
+                                      const std::vector<FaceView>& views) const {
   if (views.empty()) throw Error("shape reconstruction: no views");
   if (!regions_ && shape_method_needs_database(method))
-    throw Error(std::string("shape method '") + shape_method_name(method) + "' needs the head database");
+    throw Error(std::string("shape method '") + shape_method_name(method) +
+                "' needs the head database");
   const auto t0 = std::chrono::steady_clock::now();
   MethodShape out;
   const FaceView& frontal = views.front();
@@ -76,7 +83,8 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Face
       out.vertices = mean_head_;
       break;
     case ShapeMethod::kRegions:
-      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks.points, frontal.intrinsics);
+      out.regions =
+          regions_->reconstruct(frontal.image, frontal.landmarks.points, frontal.intrinsics);
       out.vertices = out.regions->vertices;
       break;
     case ShapeMethod::kFit:
@@ -107,12 +115,15 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method, const std::vector<Face
         placed.push_back(texture_view(views[k], xk, fitter_.model()));
       }
       if (placed.size() > 1) align_view_cameras(fitter_.model(), x, placed, 0);
-      out.fit->coeffs = refine_identity_photometric(fitter_.model(), fitter_, *out.fit, placed, params_.photo).coeffs;
+      out.fit->coeffs =
+          refine_identity_photometric(fitter_.model(), fitter_, *out.fit, x, placed, params_.photo)
+              .coeffs;
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
     }
     case ShapeMethod::kRegionsFit: {
-      out.regions = regions_->reconstruct(frontal.image, frontal.landmarks.points, frontal.intrinsics);
+      out.regions =
+          regions_->reconstruct(frontal.image, frontal.landmarks.points, frontal.intrinsics);
       // The regions' head seen through the identity basis is the prior mean; only the
       // fit's change of coefficients is added, so the detail outside the basis stays.
       const Eigen::VectorXd c_regions = fitter_.project_shape(out.regions->vertices);

@@ -10,7 +10,13 @@
 namespace headcast {
 
 void render_depth(const MeshView& mesh, const Camera& cam, cv::Mat& depth_mat) {
+  render_depth(mesh, cam, cv::Rect(0, 0, cam.width, cam.height), depth_mat);
+}
+
+void render_depth(const MeshView& mesh, const Camera& cam, const cv::Rect& window,
+                  cv::Mat& depth_mat) {
   const int W = cam.width, H = cam.height;
+  const cv::Rect clip = window & cv::Rect(0, 0, W, H);
   depth_mat.create(H, W, CV_32F);
   depth_mat.setTo(std::numeric_limits<float>::infinity());
   float* depth = depth_mat.ptr<float>();
@@ -34,6 +40,11 @@ void render_depth(const MeshView& mesh, const Camera& cam, cv::Mat& depth_mat) {
     // Front faces have negative signed area in y-down pixels (see render_mesh).
     const float area = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
     if (area >= 0.f) continue;
+    if (std::max({a.x(), b.x(), c.x()}) < clip.x - 1 ||
+        std::min({a.x(), b.x(), c.x()}) > clip.x + clip.width + 1 ||
+        std::max({a.y(), b.y(), c.y()}) < clip.y - 1 ||
+        std::min({a.y(), b.y(), c.y()}) > clip.y + clip.height + 1)
+      continue;  // wholly outside the window (the spans below clip the rest exactly)
     // 1 / z is affine in the image: one plane per triangle, one add per pixel along
     // exact spans (triangle_spans.h) instead of three edge tests per bounding-box pixel.
     // The plane is taken about the first corner: a constant term about the image origin
@@ -44,7 +55,7 @@ void render_depth(const MeshView& mesh, const Camera& cam, cv::Mat& depth_mat) {
     if (std::abs(det) < 1e-12f) continue;
     const float iza = 1.f / a.z(), d1 = 1.f / b.z() - iza, d2 = 1.f / c.z() - iza;
     const float gx = (d1 * e2.y - d2 * e1.y) / det, gy = (d2 * e1.x - d1 * e2.x) / det;
-    for_each_triangle_span(q, W, H, [&](int y, int x0, int x1) {
+    for_each_triangle_span(q, clip, [&](int y, int x0, int x1) {
       float* row = depth + y * stride;
       float w = iza + gx * (x0 + 0.5f - q[0].x) + gy * (y + 0.5f - q[0].y);
       for (int x = x0; x < x1; ++x, w += gx) {

@@ -16,4 +16,10 @@ namespace headcast {
 // size only if it is not that already.
 void render_depth(const MeshView& mesh, const Camera& camera, cv::Mat& depth);
 
+// The same, but only the pixels inside `window` are rendered (the rest stay +inf): the
+// passes that read the z-buffer only inside the face's landmark hull skip the triangles of
+// the scalp, ears and neck, about half of the head's front faces.
+void render_depth(const MeshView& mesh, const Camera& camera, const cv::Rect& window,
+                  cv::Mat& depth);
+
 }  // namespace headcast

@@ -11,19 +11,22 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <utility>
 
 namespace headcast {
 
 constexpr float kSpanSlack = 1e-3f;
 
-// Calls span(y, x_begin, x_end) (x_end exclusive, non-empty) for every row of a
-// width x height grid that the triangle covers. Works for either orientation.
+// Calls span(y, x_begin, x_end) (x_end exclusive, non-empty) for every row of the grid's
+// window `clip` (pixels, within the grid) that the triangle covers. Works for either
+// orientation.
 template <class SpanFn>
-void for_each_triangle_span(const cv::Point2f p[3], int width, int height, SpanFn&& span) {
+void for_each_triangle_span(const cv::Point2f p[3], const cv::Rect& clip, SpanFn&& span) {
   const float ymin = std::min({p[0].y, p[1].y, p[2].y});
   const float ymax = std::max({p[0].y, p[1].y, p[2].y});
-  const int y0 = std::max(0, static_cast<int>(std::ceil(ymin - 0.5f - kSpanSlack)));
-  const int y1 = std::min(height - 1, static_cast<int>(std::floor(ymax - 0.5f + kSpanSlack)));
+  const int y0 = std::max(clip.y, static_cast<int>(std::ceil(ymin - 0.5f - kSpanSlack)));
+  const int y1 =
+      std::min(clip.y + clip.height - 1, static_cast<int>(std::floor(ymax - 0.5f + kSpanSlack)));
   for (int y = y0; y <= y1; ++y) {
     const float yc = y + 0.5f;
     float xl = INFINITY, xr = -INFINITY;
@@ -43,10 +46,17 @@ void for_each_triangle_span(const cv::Point2f p[3], int width, int height, SpanF
       xr = std::max(xr, x);
     }
     if (!(xl <= xr)) continue;
-    const int x0 = std::max(0, static_cast<int>(std::ceil(xl - 0.5f - kSpanSlack)));
-    const int x1 = std::min(width - 1, static_cast<int>(std::floor(xr - 0.5f + kSpanSlack)));
+    const int x0 = std::max(clip.x, static_cast<int>(std::ceil(xl - 0.5f - kSpanSlack)));
+    const int x1 =
+        std::min(clip.x + clip.width - 1, static_cast<int>(std::floor(xr - 0.5f + kSpanSlack)));
     if (x0 <= x1) span(y, x0, x1 + 1);
   }
+}
+
+// The same over the whole width x height grid.
+template <class SpanFn>
+void for_each_triangle_span(const cv::Point2f p[3], int width, int height, SpanFn&& span) {
+  for_each_triangle_span(p, cv::Rect(0, 0, width, height), std::forward<SpanFn>(span));
 }
 
 }  // namespace headcast

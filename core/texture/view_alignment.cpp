@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/common/error.h"
 #include "core/model/face_model.h"
@@ -37,12 +38,22 @@ class Aligner {
     return xi.head<3>().squaredNorm() / (wsd * wsd) + xi.tail<3>().squaredNorm() / (tsd * tsd);
   }
 
-  // Gauss-Newton steps; xi_total accumulates the motion from the landmarks' camera.
+  // Gauss-Newton steps; xi_total accumulates the motion from the landmarks' camera. Each
+  // step's pass also gives the robust cost of the camera it starts from: once a step has
+  // lowered it by less than min_gain (relative), the last camera is kept and the rest
+  // skipped. On the evaluation heads the cost is flat after 3-5 of the 8 steps (the later
+  // ones drift along directions it barely sees); a camera that is several pixels off keeps
+  // gaining and takes them all.
   Camera run(Camera c, Eigen::Matrix<double, 6, 1>& xi_total, double scale) const {
     const double wsd = p_.rotation_sd_deg * kPi / 180, tsd = p_.translation_sd_cm;
-    for (int it = 0; it < p_.iterations_per_level; ++it) {
+    constexpr double kMinGain = 1e-4;
+    Camera last = c;
+    Eigen::Matrix<double, 6, 1> last_xi = xi_total;
+    double last_cost = std::numeric_limits<double>::infinity();
+    for (int it = 0; it <= p_.iterations_per_level; ++it) {
       Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+      double cost = 0;
       for (size_t i = 0; i < points_.size(); ++i) {
         const Eigen::Vector3d X = c.to_camera(points_[i]);
         if (X.z() <= 0) continue;
@@ -57,9 +68,24 @@ class Aligner {
         J.head<3>() = X.transpose().cross(gX);  // gX . (w x X) = w . (X x gX)
         J.tail<3>() = gX;
         const double a = std::abs(e), w = a <= p_.huber_k ? 1.0 : p_.huber_k / a;
+        cost += huber_of(a, p_.huber_k);
         H.noalias() += w * J.transpose() * J;
         g.noalias() += w * J.transpose() * e;
       }
+      cost += 0.5 * prior(xi_total);
+      if (cost > last_cost * (1 - kMinGain)) {
+        // The last step gained (almost) nothing: keep the better of the two cameras.
+        if (cost > last_cost) {
+          c = last;
+          xi_total = last_xi;
+        }
+        break;
+      }
+      // The camera a further step would start from is not costed: steps stop here.
+      if (it == p_.iterations_per_level) break;
+      last = c;
+      last_xi = xi_total;
+      last_cost = cost;
       // The prior on the total motion, linearised at xi_total (w composes to first order).
       for (int j = 0; j < 3; ++j) {
         H(j, j) += 1 / (wsd * wsd);

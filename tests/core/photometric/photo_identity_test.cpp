@@ -77,10 +77,12 @@ TEST(PhotoIdentity, OneViewOrNoInformationChangesNothingOrIsAnError) {
   const LandmarkFitResult fit = fitter.fit(views, p);
   const std::vector<float> x = fitter.shape(fit.coeffs);
   const std::vector<TextureView> one = {texture_view(views[0], x, test::ict_model())};
-  EXPECT_EQ(refine_identity_photometric(test::ict_model(), fitter, fit, one).coeffs, fit.coeffs);
+  EXPECT_EQ(refine_identity_photometric(test::ict_model(), fitter, fit, x, one).coeffs, fit.coeffs);
   LandmarkFitResult bare = fit;
   bare.information.resize(0, 0);
-  EXPECT_THROW(refine_identity_photometric(test::ict_model(), fitter, bare, one), Error);
+  EXPECT_THROW(refine_identity_photometric(test::ict_model(), fitter, bare, x, one), Error);
+  EXPECT_THROW(refine_identity_photometric(test::ict_model(), fitter, fit, {1.f, 2.f, 3.f}, one),
+               Error);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "core/database/head_database.h"
 #include "core/texture/depth_buffer.h"
+#include "core/texture/image_band.h"  // visible_triangles
 #include "core/texture/projective_texture.h"
 #include "synthetic_views.h"
 
@@ -99,6 +100,40 @@ TEST(Visibility, DepthBufferAgreesWithTheRenderer) {
   // Exactly-on-an-edge pixel centres may fall to the other triangle: a handful.
   EXPECT_GT(agree, 0.995 * both);
   EXPECT_LT(only_one, 0.002 * both);
+}
+
+TEST(Visibility, AWindowedDepthBufferIsTheWholeOneInsideItsWindowAndEmptyOutside) {
+  const FaceModel& m = test::ict_model();
+  const std::vector<float> x = sample_database_heads(m, 1, 4242)[0].vertices;
+  const std::vector<int32_t> tris = visible_triangles(m);
+  const MeshView mesh{x.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3), nullptr, nullptr};
+  const Camera cam = Camera::looking_at_head(320, 240, 40, 55, face_centre(m, x), {25, 5, 0});
+  cv::Mat whole;
+  render_depth(mesh, cam, whole);
+  // A window inside the image across the face, and one off the image's right edge (the clip
+  // is then the two's overlap).
+  for (const cv::Rect window : {cv::Rect(130, 70, 60, 80), cv::Rect(150, 60, 200, 120)}) {
+    cv::Mat windowed;
+    render_depth(mesh, cam, window, windowed);
+    const cv::Rect inside = window & cv::Rect(0, 0, cam.width, cam.height);
+    int drawn = 0, differ = 0, outside_drawn = 0, head_outside = 0;
+    for (int y = 0; y < whole.rows; ++y)
+      for (int xx = 0; xx < whole.cols; ++xx) {
+        const float a = whole.at<float>(y, xx), b = windowed.at<float>(y, xx);
+        if (!inside.contains({xx, y})) {
+          outside_drawn += std::isfinite(b);
+          head_outside += std::isfinite(a);
+          continue;
+        }
+        drawn += std::isfinite(a);
+        // The same planes, stepped from a span's clipped start: float rounding only.
+        differ += std::isfinite(a) != std::isfinite(b) || (std::isfinite(a) && std::abs(a - b) > 1e-4f);
+      }
+    ASSERT_GT(drawn, 3000) << window;
+    ASSERT_GT(head_outside, 1000) << window;  // the window cuts the head
+    EXPECT_EQ(differ, 0) << window;
+    EXPECT_EQ(outside_drawn, 0) << window;
+  }
 }
 
 }  // namespace
