@@ -19,9 +19,9 @@
 namespace headcast {
 
 struct FaceLandmarks {
-  cv::Rect2f box;                        // the face box the points were fitted in
-  Landmarks2d points;                    // iBUG / Multi-PIE order: index i = landmark i+1
-  double detector_score = 0;             // detector confidence; 0 when fitted to a given box
+  cv::Rect2f box;             // the face box the points were fitted in
+  Landmarks2d points;         // iBUG / Multi-PIE order: index i = landmark i+1
+  double detector_score = 0;  // detector confidence; 0 when fitted to a given box
   // Whether this is a face, in [0, 1]: dlib: the HOG detection score through a logistic
   // (0.5 at dlib's threshold), 0 (unknown) when fitted to a given box; mesh: the landmark
   // network's own face-presence probability.
@@ -61,6 +61,13 @@ class LandmarkDetector {
 // $HEADCAST_LANDMARK_MODEL or /usr/share/dlib/shape_predictor_68_face_landmarks.dat.
 // Throws Error if the model is missing or corrupt.
 std::unique_ptr<LandmarkDetector> make_dlib_landmark_detector(const std::string& model_path = "");
+
+// dlib's own shape_predictor (loaded for this call, ~1 s) fitted to boxes of a BGR image:
+// the reference that the packed predictor inside make_dlib_landmark_detector is tested
+// against (its points must be the same). model_path as there.
+std::vector<Landmarks2d> fit_with_dlibs_own_predictor(const cv::Mat& image,
+                                                      const std::vector<cv::Rect2f>& boxes,
+                                                      const std::string& model_path = "");
 
 // The model path make_dlib_landmark_detector("") uses.
 std::string default_landmark_model_path();

@@ -122,6 +122,36 @@ TEST(DlibLandmarkDetector, FitReproducesDlibsReferenceOutputInCornerOriginPixels
   }
 }
 
+TEST(DlibLandmarkDetector, ThePackedPredictorGivesDlibsOwnPredictorsPoints) {
+  // The detector runs dlib's model through its own packed trees; dlib's shape_predictor on
+  // the same image and box is the reference, point for point: the same arithmetic in the
+  // same order must give the same (integer) pixels. Boxes: the dataset's six, and each
+  // moved and scaled, so the cascades take other leaves.
+  const cv::Mat img = example("2008_002470.jpg");
+  if (img.empty()) return;
+  std::vector<cv::Rect2f> boxes;
+  for (const ReferenceFace& r : reference_faces("2008_002470.jpg")) {
+    boxes.push_back(r.box);
+    boxes.emplace_back(r.box.x + 0.1f * r.box.width, r.box.y - 0.07f * r.box.height,
+                       1.2f * r.box.width, 1.15f * r.box.height);
+  }
+  ASSERT_EQ(boxes.size(), 12u);
+  const cv::Mat second = example("2009_004587.jpg");
+  if (second.empty()) return;
+  std::vector<cv::Rect2f> second_boxes;
+  for (const FaceLandmarks& f : detector().detect(second)) second_boxes.push_back(f.box);
+  ASSERT_FALSE(second_boxes.empty()) << "no face found in the second photo";
+  for (const auto& [image, list] : {std::pair{img, boxes}, std::pair{second, second_boxes}}) {
+    const std::vector<Landmarks2d> reference = fit_with_dlibs_own_predictor(image, list);
+    ASSERT_EQ(reference.size(), list.size());
+    for (size_t b = 0; b < list.size(); ++b) {
+      const FaceLandmarks packed = detector().fit(image, list[b]);
+      for (int i = 0; i < 68; ++i)
+        EXPECT_EQ(packed.points[i], reference[b][i]) << "box " << list[b] << ", point " << i + 1;
+    }
+  }
+}
+
 TEST(DlibLandmarkDetector, ReturnsSeveralFacesLargestFirst) {
   const cv::Mat img = example("bald_guys.jpg");
   if (img.empty()) return;
