@@ -28,7 +28,13 @@ Sampler prepare(const TextureView& v, const MeshView& mesh, const ExposureParams
   Sampler s;
   const double eye = cv::norm(v.landmarks[36] - v.landmarks[45]);
   const int k = std::max(3, 2 * cvRound(0.5 * p.blur_eye_fraction * eye) + 1);
-  cv::blur(v.image, s.blurred, cv::Size(k, k));
+  // Only the region's pixels are sampled, and it lies in the landmarks' box: the images
+  // below are made in that box grown beyond the erosions' reach (k px), the same values
+  // there as on the whole image (the blur reads the pixels around the box) in a fraction
+  // of the time.
+  const cv::Rect box = landmark_window(v.image.size(), v.landmarks, k + 4);
+  s.blurred = cv::Mat::zeros(v.image.size(), CV_8UC3);
+  if (!box.empty()) cv::blur(v.image(box), s.blurred(box), cv::Size(k, k));
   s.region = landmark_hull_mask(v.image.size(), v.landmarks);
   // The eyes: gaze, lids and catch lights differ from shot to shot.
   for (int first : {36, 42}) {
@@ -40,13 +46,17 @@ Sampler prepare(const TextureView& v, const MeshView& mesh, const ExposureParams
                   std::max(1, cvRound(0.2 * eye)));
   }
   // Clipped pixels have lost their ratio (a gain cannot be read off a 255); grown by the blur.
-  cv::Mat clipped;
-  cv::inRange(v.image, cv::Scalar(0, 0, 0), cv::Scalar(249, 249, 249), clipped);
-  cv::erode(clipped, clipped, cv::Mat(), cv::Point(-1, -1), k / 2 + 1);
+  cv::Mat clipped = cv::Mat::zeros(v.image.size(), CV_8U), inside = clipped.clone();
+  render_depth(mesh, v.camera, box, s.depth);
+  if (!box.empty()) {
+    cv::Mat unclipped;
+    cv::inRange(v.image(box), cv::Scalar(0, 0, 0), cv::Scalar(249, 249, 249), unclipped);
+    cv::erode(unclipped, clipped(box), cv::Mat(), cv::Point(-1, -1), k / 2 + 1);
+    const cv::Mat on_head = s.depth(box) < std::numeric_limits<float>::infinity();
+    // The blur must not reach background.
+    cv::erode(on_head, inside(box), cv::Mat(), cv::Point(-1, -1), k);
+  }
   s.region &= clipped;
-  render_depth(mesh, v.camera, s.depth);
-  cv::Mat inside = s.depth < std::numeric_limits<float>::infinity();
-  cv::erode(inside, inside, cv::Mat(), cv::Point(-1, -1), k);  // the blur must not reach background
   s.region &= inside;
   return s;
 }

@@ -63,11 +63,8 @@ ViewSupport ViewSupport::of(const TextureView& v, const MeshView& mesh) {
   // The region lies inside the landmarks' box, and the erosion below reaches 4 px: the
   // z-buffer is needed only in that box grown by a margin wider than the erosion, which
   // makes the result the same as on the whole image in a third of the time.
-  std::vector<cv::Point2f> pts(v.landmarks.begin(), v.landmarks.end());
-  constexpr int kErode = 4, kMargin = kErode + 4;
-  const cv::Rect box =
-      (cv::boundingRect(pts) + cv::Size(2 * kMargin, 2 * kMargin) - cv::Point(kMargin, kMargin)) &
-      cv::Rect(0, 0, v.image.cols, v.image.rows);
+  constexpr int kErode = 4;
+  const cv::Rect box = landmark_window(v.image.size(), v.landmarks, kErode + 4);
   render_depth(mesh, v.camera, box, s.depth);
   cv::Mat inside = cv::Mat::zeros(v.image.size(), CV_8U);
   if (!box.empty()) {

@@ -4,16 +4,17 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
-#include "core/render/head_render.h"
 #include "core/model/face_model.h"
+#include "core/render/head_render.h"
 
 namespace headcast {
 
-cv::Mat render_textured_head(const FaceModel& model, const std::vector<float>& x, const cv::Mat& face_bgr,
-                             const Camera& camera, RenderOptions options) {
+cv::Mat render_textured_head(const FaceModel& model, const std::vector<float>& x,
+                             const cv::Mat& face_bgr, const Camera& camera, RenderOptions options) {
   if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
     throw Error("texture: the mesh to render has the wrong number of vertices");
-  if (face_bgr.type() != CV_8UC3 || face_bgr.empty()) throw Error("texture: the face texture is not 8-bit BGR");
+  if (face_bgr.type() != CV_8UC3 || face_bgr.empty())
+    throw Error("texture: the face texture is not 8-bit BGR");
   // Every UV that is not the face's goes out of tile 0 (u + 16: no tile the renderer draws).
   std::vector<float> uv = model.uv();
   const GeometryRange& face = model.geometries()[kFace];
@@ -23,13 +24,14 @@ cv::Mat render_textured_head(const FaceModel& model, const std::vector<float>& x
   options.texture = &face_bgr;
   options.texture_tile = 0;
   options.triangle_mask = &mask;
-  const MeshView mesh{x.data(), model.num_vertices(), model.triangles().data(), model.num_triangles(),
-                      uv.data(), model.triangle_uv().data()};
+  const MeshView mesh{
+      x.data(),  model.num_vertices(),      model.triangles().data(), model.num_triangles(),
+      uv.data(), model.triangle_uv().data()};
   return render_mesh(mesh, camera, options).color;
 }
 
-cv::Mat render_texture_unlit(const FaceModel& model, const std::vector<float>& x, const cv::Mat& face_bgr,
-                             const Camera& camera) {
+cv::Mat render_texture_unlit(const FaceModel& model, const std::vector<float>& x,
+                             const cv::Mat& face_bgr, const Camera& camera) {
   RenderOptions o;
   o.lights.clear();
   o.ambient = 1.f;
@@ -45,6 +47,12 @@ cv::Mat landmark_hull_mask(cv::Size size, const Landmarks2d& lm) {
   return mask;
 }
 
+cv::Rect landmark_window(cv::Size size, const Landmarks2d& lm, int margin) {
+  const std::vector<cv::Point2f> pts(lm.begin(), lm.end());
+  return (cv::boundingRect(pts) + cv::Size(2 * margin, 2 * margin) - cv::Point(margin, margin)) &
+         cv::Rect(cv::Point(0, 0), size);
+}
+
 namespace {
 
 cv::Mat grey32(const cv::Mat& bgr) {
@@ -55,8 +63,8 @@ cv::Mat grey32(const cv::Mat& bgr) {
 }
 
 void check_pair(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
-  if (a.type() != CV_8UC3 || b.type() != CV_8UC3 || a.size() != b.size() || mask.size() != a.size() ||
-      mask.type() != CV_8U)
+  if (a.type() != CV_8UC3 || b.type() != CV_8UC3 || a.size() != b.size() ||
+      mask.size() != a.size() || mask.type() != CV_8U)
     throw Error("texture: images to compare must be 8-bit BGR of one size, with an 8-bit mask");
 }
 
@@ -128,8 +136,8 @@ TextureAtlas texture_atlas(const FaceModel& model, const TextureResult& tex) {
   return a;
 }
 
-cv::Mat render_avatar(const FaceModel& model, const std::vector<float>& x, const TextureAtlas& atlas,
-                      const Camera& camera, RenderOptions options) {
+cv::Mat render_avatar(const FaceModel& model, const std::vector<float>& x,
+                      const TextureAtlas& atlas, const Camera& camera, RenderOptions options) {
   if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
     throw Error("texture: the mesh to render has the wrong number of vertices");
   const std::vector<uint8_t> mask = visible_surface_mask(model);
@@ -137,13 +145,14 @@ cv::Mat render_avatar(const FaceModel& model, const std::vector<float>& x, const
   options.texture_tile = 0;
   options.triangle_mask = &mask;
   options.albedo = atlas.albedo;
-  const MeshView mesh{x.data(),          model.num_vertices(), model.triangles().data(), model.num_triangles(),
-                      atlas.uv.data(), model.triangle_uv().data()};
+  const MeshView mesh{
+      x.data(),        model.num_vertices(),      model.triangles().data(), model.num_triangles(),
+      atlas.uv.data(), model.triangle_uv().data()};
   return render_mesh(mesh, camera, options).color;
 }
 
-cv::Mat render_avatar_unlit(const FaceModel& model, const std::vector<float>& x, const TextureAtlas& atlas,
-                            const Camera& camera) {
+cv::Mat render_avatar_unlit(const FaceModel& model, const std::vector<float>& x,
+                            const TextureAtlas& atlas, const Camera& camera) {
   RenderOptions o;
   o.lights.clear();
   o.ambient = 1.f;
@@ -157,7 +166,8 @@ TextureScore score_views(const std::vector<TextureView>& views, const Render& re
   TextureScore out;
   for (const TextureView& v : views) {
     const cv::Mat render = render_view(v.camera);
-    if (render.size() != v.image.size()) throw Error("texture: a view's camera is not the size of its image");
+    if (render.size() != v.image.size())
+      throw Error("texture: a view's camera is not the size of its image");
     const cv::Mat mask = landmark_hull_mask(v.image.size(), v.landmarks);
     ViewScore s;
     s.ssim = masked_ssim(render, v.image, mask);
@@ -172,14 +182,16 @@ TextureScore score_views(const std::vector<TextureView>& views, const Render& re
 
 }  // namespace
 
-TextureScore evaluate_texture(const FaceModel& model, const std::vector<float>& x, const cv::Mat& face_bgr,
-                              const std::vector<TextureView>& views) {
-  return score_views(views, [&](const Camera& c) { return render_texture_unlit(model, x, face_bgr, c); });
+TextureScore evaluate_texture(const FaceModel& model, const std::vector<float>& x,
+                              const cv::Mat& face_bgr, const std::vector<TextureView>& views) {
+  return score_views(views,
+                     [&](const Camera& c) { return render_texture_unlit(model, x, face_bgr, c); });
 }
 
-TextureScore evaluate_avatar(const FaceModel& model, const std::vector<float>& x, const TextureAtlas& atlas,
-                             const std::vector<TextureView>& views) {
-  return score_views(views, [&](const Camera& c) { return render_avatar_unlit(model, x, atlas, c); });
+TextureScore evaluate_avatar(const FaceModel& model, const std::vector<float>& x,
+                             const TextureAtlas& atlas, const std::vector<TextureView>& views) {
+  return score_views(views,
+                     [&](const Camera& c) { return render_avatar_unlit(model, x, atlas, c); });
 }
 
 }  // namespace headcast

@@ -43,6 +43,12 @@ cv::Mat render_avatar_unlit(const FaceModel& model, const std::vector<float>& me
 // CV_8U, 255 inside the convex hull of the landmarks.
 cv::Mat landmark_hull_mask(cv::Size size, const Landmarks2d& landmarks);
 
+// The landmarks' bounding box grown by margin pixels, within an image of that size. A pass
+// that samples a view only inside its landmark hull needs its z-buffer and filtered images
+// only there: with a margin beyond its filters' reach, working in this window gives the
+// same values at the hull's pixels as working on the whole image.
+cv::Rect landmark_window(cv::Size size, const Landmarks2d& landmarks, int margin);
+
 // Mean SSIM (Wang et al. 2004: 11x11 Gaussian window, sigma 1.5, K1 0.01, K2 0.03, on
 // the grey images) over the pixels where mask != 0.
 double masked_ssim(const cv::Mat& a_bgr, const cv::Mat& b_bgr, const cv::Mat& mask);

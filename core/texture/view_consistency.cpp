@@ -7,8 +7,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
-#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/model/face_model.h"
+#include "core/render/head_render.h"  // visible_surface_mask
 #include "core/render/rasterizer.h"
 #include "core/texture/depth_buffer.h"
 #include "core/texture/texture_evaluation.h"  // landmark_hull_mask
@@ -34,9 +34,26 @@ PreparedView prepare(const TextureView& v, const MeshView& mesh, const ViewConsi
   PreparedView out;
   const double sigma =
       std::max(1.0, static_cast<double>(p.blur_eye_fraction * eye_distance(v.landmarks)));
-  cv::Mat f;
-  v.image.convertTo(f, CV_32FC3);
-  cv::GaussianBlur(f, out.colour, cv::Size(), sigma);
+  // Only the region's pixels (and their right and lower neighbours) are sampled, and it
+  // lies in the landmarks' box: the images below are made in that box grown beyond the
+  // reach of the dilation and erosion (the blur reads the pixels around the box), the same
+  // values there as on the whole image in a fraction of the time.
+  const int grow = 2 * cvCeil(2 * sigma) + 1, keep_off = 2 * cvCeil(3 * sigma) + 1;
+  const cv::Rect box =
+      landmark_window(v.image.size(), v.landmarks, std::max(grow, keep_off) / 2 + 4);
+  out.colour = cv::Mat::zeros(v.image.size(), CV_32FC3);
+  out.clipped = cv::Mat::zeros(v.image.size(), CV_8U);
+  cv::Mat inside = out.clipped.clone();
+  if (!box.empty()) {
+    // The blur reads 4 sigma around each pixel: converted to float in a wider window.
+    const cv::Rect wide = landmark_window(v.image.size(), v.landmarks,
+                                          std::max(grow, keep_off) / 2 + 4 + cvCeil(4 * sigma));
+    cv::Mat wide_f;
+    v.image(wide).convertTo(wide_f, CV_32FC3);
+    cv::Mat blurred;
+    cv::GaussianBlur(wide_f, blurred, cv::Size(), sigma);
+    blurred(box - wide.tl()).copyTo(out.colour(box));
+  }
   out.region = landmark_hull_mask(v.image.size(), v.landmarks);
   // The eyes (lid lines 37-42, 43-48) grown by about a third of the eye's width: gaze,
   // blinks and catch lights differ from shot to shot, and they are dark against skin.
@@ -44,29 +61,28 @@ PreparedView prepare(const TextureView& v, const MeshView& mesh, const ViewConsi
     std::vector<cv::Point> eye;
     for (int i = first; i < first + 6; ++i)
       eye.push_back(cv::Point(cvRound(v.landmarks[i].x), cvRound(v.landmarks[i].y)));
-    const int grow = std::max(1, cvRound(0.12 * eye_distance(v.landmarks)));
+    const int eye_grow = std::max(1, cvRound(0.12 * eye_distance(v.landmarks)));
     cv::fillConvexPoly(out.region, eye, cv::Scalar(0));
     cv::polylines(out.region, std::vector<std::vector<cv::Point>>{eye}, true, cv::Scalar(0),
-                  2 * grow);
+                  2 * eye_grow);
   }
   // Saturated pixels have lost their colour (an overexposed cheek turns yellow-white):
   // mark them, grown by the blur, so that no sample mixes them in.
-  cv::Mat max_channel;
-  cv::Mat channels[3];
-  cv::split(v.image, channels);
-  cv::max(channels[0], channels[1], max_channel);
-  cv::max(max_channel, channels[2], max_channel);
-  out.clipped = max_channel >= 250;
-  const int grow = 2 * cvCeil(2 * sigma) + 1;
-  cv::dilate(out.clipped, out.clipped,
-             cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(grow, grow)));
-  render_depth(mesh, v.camera, out.depth);
-  // Keep clear of the mesh's silhouette by the blur's reach and the mesh's error: there the
-  // sample mixes in background (and the side view's far cheek is foreshortened anyway).
-  cv::Mat inside = out.depth < std::numeric_limits<float>::infinity();
-  const int keep_off = 2 * cvCeil(3 * sigma) + 1;
-  cv::erode(inside, inside,
-            cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(keep_off, keep_off)));
+  render_depth(mesh, v.camera, box, out.depth);
+  if (!box.empty()) {
+    cv::Mat channels[3], max_channel;
+    cv::split(v.image(box), channels);
+    cv::max(channels[0], channels[1], max_channel);
+    cv::max(max_channel, channels[2], max_channel);
+    const cv::Mat saturated = max_channel >= 250;
+    cv::dilate(saturated, out.clipped(box),
+               cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(grow, grow)));
+    // Keep clear of the mesh's silhouette by the blur's reach and the mesh's error: there
+    // the sample mixes in background (and the side view's far cheek is foreshortened anyway).
+    const cv::Mat on_head = out.depth(box) < std::numeric_limits<float>::infinity();
+    cv::erode(on_head, inside(box),
+              cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(keep_off, keep_off)));
+  }
   out.region &= inside;
   return out;
 }
