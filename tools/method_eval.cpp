@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
       else if (a == "--landmark-stats") landmark_stats = true;
       else if (a == "--smile") smile = true;
       else if (a == "--photo-expression-cm") o.fit.photo.expression_moved_cm = std::stod(value());
-      else if (a == "--photo-neutral-cameras") o.fit.photo.cameras_with_expression = false;
+      else if (a == "--photo-neutral-cameras") o.fit.photo_cameras_with_expression = false;
       else if (a == "--in-model-seed") in_model_seed = std::stoull(value());
       else if (a == "--out-of-model-seed") out_of_model_seed = std::stoull(value());
       else if (a == "--methods") {

@@ -51,10 +51,6 @@ struct PhotoIdentityParams {
   // the tuning heads seen smiling (method_eval --smile; docs/EVALUATION.md); <= 0: every
   // vertex is used.
   double expression_moved_cm = 0.45;
-  // For ShapeMethods' photo-fit, which places the views' cameras before this fit: each
-  // view's camera found on the head with that view's solved expression (texture_view), not
-  // on the neutral head, whose mouth and cheeks a smile's points do not fit.
-  bool cameras_with_expression = true;
 };
 
 struct PhotoIdentityResult {

@@ -110,7 +110,7 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method,
       std::vector<TextureView> placed;
       for (size_t k = 0; k < views.size(); ++k) {
         std::vector<float> xk = x;
-        if (params_.photo.cameras_with_expression && out.fit->expressions.size() == views.size())
+        if (params_.photo_cameras_with_expression && out.fit->expressions.size() == views.size())
           fitter_.model().add_expression(out.fit->expressions[k], xk);
         placed.push_back(texture_view(views[k], xk, fitter_.model()));
       }

@@ -59,6 +59,10 @@ struct ShapeMethodParams {
   // photo-fit: robust-fit, then the identity and the side cameras refined on the views'
   // photo-consistency (core/photometric/photo_identity.h).
   PhotoIdentityParams photo;
+  // photo-fit places the views' cameras before the photometric fit: each view's camera found
+  // on the head with that view's solved expression (texture_view), not on the neutral head,
+  // whose mouth and cheeks a smile's points do not fit (docs/EVALUATION.md).
+  bool photo_cameras_with_expression = true;
 
   static LandmarkFitParams uniform_fit_params();
   static LandmarkFitParams robust_fit_params();

@@ -45,7 +45,7 @@ TEST(TexturedExpressionLeak, ASmileWithTheMouthOpenKeepsThePhotoFitIdentity) {
   const ShapeMethods methods(fitter);  // the product's parameters
   ShapeMethodParams plain_params;
   plain_params.photo.expression_moved_cm = 0;
-  plain_params.photo.cameras_with_expression = false;
+  plain_params.photo_cameras_with_expression = false;
   const ShapeMethods plain(fitter, plain_params);
   double leak = 0, leak_plain = 0, leak_robust = 0;
   for (EvalSubject& s : subjects) {
