@@ -33,9 +33,14 @@ class Aligner {
     return sum + prior(xi_total);
   }
 
+  // Half the motion's squared norm in prior standard deviations, as the Gauss-Newton steps
+  // minimise it (as the data's Huber cost is half the squared residual near 0). It was the
+  // whole norm here, which only decided whether a level's result is kept: halving it
+  // changed no measure of the tuning heads (docs/EVALUATION.md).
   double prior(const Eigen::Matrix<double, 6, 1>& xi) const {
     const double wsd = p_.rotation_sd_deg * kPi / 180, tsd = p_.translation_sd_cm;
-    return xi.head<3>().squaredNorm() / (wsd * wsd) + xi.tail<3>().squaredNorm() / (tsd * tsd);
+    return 0.5 *
+           (xi.head<3>().squaredNorm() / (wsd * wsd) + xi.tail<3>().squaredNorm() / (tsd * tsd));
   }
 
   // Gauss-Newton steps; xi_total accumulates the motion from the landmarks' camera. Each
@@ -72,7 +77,7 @@ class Aligner {
         H.noalias() += w * J.transpose() * J;
         g.noalias() += w * J.transpose() * e;
       }
-      cost += 0.5 * prior(xi_total);
+      cost += prior(xi_total);
       if (cost > last_cost * (1 - kMinGain)) {
         // The last step gained (almost) nothing: keep the better of the two cameras.
         if (cost > last_cost) {
