@@ -18,17 +18,22 @@
 namespace headcast::service {
 namespace {
 
-constexpr std::chrono::milliseconds kWake{200};  // how often a waiting stream checks for cancellation
+constexpr std::chrono::milliseconds kWake{
+    200};  // how often a waiting stream checks for cancellation
 
-grpc::Status shutting_down() { return {grpc::StatusCode::UNAVAILABLE, "headcastd is shutting down"}; }
+grpc::Status shutting_down() {
+  return {grpc::StatusCode::UNAVAILABLE, "headcastd is shutting down"};
+}
 
 // Writes one session view to a subscriber: what it has not seen yet, in the order the
-// protocol promises (status, topology once per session, mesh, texture).
+// protocol promises (a new session's status and topology, then mesh, texture, and a known
+// session's status after them).
 class SubscriberStream {
  public:
   SubscriberStream(const HeadcastService::Writer<v1::AvatarUpdate>& writer,
                    const v1::Topology& topology, const v1::Topology& topology_without_rig,
-                   wire::Encoding encoding, bool skip_texture, size_t chunk_bytes, DaemonStats& stats)
+                   wire::Encoding encoding, bool skip_texture, size_t chunk_bytes,
+                   DaemonStats& stats)
       : writer_(writer),
         topology_(topology),
         topology_without_rig_(topology_without_rig),
@@ -40,7 +45,8 @@ class SubscriberStream {
 
   // False once the client is gone.
   bool send(const SessionView& view) {
-    if (view.id != session_) {
+    const bool new_session = view.id != session_;
+    if (new_session) {
       session_ = view.id;
       mesh_version_ = texture_version_ = 0;
       if (!write_status(view)) return false;
@@ -51,10 +57,17 @@ class SubscriberStream {
       *u.mutable_topology() = rig_sent_ ? topology_without_rig_ : topology_;
       if (!write(u)) return false;
       rig_sent_ = true;
-    } else if (!write_status(view)) {
-      return false;
     }
-    if (!view.version) return true;
+    // A session already on this stream gets its status after the data, as the relay sends
+    // it: a final status (FINISHED) then follows its final mesh and texture, and a client
+    // that stops at it (headcast watch --exit-when-finished) has them. Sent before them, a
+    // finish that woke the stream with the last texture cut that texture off.
+    if (view.version && !write_version(view)) return false;
+    return new_session || write_status(view);
+  }
+
+ private:
+  bool write_version(const SessionView& view) {
     const PublishedVersion& pv = *view.version;
     const AvatarVersion& av = pv.avatar();
     if (av.mesh_version != mesh_version_) {
@@ -63,7 +76,8 @@ class SubscriberStream {
       wire::fill_mesh(pv.encoded(encoding_), av.mesh_version, pv.ready_unix_us(), u.mutable_mesh());
       if (!write(u)) return false;
       // Versions made before this client subscribed measure its lateness, not delivery.
-      if (pv.ready_unix_us() >= subscribed_us_) stats_.update_latency_ms.add((unix_us() - pv.ready_unix_us()) / 1e3);
+      if (pv.ready_unix_us() >= subscribed_us_)
+        stats_.update_latency_ms.add((unix_us() - pv.ready_unix_us()) / 1e3);
       mesh_version_ = av.mesh_version;
     }
     if (av.textures && !skip_texture_ && av.texture_version != texture_version_) {
@@ -74,11 +88,11 @@ class SubscriberStream {
     return true;
   }
 
- private:
   bool write_texture(const std::string& session, uint64_t version, const MaterialTexture& t) {
     const std::vector<uint8_t>& bytes = t.texture.bytes;
-    return wire::write_texture_chunks(session, version, t.material, t.texture.mime, bytes.data(), bytes.size(),
-                                      chunk_bytes_, [this](const v1::AvatarUpdate& u) { return write(u); });
+    return wire::write_texture_chunks(session, version, t.material, t.texture.mime, bytes.data(),
+                                      bytes.size(), chunk_bytes_,
+                                      [this](const v1::AvatarUpdate& u) { return write(u); });
   }
 
   bool write_status(const SessionView& view) {
@@ -206,11 +220,19 @@ grpc::Status HeadcastService::subscribe_stream(const v1::SubscribeRequest& reque
   const v1::SubscribeRequest* req = &request;
   wire::Encoding encoding = wire::Encoding::kInt16Delta;
   switch (req->encoding()) {
-    case v1::POSITION_ENCODING_UNSPECIFIED: break;
-    case v1::FLOAT32: encoding = wire::Encoding::kFloat32; break;
-    case v1::INT16: encoding = wire::Encoding::kInt16; break;
-    case v1::INT16_DELTA: encoding = wire::Encoding::kInt16Delta; break;
-    default: return {grpc::StatusCode::INVALID_ARGUMENT, "unknown position encoding"};
+    case v1::POSITION_ENCODING_UNSPECIFIED:
+      break;
+    case v1::FLOAT32:
+      encoding = wire::Encoding::kFloat32;
+      break;
+    case v1::INT16:
+      encoding = wire::Encoding::kInt16;
+      break;
+    case v1::INT16_DELTA:
+      encoding = wire::Encoding::kInt16Delta;
+      break;
+    default:
+      return {grpc::StatusCode::INVALID_ARGUMENT, "unknown position encoding"};
   }
   const std::string& wanted = req->session_id();
   SessionPtr found;
@@ -334,12 +356,13 @@ grpc::Status HeadcastService::get_avatar_stream(const v1::GetAvatarRequest& requ
                                            return chunk(glb->size(), off, std::string(piece, n));
                                          });
   if (!sent)
-    return {grpc::StatusCode::CANCELLED, gave_up ? "cancelled or past its deadline" : "client went away"};
+    return {grpc::StatusCode::CANCELLED,
+            gave_up ? "cancelled or past its deadline" : "client went away"};
   return grpc::Status::OK;
 }
 
-grpc::Status HeadcastService::PushFrames(grpc::ServerContext* ctx,
-                                         grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream) {
+grpc::Status HeadcastService::PushFrames(
+    grpc::ServerContext* ctx, grpc::ServerReaderWriter<v1::FrameAck, v1::PushedFrame>* stream) {
   return guarded("PushFrames", ctx, [&] {
     // The limits go out before the first frame (initial metadata, service/wire/push_limits.h),
     // so a client paces itself from its first frame instead of learning the rate from a
@@ -380,8 +403,10 @@ grpc::Status HeadcastService::push_frames_stream(const std::string& peer_name,
       ack.set_code(grpc::StatusCode::INTERNAL);
       ack.set_message("frame dropped: internal error (" + quote(what) + ")");
     }
-    if (ack.code() == grpc::StatusCode::OK) ++accepted, ++stats_.frames_pushed;
-    else ++rejected, ++stats_.frames_rejected;
+    if (ack.code() == grpc::StatusCode::OK)
+      ++accepted, ++stats_.frames_pushed;
+    else
+      ++rejected, ++stats_.frames_rejected;
     if (!write(ack)) break;
   }
   HC_LOG_INFO("phone %s stopped pushing (%llu frames accepted, %llu refused)", peer_name.c_str(),
@@ -461,7 +486,8 @@ grpc::Status HeadcastService::ResetSession(grpc::ServerContext* ctx, const v1::R
   });
 }
 
-grpc::Status HeadcastService::FinaliseSession(grpc::ServerContext* ctx, const v1::FinaliseSessionRequest*,
+grpc::Status HeadcastService::FinaliseSession(grpc::ServerContext* ctx,
+                                              const v1::FinaliseSessionRequest*,
                                               v1::SessionInfo* resp) {
   return guarded("FinaliseSession", ctx, [&]() -> grpc::Status {
     const SessionPtr s = pipeline_.finalise_live();
@@ -472,7 +498,8 @@ grpc::Status HeadcastService::FinaliseSession(grpc::ServerContext* ctx, const v1
   });
 }
 
-grpc::Status HeadcastService::GetStats(grpc::ServerContext* ctx, const v1::GetStatsRequest*, v1::Stats* r) {
+grpc::Status HeadcastService::GetStats(grpc::ServerContext* ctx, const v1::GetStatsRequest*,
+                                       v1::Stats* r) {
   return guarded("GetStats", ctx, [&]() -> grpc::Status {
     fill_stats(stats_, pipeline_.source_description(), r);
     return grpc::Status::OK;

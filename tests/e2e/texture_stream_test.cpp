@@ -29,14 +29,18 @@ TEST(TextureStream, TexturesArriveInChunksAfterTheirMeshAndTheGlbValidates) {
   });
   // watch: topology, mesh, texture; the watch-built GLB (textured, from the wire alone).
   const std::string out = scratch_dir() + "/texture_watch";
-  const std::string cmd = "timeout 60 '" + std::string(HEADCAST_TEST_BINARY_DIR) + "/client/headcast' watch " +
-                          address(d.port()) + " --out '" + out + "' --json --exit-when-finished --no-rig";
+  const std::string cmd = "timeout 60 '" + std::string(HEADCAST_TEST_BINARY_DIR) +
+                          "/client/headcast' watch " + address(d.port()) + " --out '" + out +
+                          "' --json --exit-when-finished --no-rig";
   std::string text;
   ASSERT_EQ(run_command(cmd, text), 0) << text;
   EXPECT_NE(text.find("\"event\":\"texture\""), std::string::npos) << text;
   EXPECT_NE(text.find("\"material\":\"skin\""), std::string::npos) << text;
   const size_t mesh = text.find("\"event\":\"mesh\""), tex = text.find("\"event\":\"texture\"");
   EXPECT_LT(mesh, tex);
+  // The final status comes after the final version's data (the watch stops at it): sent
+  // before them, a finish that woke the stream together with the last texture cut it off.
+  EXPECT_LT(text.rfind("\"event\":\"texture\""), text.find("\"state\":\"FINISHED\"")) << text;
   std::string id;
   {
     const size_t k = text.rfind("\"session\":\"");
