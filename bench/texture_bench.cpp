@@ -13,7 +13,9 @@
 #include "core/shape/landmark_targets.h"
 #include "core/texture/face_uv.h"
 #include "core/texture/skin_texture.h"
+#include "core/texture/depth_buffer.h"
 #include "core/texture/hair.h"
+#include "core/texture/image_band.h"
 #include "core/texture/texture_builder.h"
 #include "core/texture/texture_encoding.h"
 #include "core/texture/texture_evaluation.h"
@@ -142,6 +144,28 @@ void BM_ViewAlignment(benchmark::State& state) {
   state.counters["points"] = points;
 }
 BENCHMARK(BM_ViewAlignment)->Unit(benchmark::kMillisecond);
+
+// The head's z-buffer in one 640x480 view (depth_buffer.h), over the whole image (the
+// projective texture's) and inside the landmarks' box (the photometric fits' and the
+// exposure solve's): the rasteriser every texture pass and photo-fit share.
+void BM_RenderDepth(benchmark::State& state) {
+  Fixture& f = fixture();
+  static const std::vector<int32_t> triangles = visible_triangles(f.model);
+  const MeshView mesh{f.head.data(), f.model.num_vertices(), triangles.data(),
+                      static_cast<int>(triangles.size() / 3), nullptr, nullptr};
+  const TextureView& v = f.views[static_cast<size_t>(state.range(0))];
+  const bool window = state.range(1) != 0;
+  const cv::Rect box = window ? landmark_window(v.image.size(), v.landmarks, 8)
+                              : cv::Rect(0, 0, v.image.cols, v.image.rows);
+  cv::Mat depth;
+  for (auto _ : state) {
+    render_depth(mesh, v.camera, box, depth);
+    benchmark::DoNotOptimize(depth.data);
+  }
+  state.SetLabel(std::string(state.range(0) == 0 ? "frontal" : "side") +
+                 (window ? ", landmark window" : ", whole view"));
+}
+BENCHMARK(BM_RenderDepth)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMicrosecond);
 
 void BM_EncodeTexture(benchmark::State& state) {
   Fixture& f = fixture();

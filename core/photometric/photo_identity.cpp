@@ -59,12 +59,10 @@ std::vector<uint8_t> moved_by_expression(const FaceModel& model, const std::vect
 
 }  // namespace
 
-PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
-                                                const LandmarkFitter& fitter,
-                                                const LandmarkFitResult& start,
-                                                const std::vector<float>& x_start,
-                                                const std::vector<TextureView>& views,
-                                                const PhotoIdentityParams& p) {
+PhotoIdentityResult refine_identity_photometric(
+    const FaceModel& model, const LandmarkFitter& fitter, const LandmarkFitResult& start,
+    const std::vector<float>& x_start, const std::vector<TextureView>& views,
+    const PhotoIdentityParams& p, ViewSamplingCache* cache) {
   const Eigen::MatrixXf& B = fitter.face_basis();
   const std::vector<int>& fv = fitter.face_vertices();
   const int K = static_cast<int>(B.cols());
@@ -86,10 +84,12 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
   const int S = static_cast<int>(sides.size());
   const int N = K + kPose * S;
 
-  std::vector<ImageBand> bands;
+  ViewSamplingCache own;
+  ViewSamplingCache& sampled = cache ? *cache : own;
+  std::vector<const ImageBand*> bands;
   std::vector<cv::Mat> inner;
   for (const TextureView& v : views) {
-    bands.push_back(band_pass(v, p.detail_sigma_px, p.shading_sigma_px));
+    bands.push_back(&sampled.band(v, p.detail_sigma_px, p.shading_sigma_px));
     inner.push_back(inner_face(v, p.inner_margin_iod));
   }
   const std::vector<int32_t> triangles = visible_triangles(model);
@@ -116,8 +116,9 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
     const std::vector<float> normals = vertex_normals(mesh);
     std::vector<ViewSupport> support;
     for (size_t k = 0; k < views.size(); ++k) {
-      support.push_back(ViewSupport::of(out.views[k], mesh));
-      support.back().region &= inner[k];
+      // A copy with a region of its own: the cache's stays as the alignment made it.
+      support.push_back(sampled.support(out.views[k], mesh));
+      support.back().region = support.back().region & inner[k];
     }
     auto at = [](const std::vector<float>& a, int v) {
       return Eigen::Vector3d(a[3 * v], a[3 * v + 1], a[3 * v + 2]);
@@ -172,8 +173,8 @@ PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
     int rows = 0;
     for (int si = 0; si < S; ++si) {
       const TextureView& sv = out.views[sides[si]];
-      const ImageBand& b0 = bands[ref];
-      const ImageBand& bk = bands[sides[si]];
+      const ImageBand& b0 = *bands[ref];
+      const ImageBand& bk = *bands[sides[si]];
       struct Sample {
         int j;
         Eigen::Vector3d X;

@@ -33,6 +33,7 @@
 namespace headcast {
 
 class FaceModel;
+class ViewSamplingCache;
 
 struct PhotoIdentityParams {
   double weight = 0.05;
@@ -62,15 +63,14 @@ struct PhotoIdentityResult {
 
 // start_shape: fitter.shape(start.coeffs), which the caller has already made to place the
 // views (a head's shape is ~3 ms). views: the views with cameras that place it on them
-// (texture_view, best aligned: align_view_cameras). Returns the start's coefficients
-// unchanged when no side view shares enough points with the reference. Throws Error if
+// (texture_view, best aligned: align_view_cameras). cache: the one the alignment filled, so
+// that the bands and the reference's support it made are not made again. Returns the start's
+// coefficients unchanged when no side view shares enough points with the reference. Throws Error if
 // start has no information matrix of the fitter's size, start_shape is not of the model's
 // size or the views have no camera of their image's size.
-PhotoIdentityResult refine_identity_photometric(const FaceModel& model,
-                                                const LandmarkFitter& fitter,
-                                                const LandmarkFitResult& start,
-                                                const std::vector<float>& start_shape,
-                                                const std::vector<TextureView>& views,
-                                                const PhotoIdentityParams& params = {});
+PhotoIdentityResult refine_identity_photometric(
+    const FaceModel& model, const LandmarkFitter& fitter, const LandmarkFitResult& start,
+    const std::vector<float>& start_shape, const std::vector<TextureView>& views,
+    const PhotoIdentityParams& params = {}, ViewSamplingCache* cache = nullptr);
 
 }  // namespace headcast

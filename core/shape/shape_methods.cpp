@@ -6,6 +6,7 @@
 #include "core/database/head_database.h"
 #include "core/model/face_model.h"
 #include "core/photometric/view_cameras.h"
+#include "core/texture/image_band.h"
 #include "core/texture/view_alignment.h"
 
 namespace headcast {
@@ -114,10 +115,11 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method,
           fitter_.model().add_expression(out.fit->expressions[k], xk);
         placed.push_back(texture_view(views[k], xk, fitter_.model()));
       }
-      if (placed.size() > 1) align_view_cameras(fitter_.model(), x, placed, 0);
-      out.fit->coeffs =
-          refine_identity_photometric(fitter_.model(), fitter_, *out.fit, x, placed, params_.photo)
-              .coeffs;
+      ViewSamplingCache sampled;  // the alignment's bands and reference support, reused
+      if (placed.size() > 1) align_view_cameras(fitter_.model(), x, placed, 0, {}, &sampled);
+      out.fit->coeffs = refine_identity_photometric(fitter_.model(), fitter_, *out.fit, x, placed,
+                                                    params_.photo, &sampled)
+                            .coeffs;
       out.vertices = fitter_.shape(out.fit->coeffs);
       break;
     }

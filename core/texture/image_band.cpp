@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -85,6 +86,40 @@ bool ViewSupport::sees(const TextureView& v, const Eigen::Vector3d& x, const Eig
   if (!region.at<uint8_t>(iy, ix)) return false;
   if (c.z() > depth.at<float>(iy, ix) * 1.005f + 0.3f) return false;
   return -(v.camera.R * n).dot(c.normalized()) >= min_cos;
+}
+
+const ImageBand& ViewSamplingCache::band(const TextureView& v, double detail, double shading) {
+  for (const BandEntry& e : bands_)
+    if (e.image == v.image.data && e.landmarks == v.landmarks && e.detail == detail &&
+        e.shading == shading)
+      return e.band;
+  bands_.push_back({v.image.data, v.landmarks, detail, shading, band_pass(v, detail, shading)});
+  return bands_.back().band;
+}
+
+const ViewSupport& ViewSamplingCache::support(const TextureView& v, const MeshView& mesh) {
+  // FNV-1a over the mesh's 32-bit words: ~0.1 ms, where a z-buffer is ~3 ms.
+  uint64_t h = 1469598103934665603ull;
+  auto add = [&h](const void* data, size_t bytes) {
+    const unsigned char* c = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i + 4 <= bytes; i += 4) {
+      uint32_t w;
+      std::memcpy(&w, c + i, 4);
+      h = (h ^ w) * 1099511628211ull;
+    }
+  };
+  add(mesh.vertices, sizeof(float) * 3 * static_cast<size_t>(mesh.num_vertices));
+  add(mesh.triangles, sizeof(int32_t) * 3 * static_cast<size_t>(mesh.num_triangles));
+  auto same_camera = [](const Camera& a, const Camera& b) {
+    return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+           a.cx == b.cx && a.cy == b.cy && a.R == b.R && a.t == b.t;
+  };
+  for (const SupportEntry& e : supports_)
+    if (e.image == v.image.data && e.landmarks == v.landmarks && same_camera(e.camera, v.camera) &&
+        e.mesh_hash == h)
+      return e.support;
+  supports_.push_back({v.image.data, v.landmarks, v.camera, h, ViewSupport::of(v, mesh)});
+  return supports_.back().support;
 }
 
 std::vector<int32_t> visible_triangles(const FaceModel& model) {

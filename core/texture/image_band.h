@@ -4,6 +4,7 @@
 // to view, and skin's shading is smooth where its detail is not) with its gradient, and
 // where on the view a head's surface point may be sampled at all.
 #include <Eigen/Core>
+#include <deque>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -41,6 +42,35 @@ struct ViewSupport {
   // normal at x, model frame).
   bool sees(const TextureView& view, const Eigen::Vector3d& x, const Eigen::Vector3d& n,
             float min_cos) const;
+};
+
+// The bands and supports that photometric fits run one after the other on the same views
+// share: the alignment and photo-fit band-pass every view at the same sigmas and draw the
+// reference view's z-buffer for the same head and camera (three band-passes and a z-buffer). An
+// entry is reused only for the same image, landmarks and sigmas (a band) or the same image,
+// camera and head (a support), so a camera the alignment moved gets a support of its own.
+class ViewSamplingCache {
+ public:
+  const ImageBand& band(const TextureView& view, double detail_sigma_px, double shading_sigma_px);
+  const ViewSupport& support(const TextureView& view, const MeshView& mesh);
+
+ private:
+  struct BandEntry {
+    const uchar* image;
+    Landmarks2d landmarks;
+    double detail, shading;
+    ImageBand band;
+  };
+  struct SupportEntry {
+    const uchar* image;
+    Landmarks2d landmarks;
+    Camera camera;
+    uint64_t mesh_hash;  // of the head's vertices and triangles (a copy of them cost page faults)
+    ViewSupport support;
+  };
+  // Few entries: a linear search. Deques, so that a returned reference stays valid.
+  std::deque<BandEntry> bands_;
+  std::deque<SupportEntry> supports_;
 };
 
 // The triangles of the surface a camera sees on the head (visible_surface_mask), as the

@@ -128,8 +128,10 @@ double mean_shift_px(const Camera& a, const Camera& b, const std::vector<Eigen::
 
 ViewAlignment align_view_cameras(const FaceModel& model, const std::vector<float>& x,
                                  std::vector<TextureView>& views, size_t reference,
-                                 const ViewAlignmentParams& p) {
+                                 const ViewAlignmentParams& p, ViewSamplingCache* cache) {
   check_views_with_cameras(model, x, views, reference, "view alignment");
+  ViewSamplingCache own;
+  ViewSamplingCache& sampled = cache ? *cache : own;
   const size_t K = views.size();
   ViewAlignment out;
   out.shift_px.assign(K, 0);
@@ -145,11 +147,11 @@ ViewAlignment align_view_cameras(const FaceModel& model, const std::vector<float
                       nullptr,          nullptr};
   const std::vector<float> normals = vertex_normals(mesh);
   std::vector<ViewSupport> support;
-  for (const TextureView& v : views) support.push_back(ViewSupport::of(v, mesh));
+  for (const TextureView& v : views) support.push_back(sampled.support(v, mesh));
 
   const TextureView& ref = views[reference];
-  std::vector<ImageBand> ref_bands;
-  for (double s : p.detail_sigma_px) ref_bands.push_back(band_pass(ref, s, p.shading_sigma_px));
+  std::vector<const ImageBand*> ref_bands;
+  for (double s : p.detail_sigma_px) ref_bands.push_back(&sampled.band(ref, s, p.shading_sigma_px));
   const GeometryRange& face = model.geometries()[kFace];
   for (size_t k = 0; k < K; ++k) {
     if (k == reference) continue;
@@ -171,12 +173,12 @@ ViewAlignment align_view_cameras(const FaceModel& model, const std::vector<float
     Eigen::Matrix<double, 6, 1> xi = Eigen::Matrix<double, 6, 1>::Zero();
     double before = 0, after = 0;
     for (size_t level = 0; level < p.detail_sigma_px.size(); ++level) {
-      const ImageBand band = band_pass(view, p.detail_sigma_px[level], p.shading_sigma_px);
+      const ImageBand& band = sampled.band(view, p.detail_sigma_px[level], p.shading_sigma_px);
       std::vector<float> refv(points.size(), 0.f), own;
       std::vector<double> ref_abs, own_abs;
       for (size_t i = 0; i < points.size(); ++i) {
         float a = 0, b = 0;
-        ref_bands[level].sample(ref.camera.project(points[i]), a);
+        ref_bands[level]->sample(ref.camera.project(points[i]), a);
         refv[i] = a;
         ref_abs.push_back(a);
         if (band.sample(c.project(points[i]), b)) own_abs.push_back(b);

@@ -28,6 +28,7 @@
 namespace headcast {
 
 class FaceModel;
+class ViewSamplingCache;
 
 struct ViewAlignmentParams {
   // Band-pass of the grey image per level, coarse to fine: Gaussian sigmas (px) of the
@@ -55,10 +56,12 @@ struct ViewAlignment {
 };
 
 // Refines views[k].camera for every k != reference in place (yaw_deg, which only ranks the
-// views, is kept). Throws Error if
-// the mesh has the wrong size or a view's camera is not the size of its image.
+// views, is kept). cache: where the views' bands and supports are kept for a photometric
+// fit that follows on the same views (photo-fit); none: made here and dropped. Throws Error
+// if the mesh has the wrong size or a view's camera is not the size of its image.
 ViewAlignment align_view_cameras(const FaceModel& model, const std::vector<float>& vertices_cm,
                                  std::vector<TextureView>& views, size_t reference,
-                                 const ViewAlignmentParams& params = {});
+                                 const ViewAlignmentParams& params = {},
+                                 ViewSamplingCache* cache = nullptr);
 
 }  // namespace headcast

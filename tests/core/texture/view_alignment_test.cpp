@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "core/common/error.h"
+#include "core/texture/image_band.h"
 #include "core/texture/view_alignment.h"
 #include "synthetic_views.h"
 
@@ -82,6 +83,49 @@ TEST(ViewAlignment, LeavesAlignedCamerasWhereTheyAre) {
   align_view_cameras(test::ict_model(), scene().head.truth, views, 0);
   for (int k = 1; k < 3; ++k)
     EXPECT_LT(displacement_px(views[k].camera, scene().views[k].camera), 1.0) << "view " << k;
+}
+
+// The cache the alignment fills for photo-fit must give what is made without it, and must
+// not hand a side view the support of the camera it had before the alignment moved it.
+TEST(ViewSamplingCache, ReusesOnlyWhatWasMadeForTheSameViewCameraAndHead) {
+  const FaceModel& m = test::ict_model();
+  std::vector<TextureView> views = scene().views;
+  views[1].camera = moved(views[1].camera, 2.0, -1.5, {0.15, -0.1, 0});
+  ViewSamplingCache cache;
+  std::vector<TextureView> cached = views;
+  align_view_cameras(m, scene().head.truth, cached, 0, {}, &cache);
+  align_view_cameras(m, scene().head.truth, views, 0);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(cached[k].camera.R, views[k].camera.R) << "view " << k;
+
+  const std::vector<int32_t> tris = visible_triangles(m);
+  const MeshView mesh{scene().head.truth.data(),         m.num_vertices(), tris.data(),
+                      static_cast<int>(tris.size() / 3), nullptr,          nullptr};
+  auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && a.type() == b.type() && cv::norm(a != b, cv::NORM_INF) == 0;
+  };
+  for (int k = 0; k < 3; ++k) {
+    // The side views' cameras moved: their supports are new, and each is the one of its
+    // camera now.
+    const ViewSupport& s = cache.support(cached[k], mesh);
+    const ViewSupport fresh = ViewSupport::of(cached[k], mesh);
+    EXPECT_TRUE(same(s.region, fresh.region)) << "view " << k;
+    EXPECT_TRUE(same(s.depth, fresh.depth)) << "view " << k;
+    const ImageBand& b = cache.band(cached[k], 1.0, 6.0);
+    const ImageBand made = band_pass(cached[k], 1.0, 6.0);
+    EXPECT_TRUE(same(b.value, made.value)) << "view " << k;
+    EXPECT_EQ(&b, &cache.band(cached[k], 1.0, 6.0)) << "view " << k << ": made twice";
+    EXPECT_NE(&b, &cache.band(cached[k], 2.0, 6.0)) << "view " << k << ": another band's sigma";
+  }
+  EXPECT_EQ(&cache.support(cached[0], mesh), &cache.support(cached[0], mesh));
+  // Another head: a support of its own.
+  std::vector<float> other = scene().head.truth;
+  for (float& x : other) x *= 1.01f;
+  const MeshView other_mesh{other.data(), m.num_vertices(),
+                            tris.data(),  static_cast<int>(tris.size() / 3),
+                            nullptr,      nullptr};
+  const ViewSupport& o = cache.support(cached[0], other_mesh);
+  EXPECT_NE(&o, &cache.support(cached[0], mesh));
+  EXPECT_TRUE(same(o.depth, ViewSupport::of(cached[0], other_mesh).depth));
 }
 
 TEST(ViewAlignment, BadInputIsAnError) {
