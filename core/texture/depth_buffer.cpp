@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "core/texture/triangle_spans.h"
@@ -64,6 +65,16 @@ void render_depth(const MeshView& mesh, const Camera& cam, const cv::Rect& windo
       }
     });
   }
+}
+
+cv::Mat inside_silhouette(const cv::Mat& depth, const cv::Rect& window, const cv::Mat& kernel,
+                          int iterations) {
+  cv::Mat inside = cv::Mat::zeros(depth.size(), CV_8U);
+  const cv::Rect box = window & cv::Rect(0, 0, depth.cols, depth.rows);
+  if (box.empty()) return inside;
+  const cv::Mat on_head = depth(box) < std::numeric_limits<float>::infinity();
+  cv::erode(on_head, inside(box), kernel, cv::Point(-1, -1), iterations);
+  return inside;
 }
 
 }  // namespace headcast

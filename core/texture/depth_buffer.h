@@ -22,4 +22,12 @@ void render_depth(const MeshView& mesh, const Camera& camera, cv::Mat& depth);
 void render_depth(const MeshView& mesh, const Camera& camera, const cv::Rect& window,
                   cv::Mat& depth);
 
+// 255 where a pixel of `window` lies inside the head's silhouette in `depth` (a z-buffer of
+// render_depth) by at least the reach of the erosion (cv::erode with kernel, iterations
+// times), 0 elsewhere; the image's size. Where a blur or a filter of that reach reads the
+// head alone: the passes that sample views keep clear of the background with it. An empty
+// kernel is OpenCV's 3 x 3 square.
+cv::Mat inside_silhouette(const cv::Mat& depth, const cv::Rect& window, const cv::Mat& kernel,
+                          int iterations = 1);
+
 }  // namespace headcast

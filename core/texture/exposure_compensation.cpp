@@ -3,7 +3,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
@@ -46,18 +45,15 @@ Sampler prepare(const TextureView& v, const MeshView& mesh, const ExposureParams
                   std::max(1, cvRound(0.2 * eye)));
   }
   // Clipped pixels have lost their ratio (a gain cannot be read off a 255); grown by the blur.
-  cv::Mat clipped = cv::Mat::zeros(v.image.size(), CV_8U), inside = clipped.clone();
+  cv::Mat clipped = cv::Mat::zeros(v.image.size(), CV_8U);
   render_depth(mesh, v.camera, box, s.depth);
   if (!box.empty()) {
     cv::Mat unclipped;
     cv::inRange(v.image(box), cv::Scalar(0, 0, 0), cv::Scalar(249, 249, 249), unclipped);
     cv::erode(unclipped, clipped(box), cv::Mat(), cv::Point(-1, -1), k / 2 + 1);
-    const cv::Mat on_head = s.depth(box) < std::numeric_limits<float>::infinity();
-    // The blur must not reach background.
-    cv::erode(on_head, inside(box), cv::Mat(), cv::Point(-1, -1), k);
   }
   s.region &= clipped;
-  s.region &= inside;
+  s.region &= inside_silhouette(s.depth, box, cv::Mat(), k);  // the blur must not reach background
   return s;
 }
 

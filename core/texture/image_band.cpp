@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
@@ -67,12 +66,7 @@ ViewSupport ViewSupport::of(const TextureView& v, const MeshView& mesh) {
   constexpr int kErode = 4;
   const cv::Rect box = landmark_window(v.image.size(), v.landmarks, kErode + 4);
   render_depth(mesh, v.camera, box, s.depth);
-  cv::Mat inside = cv::Mat::zeros(v.image.size(), CV_8U);
-  if (!box.empty()) {
-    cv::Mat in_box = s.depth(box) < std::numeric_limits<float>::infinity();
-    cv::erode(in_box, inside(box), cv::Mat(), cv::Point(-1, -1), kErode);
-  }
-  s.region &= inside;
+  s.region &= inside_silhouette(s.depth, box, cv::Mat(), kErode);
   return s;
 }
 

@@ -3,7 +3,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "core/common/error.h"
@@ -43,7 +42,6 @@ PreparedView prepare(const TextureView& v, const MeshView& mesh, const ViewConsi
       landmark_window(v.image.size(), v.landmarks, std::max(grow, keep_off) / 2 + 4);
   out.colour = cv::Mat::zeros(v.image.size(), CV_32FC3);
   out.clipped = cv::Mat::zeros(v.image.size(), CV_8U);
-  cv::Mat inside = out.clipped.clone();
   if (!box.empty()) {
     // The blur reads 4 sigma around each pixel: converted to float in a wider window.
     const cv::Rect wide = landmark_window(v.image.size(), v.landmarks,
@@ -77,13 +75,11 @@ PreparedView prepare(const TextureView& v, const MeshView& mesh, const ViewConsi
     const cv::Mat saturated = max_channel >= 250;
     cv::dilate(saturated, out.clipped(box),
                cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(grow, grow)));
-    // Keep clear of the mesh's silhouette by the blur's reach and the mesh's error: there
-    // the sample mixes in background (and the side view's far cheek is foreshortened anyway).
-    const cv::Mat on_head = out.depth(box) < std::numeric_limits<float>::infinity();
-    cv::erode(on_head, inside(box),
-              cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(keep_off, keep_off)));
   }
-  out.region &= inside;
+  // Keep clear of the mesh's silhouette by the blur's reach and the mesh's error: there
+  // the sample mixes in background (and the side view's far cheek is foreshortened anyway).
+  out.region &= inside_silhouette(
+      out.depth, box, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(keep_off, keep_off)));
   return out;
 }
 

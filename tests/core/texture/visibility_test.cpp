@@ -136,5 +136,24 @@ TEST(Visibility, AWindowedDepthBufferIsTheWholeOneInsideItsWindowAndEmptyOutside
   }
 }
 
+// A 20 x 20 square of head on a 60 x 50 z-buffer, eroded by a 3 x 3 square twice: the
+// 16 x 16 square inside it, and nothing outside the window.
+TEST(Visibility, InsideTheSilhouetteIsTheHeadShrunkByTheErosionAndOnlyInTheWindow) {
+  cv::Mat depth(50, 60, CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+  depth(cv::Rect(10, 15, 20, 20)).setTo(40.f);
+  const cv::Mat inside = inside_silhouette(depth, cv::Rect(0, 0, 60, 50), cv::Mat(), 2);
+  ASSERT_EQ(inside.size(), depth.size());
+  ASSERT_EQ(inside.type(), CV_8U);
+  EXPECT_EQ(cv::countNonZero(inside), 16 * 16);
+  EXPECT_EQ(cv::countNonZero(inside(cv::Rect(12, 17, 16, 16))), 16 * 16);
+  // A window over the square's left half: its part of the shrunk square, the erosion reading
+  // the head beyond the window's edge as OpenCV's erode reads a border (as head).
+  const cv::Mat left = inside_silhouette(depth, cv::Rect(0, 0, 20, 50), cv::Mat(), 2);
+  EXPECT_EQ(cv::countNonZero(left(cv::Rect(20, 0, 40, 50))), 0);
+  EXPECT_EQ(cv::countNonZero(left), 8 * 16);
+  const cv::Mat none = inside_silhouette(depth, cv::Rect(70, 0, 10, 10), cv::Mat(), 2);
+  EXPECT_EQ(cv::countNonZero(none), 0);
+}
+
 }  // namespace
 }  // namespace headcast
