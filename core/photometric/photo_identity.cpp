@@ -116,9 +116,12 @@ PhotoIdentityResult refine_identity_photometric(
     const std::vector<float> normals = vertex_normals(mesh);
     std::vector<ViewSupport> support;
     for (size_t k = 0; k < views.size(); ++k) {
-      // A copy with a region of its own: the cache's stays as the alignment made it.
+      // The cache's masks are shared, not copied (cv::Mat): the inner face is cut from a
+      // region of its own, so that the cache's stays as the alignment made it.
       support.push_back(sampled.support(out.views[k], mesh));
-      support.back().region = support.back().region & inner[k];
+      cv::Mat region;
+      cv::bitwise_and(support.back().region, inner[k], region);
+      support.back().region = region;
     }
     auto at = [](const std::vector<float>& a, int v) {
       return Eigen::Vector3d(a[3 * v], a[3 * v + 1], a[3 * v + 2]);

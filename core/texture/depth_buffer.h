@@ -24,9 +24,11 @@ void render_depth(const MeshView& mesh, const Camera& camera, const cv::Rect& wi
 
 // 255 where a pixel of `window` lies inside the head's silhouette in `depth` (a z-buffer of
 // render_depth) by at least the reach of the erosion (cv::erode with kernel, iterations
-// times), 0 elsewhere; the image's size. Where a blur or a filter of that reach reads the
-// head alone: the passes that sample views keep clear of the background with it. An empty
-// kernel is OpenCV's 3 x 3 square.
+// times), 0 elsewhere; of depth's size. Where a blur or a filter of that reach reads the
+// head alone: the passes that sample views keep clear of the background with it. At the
+// window's edge the erosion reads beyond it as head (OpenCV's border), so a caller's window
+// must reach past what it samples by the erosion's reach. An empty kernel is OpenCV's 3 x 3
+// square.
 cv::Mat inside_silhouette(const cv::Mat& depth, const cv::Rect& window, const cv::Mat& kernel,
                           int iterations = 1);
 

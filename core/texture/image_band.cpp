@@ -84,10 +84,11 @@ bool ViewSupport::sees(const TextureView& v, const Eigen::Vector3d& x, const Eig
 
 const ImageBand& ViewSamplingCache::band(const TextureView& v, double detail, double shading) {
   for (const BandEntry& e : bands_)
-    if (e.image == v.image.data && e.landmarks == v.landmarks && e.detail == detail &&
+    if (e.image == ImageKey::of(v.image) && e.landmarks == v.landmarks && e.detail == detail &&
         e.shading == shading)
       return e.band;
-  bands_.push_back({v.image.data, v.landmarks, detail, shading, band_pass(v, detail, shading)});
+  bands_.push_back(
+      {ImageKey::of(v.image), v.landmarks, detail, shading, band_pass(v, detail, shading)});
   return bands_.back().band;
 }
 
@@ -109,10 +110,10 @@ const ViewSupport& ViewSamplingCache::support(const TextureView& v, const MeshVi
            a.cx == b.cx && a.cy == b.cy && a.R == b.R && a.t == b.t;
   };
   for (const SupportEntry& e : supports_)
-    if (e.image == v.image.data && e.landmarks == v.landmarks && same_camera(e.camera, v.camera) &&
-        e.mesh_hash == h)
+    if (e.image == ImageKey::of(v.image) && e.landmarks == v.landmarks &&
+        same_camera(e.camera, v.camera) && e.mesh_hash == h)
       return e.support;
-  supports_.push_back({v.image.data, v.landmarks, v.camera, h, ViewSupport::of(v, mesh)});
+  supports_.push_back({ImageKey::of(v.image), v.landmarks, v.camera, h, ViewSupport::of(v, mesh)});
   return supports_.back().support;
 }
 

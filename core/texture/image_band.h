@@ -49,20 +49,33 @@ struct ViewSupport {
 // reference view's z-buffer for the same head and camera (three band-passes and a z-buffer). An
 // entry is reused only for the same image, landmarks and sigmas (a band) or the same image,
 // camera and head (a support), so a camera the alignment moved gets a support of its own.
+// An image is known by its pixels' address, size and stride: the cache is for the views of
+// one reconstruction, whose images stay alive and unchanged while it is used. A head is
+// known by a 64-bit hash of its vertices and triangles. What it returns shares the cache's
+// pixels (cv::Mat): read it, or copy it before writing.
 class ViewSamplingCache {
  public:
   const ImageBand& band(const TextureView& view, double detail_sigma_px, double shading_sigma_px);
   const ViewSupport& support(const TextureView& view, const MeshView& mesh);
 
  private:
+  struct ImageKey {
+    const uchar* data;
+    int rows, cols;
+    size_t step;
+    bool operator==(const ImageKey& o) const {
+      return data == o.data && rows == o.rows && cols == o.cols && step == o.step;
+    }
+    static ImageKey of(const cv::Mat& m) { return {m.data, m.rows, m.cols, m.step[0]}; }
+  };
   struct BandEntry {
-    const uchar* image;
+    ImageKey image;
     Landmarks2d landmarks;
     double detail, shading;
     ImageBand band;
   };
   struct SupportEntry {
-    const uchar* image;
+    ImageKey image;
     Landmarks2d landmarks;
     Camera camera;
     uint64_t mesh_hash;  // of the head's vertices and triangles (a copy of them cost page faults)

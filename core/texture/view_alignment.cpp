@@ -174,7 +174,7 @@ ViewAlignment align_view_cameras(const FaceModel& model, const std::vector<float
     double before = 0, after = 0;
     for (size_t level = 0; level < p.detail_sigma_px.size(); ++level) {
       const ImageBand& band = sampled.band(view, p.detail_sigma_px[level], p.shading_sigma_px);
-      std::vector<float> refv(points.size(), 0.f), own;
+      std::vector<float> refv(points.size(), 0.f);
       std::vector<double> ref_abs, own_abs;
       for (size_t i = 0; i < points.size(); ++i) {
         float a = 0, b = 0;

@@ -13,6 +13,8 @@
 #include "core/photometric/photo_identity.h"
 #include "core/photometric/view_cameras.h"
 #include "core/shape/shape_methods.h"
+#include "core/texture/image_band.h"
+#include "core/texture/view_alignment.h"
 #include "tests/core/shape/face_distance.h"
 #include "tests/core/texture/synthetic_views.h"
 
@@ -68,6 +70,36 @@ TEST(PhotoIdentity, ThePhotosBringTheShapeCloserThanTheLandmarksAlone) {
     ratio_sum += photo_mm / landmarks_mm;
   }
   EXPECT_LT(ratio_sum / 3, 0.96);
+}
+
+// photo-fit hands the alignment's cache to the photometric steps: they must give what they
+// give without it, and leave the cache's supports as the alignment made them (its masks
+// are shared pixels, and the steps cut the inner face from theirs).
+TEST(PhotoIdentity, TheAlignmentsCacheChangesNothingAndIsNotWrittenTo) {
+  const FaceModel& m = test::ict_model();
+  const LandmarkFitter fitter(m);
+  const std::vector<FaceView> views = detected_views(1.5, 1);
+  const LandmarkFitResult fit = fitter.fit(views, ShapeMethodParams::robust_fit_params());
+  const std::vector<float> x = fitter.shape(fit.coeffs);
+  std::vector<TextureView> placed;
+  for (const FaceView& v : views) placed.push_back(texture_view(v, x, m));
+  ViewSamplingCache cache;
+  align_view_cameras(m, x, placed, 0, {}, &cache);
+  const std::vector<int32_t> tris = visible_triangles(m);
+  const MeshView mesh{x.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3),
+                      nullptr,  nullptr};
+  std::vector<cv::Mat> regions_before;
+  for (const TextureView& v : placed)
+    regions_before.push_back(cache.support(v, mesh).region.clone());
+  const PhotoIdentityResult with =
+      refine_identity_photometric(m, fitter, fit, x, placed, {}, &cache);
+  const PhotoIdentityResult without = refine_identity_photometric(m, fitter, fit, x, placed);
+  EXPECT_EQ(with.coeffs, without.coeffs);
+  EXPECT_EQ(with.points, without.points);
+  EXPECT_GT(with.points, 1000);
+  for (size_t k = 0; k < placed.size(); ++k)
+    EXPECT_EQ(cv::norm(cache.support(placed[k], mesh).region, regions_before[k], cv::NORM_INF), 0)
+        << "view " << k << "'s cached region was written to";
 }
 
 TEST(PhotoIdentity, OneViewOrNoInformationChangesNothingOrIsAnError) {

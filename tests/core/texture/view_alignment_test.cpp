@@ -95,7 +95,10 @@ TEST(ViewSamplingCache, ReusesOnlyWhatWasMadeForTheSameViewCameraAndHead) {
   std::vector<TextureView> cached = views;
   align_view_cameras(m, scene().head.truth, cached, 0, {}, &cache);
   align_view_cameras(m, scene().head.truth, views, 0);
-  for (int k = 0; k < 3; ++k) EXPECT_EQ(cached[k].camera.R, views[k].camera.R) << "view " << k;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(cached[k].camera.R, views[k].camera.R) << "view " << k;
+    EXPECT_EQ(cached[k].camera.t, views[k].camera.t) << "view " << k;
+  }
 
   const std::vector<int32_t> tris = visible_triangles(m);
   const MeshView mesh{scene().head.truth.data(),         m.num_vertices(), tris.data(),
@@ -113,6 +116,15 @@ TEST(ViewSamplingCache, ReusesOnlyWhatWasMadeForTheSameViewCameraAndHead) {
     const ImageBand& b = cache.band(cached[k], 1.0, 6.0);
     const ImageBand made = band_pass(cached[k], 1.0, 6.0);
     EXPECT_TRUE(same(b.value, made.value)) << "view " << k;
+    EXPECT_TRUE(same(b.dx, made.dx)) << "view " << k;
+    EXPECT_TRUE(same(b.dy, made.dy)) << "view " << k;
+    EXPECT_EQ(b.origin, made.origin) << "view " << k;
+    // The same image with other landmarks: another band (its window follows them).
+    TextureView shifted = cached[k];
+    for (cv::Point2f& q : shifted.landmarks) q += cv::Point2f(5, 3);
+    const ImageBand& b_shifted = cache.band(shifted, 1.0, 6.0);
+    EXPECT_NE(&b, &b_shifted) << "view " << k;
+    EXPECT_EQ(b_shifted.origin, band_pass(shifted, 1.0, 6.0).origin) << "view " << k;
     EXPECT_EQ(&b, &cache.band(cached[k], 1.0, 6.0)) << "view " << k << ": made twice";
     EXPECT_NE(&b, &cache.band(cached[k], 2.0, 6.0)) << "view " << k << ": another band's sigma";
   }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "core/database/head_database.h"
 #include "core/texture/depth_buffer.h"
@@ -21,10 +22,13 @@ struct TwoQuads {
                        -2, -2, 3, 2, -2, 3, 2, 2, 3, -2, 2, 3};  // front
   std::vector<int32_t> back{0, 1, 2, 0, 2, 3};
   std::vector<int32_t> both{0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
-  std::vector<float> normals = std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  std::vector<float> normals =
+      std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
   static constexpr int kTexels = 64;
   // The back quad's texel layout: x, y in [-5, 5] cm over the 64 x 64 texels, y up.
-  static cv::Point2f texel(float x, float y) { return {(x + 5) / 10 * kTexels, (5 - y) / 10 * kTexels}; }
+  static cv::Point2f texel(float x, float y) {
+    return {(x + 5) / 10 * kTexels, (5 - y) / 10 * kTexels};
+  }
   std::vector<cv::Point2f> corners() const {
     std::vector<cv::Point2f> out;
     for (int i : back) out.push_back(texel(v[3 * i], v[3 * i + 1]));
@@ -32,7 +36,8 @@ struct TwoQuads {
   }
   MeshView surface() const { return {v.data(), 8, back.data(), 2, nullptr, nullptr}; }
   MeshView occluders(bool with_front) const {
-    return {v.data(), 8, with_front ? both.data() : back.data(), with_front ? 4 : 2, nullptr, nullptr};
+    return {v.data(),           8,       with_front ? both.data() : back.data(),
+            with_front ? 4 : 2, nullptr, nullptr};
   }
 };
 
@@ -42,8 +47,8 @@ cv::Mat coverage_of(const TwoQuads& q, bool front_occludes) {
   view.image = cv::Mat(200, 200, CV_8UC3, cv::Scalar(0, 0, 255));
   std::vector<ViewVisibility> scratch;
   cv::Mat colour, coverage;
-  project_views(q.surface(), q.corners(), 1.f, q.normals, q.occluders(front_occludes), {view}, ProjectiveParams{},
-                TwoQuads::kTexels, scratch, colour, coverage);
+  project_views(q.surface(), q.corners(), 1.f, q.normals, q.occluders(front_occludes), {view},
+                ProjectiveParams{}, TwoQuads::kTexels, scratch, colour, coverage);
   return coverage;
 }
 
@@ -55,14 +60,18 @@ TEST(Visibility, TexelsHiddenBehindANearerSurfaceAreNotSeen) {
   int hidden = 0, seen = 0;
   for (int y = 0; y < TwoQuads::kTexels; ++y)
     for (int x = 0; x < TwoQuads::kTexels; ++x) {
-      const float cx = (x + 0.5f) / TwoQuads::kTexels * 10 - 5, cy = 5 - (y + 0.5f) / TwoQuads::kTexels * 10;
+      const float cx = (x + 0.5f) / TwoQuads::kTexels * 10 - 5,
+                  cy = 5 - (y + 0.5f) / TwoQuads::kTexels * 10;
       const float r = std::max(std::abs(cx), std::abs(cy));
       if (r < 1.9f) {
         EXPECT_EQ(covered.at<uint8_t>(y, x), 0) << "hidden texel " << x << "," << y << " was seen";
-        EXPECT_GT(open.at<uint8_t>(y, x), 0) << "without the occluder texel " << x << "," << y << " is not seen";
+        EXPECT_GT(open.at<uint8_t>(y, x), 0)
+            << "without the occluder texel " << x << "," << y << " is not seen";
         ++hidden;
-      } else if (r > 3.f && r < 4.f) {  // clear of the occluder's edge and the quad's own silhouette
-        EXPECT_GT(covered.at<uint8_t>(y, x), 0) << "visible texel " << x << "," << y << " was not seen";
+      } else if (r > 3.f &&
+                 r < 4.f) {  // clear of the occluder's edge and the quad's own silhouette
+        EXPECT_GT(covered.at<uint8_t>(y, x), 0)
+            << "visible texel " << x << "," << y << " was not seen";
         ++seen;
       }
     }
@@ -79,7 +88,8 @@ TEST(Visibility, DepthBufferAgreesWithTheRenderer) {
   std::vector<int32_t> tris;
   for (int t = 0; t < m.num_triangles(); ++t)
     if (visible[t]) tris.insert(tris.end(), &m.triangles()[3 * t], &m.triangles()[3 * t] + 3);
-  const MeshView mesh{x.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3), nullptr, nullptr};
+  const MeshView mesh{x.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3),
+                      nullptr,  nullptr};
   const Camera cam = Camera::looking_at_head(320, 240, 40, 55, face_centre(m, x), {25, 5, 0});
   RenderOptions opt;
   opt.lights.clear();
@@ -95,7 +105,8 @@ TEST(Visibility, DepthBufferAgreesWithTheRenderer) {
       ++both;
       agree += std::abs(a - b) < 1e-3f;
     }
-  std::printf("depth: %d pixels drawn by both, %d agree within 10 um, %d drawn by one only\n", both, agree, only_one);
+  std::printf("depth: %d pixels drawn by both, %d agree within 10 um, %d drawn by one only\n", both,
+              agree, only_one);
   ASSERT_GT(both, 10000);
   // Exactly-on-an-edge pixel centres may fall to the other triangle: a handful.
   EXPECT_GT(agree, 0.995 * both);
@@ -106,7 +117,8 @@ TEST(Visibility, AWindowedDepthBufferIsTheWholeOneInsideItsWindowAndEmptyOutside
   const FaceModel& m = test::ict_model();
   const std::vector<float> x = sample_database_heads(m, 1, 4242)[0].vertices;
   const std::vector<int32_t> tris = visible_triangles(m);
-  const MeshView mesh{x.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3), nullptr, nullptr};
+  const MeshView mesh{x.data(), m.num_vertices(), tris.data(), static_cast<int>(tris.size() / 3),
+                      nullptr,  nullptr};
   const Camera cam = Camera::looking_at_head(320, 240, 40, 55, face_centre(m, x), {25, 5, 0});
   cv::Mat whole;
   render_depth(mesh, cam, whole);
@@ -127,7 +139,8 @@ TEST(Visibility, AWindowedDepthBufferIsTheWholeOneInsideItsWindowAndEmptyOutside
         }
         drawn += std::isfinite(a);
         // The same planes, stepped from a span's clipped start: float rounding only.
-        differ += std::isfinite(a) != std::isfinite(b) || (std::isfinite(a) && std::abs(a - b) > 1e-4f);
+        differ +=
+            std::isfinite(a) != std::isfinite(b) || (std::isfinite(a) && std::abs(a - b) > 1e-4f);
       }
     ASSERT_GT(drawn, 3000) << window;
     ASSERT_GT(head_outside, 1000) << window;  // the window cuts the head
@@ -153,6 +166,14 @@ TEST(Visibility, InsideTheSilhouetteIsTheHeadShrunkByTheErosionAndOnlyInTheWindo
   EXPECT_EQ(cv::countNonZero(left), 8 * 16);
   const cv::Mat none = inside_silhouette(depth, cv::Rect(70, 0, 10, 10), cv::Mat(), 2);
   EXPECT_EQ(cv::countNonZero(none), 0);
+  // A window partly outside the image is clipped to it.
+  EXPECT_EQ(cv::countNonZero(inside_silhouette(depth, cv::Rect(-10, -10, 90, 90), cv::Mat(), 2)),
+            16 * 16);
+  // One pass of an elliptic kernel (the view consistency's): a 5 x 5 ellipse reaches 2 px.
+  const cv::Mat ellipse = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
+  const cv::Mat once = inside_silhouette(depth, cv::Rect(0, 0, 60, 50), ellipse);
+  EXPECT_EQ(cv::countNonZero(once), 16 * 16);
+  EXPECT_EQ(cv::countNonZero(once(cv::Rect(12, 17, 16, 16))), 16 * 16);
 }
 
 }  // namespace
