@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "core/common/error.h"
 #include "core/texture/face_uv.h"
 #include "core/texture/skin_texture.h"
@@ -17,7 +19,8 @@ TEST(SkinTone, ShiftMovesTheAverageTexturesMedianOntoTheTarget) {
   const cv::Mat skin = face_skin_mask(average.size(), layout.landmarks) & layout.chart;
   const cv::Vec3b from = median_bgr(average, skin);
   // Darker, lighter, and a strongly tinted target.
-  for (const cv::Vec3b& target : {cv::Vec3b(60, 85, 130), cv::Vec3b(190, 205, 235), cv::Vec3b(90, 150, 160)}) {
+  for (const cv::Vec3b& target :
+       {cv::Vec3b(60, 85, 130), cv::Vec3b(190, 205, 235), cv::Vec3b(90, 150, 160)}) {
     cv::Mat shifted;
     tone_shift(from, target).apply(average, shifted);
     const cv::Vec3b got = median_bgr(shifted, skin);
@@ -39,11 +42,42 @@ TEST(SkinTone, ShiftIsMonotoneExactAtTheMedianAndKeepsBlackAndTheIdentity) {
   for (int v = 0; v < 256; ++v) EXPECT_EQ(same.apply(cv::Vec3b(v, v, v)), cv::Vec3b(v, v, v));
 }
 
+// The whole-image shift (16 pixels at a time, the rest of a row one byte at a time) against
+// its definition, min(255, floor(v * gain / 256)) per channel: every byte value in every
+// channel, gains that darken, keep, brighten and saturate, rows of 37 pixels (16 + 16 + 5)
+// in a view into a wider image (rows not contiguous).
+TEST(SkinTone, TheImageShiftIsTheDefinitionAtEveryPixel) {
+  cv::Mat wide(64, 50, CV_8UC3);
+  cv::randu(wide, cv::Scalar::all(0), cv::Scalar::all(256));
+  for (int i = 0; i < 256; ++i) wide.at<cv::Vec3b>(i / 37, i % 37) = cv::Vec3b(i, 255 - i, i);
+  const cv::Mat in = wide(cv::Rect(3, 0, 37, 64));
+  for (const std::array<uint16_t, 3>& gains :
+       {std::array<uint16_t, 3>{180, 256, 300}, std::array<uint16_t, 3>{1, 65535, 257},
+        std::array<uint16_t, 3>{512, 100, 256}}) {
+    ToneShift t;
+    for (int c = 0; c < 3; ++c) t.gain[c] = gains[c];
+    cv::Mat out;
+    t.apply(in, out);
+    ASSERT_EQ(out.size(), in.size());
+    int wrong = 0;
+    for (int y = 0; y < in.rows; ++y)
+      for (int x = 0; x < in.cols; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const int v = in.at<cv::Vec3b>(y, x)[c];
+          const int want = std::min(255, v * gains[c] / 256);
+          wrong += out.at<cv::Vec3b>(y, x)[c] != want;
+        }
+    EXPECT_EQ(wrong, 0) << "gains " << gains[0] << ", " << gains[1] << ", " << gains[2];
+  }
+}
+
 TEST(SkinTone, MaskKeepsCheeksAndDropsEyesMouthAndBrows) {
   const FaceUvLayout layout = face_uv_layout(test::ict_model(), 1024);
   const Landmarks2d& lm = layout.landmarks;
   const cv::Mat mask = face_skin_mask(cv::Size(1024, 1024), lm);
-  const auto at = [&](const cv::Point2f& p) { return mask.at<uint8_t>(cvRound(p.y - 0.5f), cvRound(p.x - 0.5f)); };
+  const auto at = [&](const cv::Point2f& p) {
+    return mask.at<uint8_t>(cvRound(p.y - 0.5f), cvRound(p.x - 0.5f));
+  };
   EXPECT_EQ(at(0.5f * (lm[2] + lm[31])), 255);   // right cheek
   EXPECT_EQ(at(0.5f * (lm[14] + lm[35])), 255);  // left cheek
   EXPECT_EQ(at(0.5f * (lm[37] + lm[41])), 0);    // inside the right eye
