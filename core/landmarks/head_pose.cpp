@@ -5,6 +5,8 @@
 #include <optional>
 #include <string>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 
 #include "core/common/error.h"
@@ -70,23 +72,87 @@ Candidate seed_from(const HeadPose& pose) {
   return c;
 }
 
-// Refines a seed with Levenberg-Marquardt; empty if it ends with a point behind the camera.
-std::optional<Candidate> refine(Candidate c, const std::vector<cv::Point2d>& img,
-                                const std::vector<cv::Point3d>& obj, const cv::Mat& kmat) {
-  if (!cv::solvePnP(obj, img, kmat, cv::noArray(), c.rvec, c.tvec, true, cv::SOLVEPNP_ITERATIVE))
-    return std::nullopt;
-  const Eigen::Matrix3d r = rotation_of(c.rvec);
-  const Eigen::Vector3d t(c.tvec.at<double>(0), c.tvec.at<double>(1), c.tvec.at<double>(2));
-  for (const auto& p : obj)
-    if ((r * Eigen::Vector3d(p.x, p.y, p.z) + t).z() <= 0) return std::nullopt;
-  std::vector<cv::Point2d> proj;
-  cv::projectPoints(obj, c.rvec, c.tvec, kmat, cv::noArray(), proj);
+// Sum of squared reprojection errors (px^2) of the model points through (R, t), or +inf
+// if one of them is not in front of the camera.
+double reprojection_cost(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                         const std::vector<cv::Point2d>& img, const std::vector<cv::Point3d>& obj,
+                         const PoseIntrinsics& k) {
   double sq = 0;
-  for (size_t i = 0; i < img.size(); ++i) {
-    const cv::Point2d d = proj[i] - img[i];
-    sq += d.dot(d);
+  for (size_t i = 0; i < obj.size(); ++i) {
+    const Eigen::Vector3d c = R * Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z) + t;
+    if (c.z() <= 1e-9) return std::numeric_limits<double>::infinity();
+    const double u = k.fx * c.x() / c.z() + k.cx - img[i].x;
+    const double v = k.fy * c.y() / c.z() + k.cy - img[i].y;
+    sq += u * u + v * v;
   }
-  c.rms = std::sqrt(sq / double(img.size()));
+  return sq;
+}
+
+// Refines a seed with Levenberg-Marquardt on the reprojection error (the camera moved in
+// its own frame, X_c -> exp([w]x) X_c + d, as the photometric fits move it); empty if no
+// pose near it has every point in front of the camera. In Eigen: OpenCV's iterative
+// solvePnP, which this replaces, minimised the same cost through its C API and numeric
+// plumbing at ~8x the instructions, and the 468-point pose of every tracked frame and
+// texture view runs it (docs/PERFORMANCE.md).
+std::optional<Candidate> refine(Candidate c, const std::vector<cv::Point2d>& img,
+                                const std::vector<cv::Point3d>& obj, const PoseIntrinsics& k) {
+  Eigen::Matrix3d R = rotation_of(c.rvec);
+  Eigen::Vector3d t(c.tvec.at<double>(0), c.tvec.at<double>(1), c.tvec.at<double>(2));
+  double cost = reprojection_cost(R, t, img, obj, k);
+  if (!std::isfinite(cost)) return std::nullopt;
+  double lambda = 1e-3;
+  for (int it = 0; it < 100; ++it) {
+    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    for (size_t i = 0; i < obj.size(); ++i) {
+      const Eigen::Vector3d X = R * Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z) + t;
+      const double iz = 1.0 / X.z();
+      const Eigen::Vector2d r(k.fx * X.x() * iz + k.cx - img[i].x,
+                              k.fy * X.y() * iz + k.cy - img[i].y);
+      Eigen::Matrix<double, 2, 3> P;
+      P << k.fx * iz, 0, -k.fx * X.x() * iz * iz, 0, k.fy * iz, -k.fy * X.y() * iz * iz;
+      Eigen::Matrix3d skew;  // d(w x X)/dw = -[X]x
+      skew << 0, X.z(), -X.y(), -X.z(), 0, X.x(), X.y(), -X.x(), 0;
+      Eigen::Matrix<double, 2, 6> J;
+      J.leftCols<3>() = P * skew;
+      J.rightCols<3>() = P;
+      A.noalias() += J.transpose() * J;
+      b.noalias() -= J.transpose() * r;
+    }
+    bool accepted = false, converged = false;
+    while (lambda < 1e12) {
+      Eigen::Matrix<double, 6, 6> D = A;
+      D.diagonal() *= 1 + lambda;
+      const Eigen::Matrix<double, 6, 1> step = D.ldlt().solve(b);
+      if (!step.allFinite()) return std::nullopt;
+      const Eigen::Vector3d w = step.head<3>();
+      const double angle = w.norm();
+      const Eigen::Matrix3d dR = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
+                                           : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d R2 = dR * R;
+      const Eigen::Vector3d t2 = dR * t + step.tail<3>();
+      const double cost2 = reprojection_cost(R2, t2, img, obj, k);
+      if (cost2 < cost) {
+        const double gain = cost - cost2;
+        R = R2;
+        t = t2;
+        cost = cost2;
+        lambda = std::max(1e-9, lambda * 0.1);
+        accepted = true;
+        // Converged: the step no longer moves the pose or lowers the cost measurably.
+        converged = gain <= 1e-12 * (cost + 1e-12) || step.norm() < 1e-12;
+        break;
+      }
+      lambda *= 10;
+    }
+    if (!accepted || converged) break;
+  }
+  cv::Mat rm(3, 3, CV_64F);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) rm.at<double>(i, j) = R(i, j);
+  cv::Rodrigues(rm, c.rvec);
+  c.tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+  c.rms = std::sqrt(cost / double(img.size()));
   return c;
 }
 
@@ -103,8 +169,8 @@ PoseIntrinsics PoseIntrinsics::for_image(cv::Size image_size, double focal_px) {
 }
 
 HeadPose solve_head_pose(const std::vector<cv::Point2f>& image_points,
-                         const std::vector<Eigen::Vector3d>& model_points,
-                         const PoseIntrinsics& k, const HeadPose* guess) {
+                         const std::vector<Eigen::Vector3d>& model_points, const PoseIntrinsics& k,
+                         const HeadPose* guess) {
   if (image_points.size() != model_points.size())
     throw Error("head pose: " + std::to_string(image_points.size()) + " image points but " +
                 std::to_string(model_points.size()) + " model points");
@@ -125,7 +191,7 @@ HeadPose solve_head_pose(const std::vector<cv::Point2f>& image_points,
   auto consider = [&](const Candidate& seed) {
     std::optional<Candidate> c;
     try {
-      c = refine(seed, img, obj, kmat);
+      c = refine(seed, img, obj, k);
     } catch (const cv::Exception&) {
       return;  // degenerate configuration for this seed; another may still work
     }

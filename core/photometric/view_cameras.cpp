@@ -18,7 +18,7 @@ const MeshIctCorrespondence& dense_table() {
 }  // namespace
 
 TextureView texture_view(const FaceView& v, const std::vector<float>& vertices_cm,
-                         const FaceModel& model) {
+                         const FaceModel& model, const HeadPose* guess) {
   // The 68 points at their vertices (as landmark_targets places a head).
   std::vector<Eigen::Vector3d> object(kNumLandmarks);
   for (int i = 0; i < kNumLandmarks; ++i) {
@@ -26,7 +26,7 @@ TextureView texture_view(const FaceView& v, const std::vector<float>& vertices_c
     object[i] = {vertices_cm[3 * q], vertices_cm[3 * q + 1], vertices_cm[3 * q + 2]};
   }
   const std::vector<cv::Point2f> image(v.landmarks.points.begin(), v.landmarks.points.end());
-  const HeadPose start = solve_head_pose(image, object, v.intrinsics);
+  const HeadPose start = solve_head_pose(image, object, v.intrinsics, guess);
   TextureView out;
   out.image = v.image;
   out.landmarks = v.landmarks.points;

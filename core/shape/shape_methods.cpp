@@ -113,7 +113,11 @@ MethodShape ShapeMethods::reconstruct(ShapeMethod method,
         std::vector<float> xk = x;
         if (params_.photo_cameras_with_expression && out.fit->expressions.size() == views.size())
           fitter_.model().add_expression(out.fit->expressions[k], xk);
-        placed.push_back(texture_view(views[k], xk, fitter_.model()));
+        // The fit's own pose of the view starts the 68-point solve (it is near): the two
+        // blind seeds are not needed.
+        const HeadPose* guess =
+            out.fit->poses.size() == views.size() ? &out.fit->poses[k] : nullptr;
+        placed.push_back(texture_view(views[k], xk, fitter_.model(), guess));
       }
       ViewSamplingCache sampled;  // the alignment's bands and reference support, reused
       if (placed.size() > 1) align_view_cameras(fitter_.model(), x, placed, 0, {}, &sampled);

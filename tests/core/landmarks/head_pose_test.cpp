@@ -8,6 +8,9 @@
 #include <limits>
 #include <random>
 
+#include <Eigen/Geometry>
+#include <opencv2/calib3d.hpp>
+
 #include "core/common/error.h"
 #include "core/model/face_model.h"
 #include "core/render/camera.h"
@@ -65,8 +68,8 @@ TEST(HeadPose, DefaultIntrinsicsAreImageWidthAndCentre) {
 TEST(HeadPose, ExactOnNoiseFreeProjections) {
   const PoseIntrinsics k = PoseIntrinsics::for_image({640, 480});
   for (const HeadRotation& r : test_rotations()) {
-    SCOPED_TRACE(testing::Message() << "yaw " << r.yaw_deg << " pitch " << r.pitch_deg << " roll "
-                                    << r.roll_deg);
+    SCOPED_TRACE(testing::Message()
+                 << "yaw " << r.yaw_deg << " pitch " << r.pitch_deg << " roll " << r.roll_deg);
     const Camera cam = test_camera(r);
     ASSERT_NEAR(cam.fx, k.fx, 1e-9);
     const HeadPose p = estimate_head_pose(project(cam, model_points()), model_points(), k);
@@ -109,11 +112,64 @@ TEST(HeadPose, WithinThreeDegreesUnderOnePixelNoise) {
   std::printf("1-px noise: worst %.2f deg, mean %.2f deg over %d angles\n", worst, sum / n, n);
 }
 
+// The pose's own least squares (Eigen Levenberg-Marquardt) against OpenCV's iterative
+// solvePnP, which it replaced, started at the true pose: on 1-px noisy points through a
+// 2x focal length (a flatter problem), the reprojection error reached is never above
+// OpenCV's, and the two poses agree to a hundredth of a degree.
+TEST(HeadPose, ReachesTheLeastSquaresMinimumThatOpenCvsSolverFinds) {
+  const PoseIntrinsics k{1280, 1280, 320, 240};
+  const cv::Mat kmat = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 1);
+  int n = 0;
+  for (const HeadRotation& r : test_rotations()) {
+    Camera cam = Camera::looking_at_head(640, 480, 2 * std::atan(0.25) * 180 / M_PI, 120,
+                                         Eigen::Vector3d(0, 0, 5), r);
+    std::vector<cv::Point2f> img;
+    std::vector<Eigen::Vector3d> obj;
+    std::vector<cv::Point2d> img_d;
+    std::vector<cv::Point3d> obj_d;
+    for (int i = 17; i < 68; ++i) {
+      const Eigen::Vector3d& X = model_points().points[i];
+      const Eigen::Vector2d q = cam.project(X) + Eigen::Vector2d(noise(rng), noise(rng));
+      img.emplace_back(float(q.x()), float(q.y()));
+      obj.push_back(X);
+      img_d.emplace_back(img.back().x, img.back().y);
+      obj_d.emplace_back(X.x(), X.y(), X.z());
+    }
+    const HeadPose p = solve_head_pose(img, obj, k);
+    cv::Mat R(3, 3, CV_64F), rvec,
+        tvec = (cv::Mat_<double>(3, 1) << cam.t.x(), cam.t.y(), cam.t.z());
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R.at<double>(i, j) = cam.R(i, j);
+    cv::Rodrigues(R, rvec);
+    ASSERT_TRUE(
+        cv::solvePnP(obj_d, img_d, kmat, cv::noArray(), rvec, tvec, true, cv::SOLVEPNP_ITERATIVE));
+    std::vector<cv::Point2d> proj;
+    cv::projectPoints(obj_d, rvec, tvec, kmat, cv::noArray(), proj);
+    double sq = 0;
+    for (size_t i = 0; i < proj.size(); ++i) sq += (proj[i] - img_d[i]).dot(proj[i] - img_d[i]);
+    const double opencv_rms = std::sqrt(sq / double(proj.size()));
+    EXPECT_LE(p.rms_reprojection_px, opencv_rms + 1e-6)
+        << "yaw " << r.yaw_deg << " pitch " << r.pitch_deg << " roll " << r.roll_deg;
+    cv::Rodrigues(rvec, R);
+    Eigen::Matrix3d Rcv;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) Rcv(i, j) = R.at<double>(i, j);
+    const double angle_deg =
+        Eigen::AngleAxisd(Rcv.transpose() * p.camera_from_model).angle() * 180 / M_PI;
+    EXPECT_LT(angle_deg, 0.01) << "yaw " << r.yaw_deg << " pitch " << r.pitch_deg;
+    ++n;
+  }
+  EXPECT_EQ(n, 45);
+}
+
 // What a 2D detector does with a turned head: the jaw points on the side turned away
 // follow the cheek's silhouette instead of fixed points of the face. Those 8 points
 // (landmarks 10-17 when yaw > 0, 1-8 when yaw < 0, camera.h conventions) are moved
 // `shift_px` towards the face's middle, and every point gets 0.5 px of noise.
-std::array<cv::Point2f, 68> turned_detection(const HeadRotation& r, std::mt19937& rng, float shift_px) {
+std::array<cv::Point2f, 68> turned_detection(const HeadRotation& r, std::mt19937& rng,
+                                             float shift_px) {
   std::array<cv::Point2f, 68> pts = project(test_camera(r), model_points(), &rng, 0.5);
   const cv::Point2f nose = pts[30];
   const int first_far = r.yaw_deg > 0 ? 9 : 0;
@@ -142,8 +198,10 @@ TEST(HeadPose, TurnedHeadsWithADetectorLikeJawStayAccurate) {
         worst_default = std::max(worst_default, std::abs(e));
       worst_all = std::max(worst_all, std::abs(all.yaw_deg - r.yaw_deg));
     }
-  std::printf("turned, far jaw shifted 12 px, 0.5 px noise: worst error %.2f deg (default), yaw %.2f deg (all points)\n",
-              worst_default, worst_all);
+  std::printf(
+      "turned, far jaw shifted 12 px, 0.5 px noise: worst error %.2f deg (default), yaw %.2f deg "
+      "(all points)\n",
+      worst_default, worst_all);
   EXPECT_LT(worst_default, 1.5);
   EXPECT_GT(worst_all, 2 * worst_default) << "the test's jaw shift should matter";
 }
@@ -177,9 +235,9 @@ TEST(HeadPose, EveryJawHandlingIsExactOnNoiseFreePoints) {
   const HeadRotation r{40, 5, -5};
   const auto pts = project(test_camera(r), model_points());
   const int expected_points[] = {68, 51, 60, 68, 68};
-  for (JawHandling jaw : {JawHandling::kAllPoints, JawHandling::kDropWhenTurned,
-                          JawHandling::kDropFarSide, JawHandling::kFarSubstitutes,
-                          JawHandling::kNearSubstitutes}) {
+  for (JawHandling jaw :
+       {JawHandling::kAllPoints, JawHandling::kDropWhenTurned, JawHandling::kDropFarSide,
+        JawHandling::kFarSubstitutes, JawHandling::kNearSubstitutes}) {
     const HeadPose p = estimate_head_pose(pts, model_points(), k, jaw);
     EXPECT_EQ(p.num_points, expected_points[int(jaw)]);
     const bool exact = jaw != JawHandling::kFarSubstitutes && jaw != JawHandling::kNearSubstitutes;
