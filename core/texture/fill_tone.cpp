@@ -1,6 +1,9 @@
 #include "core/texture/fill_tone.h"
 
+#include <emmintrin.h>
+
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -153,10 +156,77 @@ void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv
   cv::Mat fade3;
   cv::merge(std::vector<cv::Mat>{fade, fade, fade}, fade3);
   diff_lo = diff_lo.mul(fade3);
-  cv::Mat diff;
   diff_lo.convertTo(diff_lo, CV_16SC3);
-  cv::resize(diff_lo, diff, face_bgr.size(), 0, 0, cv::INTER_LINEAR);
-  cv::add(fill_out, diff, fill_out, cv::noArray(), CV_8UC3);
+  add_upsampled(diff_lo, fill_out);
+}
+
+void add_upsampled(const cv::Mat& low, cv::Mat& image) {
+  if (low.type() != CV_16SC3 || image.type() != CV_8UC3 || low.empty() || image.empty())
+    throw Error("fill tone: add_upsampled needs a CV_16SC3 grid and a CV_8UC3 image");
+  const int W = image.cols, H = image.rows, w = low.cols, h = low.rows;
+  // cv::resize's INTER_LINEAR sampling: pixel centres, clamped at the border.
+  auto taps = [](int out, int in, std::vector<int>& i0, std::vector<float>& f) {
+    i0.resize(out);
+    f.resize(out);
+    const double scale = double(in) / out;
+    for (int x = 0; x < out; ++x) {
+      double s = (x + 0.5) * scale - 0.5;
+      int k = static_cast<int>(std::floor(s));
+      double t = s - k;
+      if (k < 0) k = 0, t = 0;
+      if (k >= in - 1) k = in - 1, t = 0;
+      i0[x] = k;
+      f[x] = static_cast<float>(t);
+    }
+  };
+  std::vector<int> x0, y0;
+  std::vector<float> fx, fy;
+  taps(W, w, x0, fx);
+  taps(H, h, y0, fy);
+  // The grid's rows upsampled across once (w -> W), then each image row is a blend of two
+  // of them: contiguous, so the compiler vectorises it.
+  cv::Mat across(h, 3 * W, CV_32F);
+  for (int r = 0; r < h; ++r) {
+    const int16_t* src = low.ptr<int16_t>(r);
+    float* dst = across.ptr<float>(r);
+    for (int x = 0; x < W; ++x) {
+      const int a = 3 * x0[x], b = 3 * std::min(x0[x] + 1, w - 1);
+      for (int c = 0; c < 3; ++c)
+        dst[3 * x + c] = src[a + c] + fx[x] * static_cast<float>(src[b + c] - src[a + c]);
+    }
+  }
+  for (int y = 0; y < H; ++y) {
+    const float* r0 = across.ptr<float>(y0[y]);
+    const float* r1 = across.ptr<float>(std::min(y0[y] + 1, h - 1));
+    const float t = fy[y];
+    uint8_t* out = image.ptr<uint8_t>(y);
+    const int n = 3 * W;
+    int i = 0;
+    // 16 bytes at a time (SSE2): widened to floats, the blend added, rounded to nearest
+    // (as cv::resize rounds), saturated by the packs.
+    const __m128 tv = _mm_set1_ps(t);
+    const __m128i zero = _mm_setzero_si128();
+    for (; i + 16 <= n; i += 16) {
+      const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(out + i));
+      const __m128i lo16 = _mm_unpacklo_epi8(bytes, zero), hi16 = _mm_unpackhi_epi8(bytes, zero);
+      const __m128i w[4] = {_mm_unpacklo_epi16(lo16, zero), _mm_unpackhi_epi16(lo16, zero),
+                            _mm_unpacklo_epi16(hi16, zero), _mm_unpackhi_epi16(hi16, zero)};
+      __m128i r[4];
+      for (int q = 0; q < 4; ++q) {
+        const __m128 a = _mm_loadu_ps(r0 + i + 4 * q), b = _mm_loadu_ps(r1 + i + 4 * q);
+        const __m128 v =
+            _mm_add_ps(_mm_cvtepi32_ps(w[q]), _mm_add_ps(a, _mm_mul_ps(tv, _mm_sub_ps(b, a))));
+        r[q] = _mm_cvtps_epi32(v);
+      }
+      const __m128i packed =
+          _mm_packus_epi16(_mm_packs_epi32(r[0], r[1]), _mm_packs_epi32(r[2], r[3]));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), packed);
+    }
+    for (; i < n; ++i) {
+      const float v = out[i] + r0[i] + t * (r1[i] - r0[i]);
+      out[i] = static_cast<uint8_t>(std::min(255.f, std::max(0.f, std::nearbyint(v))));
+    }
+  }
 }
 
 }  // namespace headcast

@@ -22,8 +22,9 @@ namespace headcast {
 
 struct FillToneParams {
   bool enabled = true;
-  float sigma = 0.1f;  // the continuation's reach, fraction of the tile side (tuned: docs/TEXTURE.md)
-  int grid = 256;           // the low-frequency grid (at most the tile size)
+  float sigma =
+      0.1f;        // the continuation's reach, fraction of the tile side (tuned: docs/TEXTURE.md)
+  int grid = 256;  // the low-frequency grid (at most the tile size)
   // Next to the photo part the fill continues the photo's colour, not its difference
   // from the average: over a Gaussian of colour_reach; within edge_reach of the photo
   // cells as the nearest one's colour, beyond as the membrane's (fractions of the tile
@@ -38,5 +39,12 @@ struct FillToneParams {
 void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv::Mat& average,
                          const ToneShift& tone, const cv::Mat& border_ramp,
                          const FillToneParams& params, cv::Mat& fill_out);
+
+// image += the grid `low` scaled up to the image's size as cv::resize's INTER_LINEAR does
+// (pixel centres, the border clamped), saturated to bytes: the fill's tone difference
+// added to the 2048² fill in one pass (cv::resize into CV_16SC3 and cv::add of mixed types
+// took ~20 % of a texture build's instructions). Within one level of the two OpenCV calls
+// (their fixed-point weights round differently). low: CV_16SC3; image: CV_8UC3.
+void add_upsampled(const cv::Mat& low, cv::Mat& image);
 
 }  // namespace headcast

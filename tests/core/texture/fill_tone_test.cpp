@@ -7,6 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "core/common/error.h"
 #include "core/texture/fill_tone.h"
@@ -21,8 +24,10 @@ struct Scene {
 };
 // The photo (warm skin) on the left half, fully used; the average (greyer) everywhere.
 Scene scene() {
-  Scene s{cv::Mat(kSide, kSide, CV_8UC3, cv::Scalar(110, 140, 190)), cv::Mat(kSide, kSide, CV_8U, cv::Scalar(0)),
-          cv::Mat(kSide, kSide, CV_8UC3, cv::Scalar(130, 140, 160)), cv::Mat(64, 64, CV_32F, cv::Scalar(1))};
+  Scene s{cv::Mat(kSide, kSide, CV_8UC3, cv::Scalar(110, 140, 190)),
+          cv::Mat(kSide, kSide, CV_8U, cv::Scalar(0)),
+          cv::Mat(kSide, kSide, CV_8UC3, cv::Scalar(130, 140, 160)),
+          cv::Mat(64, 64, CV_32F, cv::Scalar(1))};
   s.alpha.colRange(0, kSide / 2).setTo(255);
   return s;
 }
@@ -35,10 +40,12 @@ TEST(FillTone, TheFillMeetsThePhotoAndFadesBackToTheAverage) {
   continue_photo_tone(s.photo, s.alpha, s.average, ToneShift{}, s.ramp, p, fill);
   // Right at the photo part's edge: the photo's colour, within a few levels.
   const cv::Vec3b edge = fill.at<cv::Vec3b>(kSide / 2, kSide / 2 + 2);
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(edge[c], s.photo.at<cv::Vec3b>(0, 0)[c], 4) << "channel " << c;
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(edge[c], s.photo.at<cv::Vec3b>(0, 0)[c], 4) << "channel " << c;
   // Far from it (~10 sigma): the average's own colour.
   const cv::Vec3b far = fill.at<cv::Vec3b>(kSide / 2, kSide - 4);
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(far[c], s.average.at<cv::Vec3b>(0, 0)[c], 2) << "channel " << c;
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(far[c], s.average.at<cv::Vec3b>(0, 0)[c], 2) << "channel " << c;
   // In between, it goes from one to the other without overshooting.
   for (int x = kSide / 2; x < kSide; x += 8) {
     const cv::Vec3b v = fill.at<cv::Vec3b>(kSide / 2, x);
@@ -62,8 +69,14 @@ TEST(FillTone, TheHeadBorderKeepsTheAverageAndOffIsThePlainShift) {
   off.enabled = false;
   continue_photo_tone(s.photo, s.alpha, s.average, tone, s.ramp, off, fill);
   EXPECT_EQ(fill.at<cv::Vec3b>(kSide / 2, kSide / 2 + 2), shifted);
-  EXPECT_EQ(cv::countNonZero(fill.reshape(1) != cv::Mat(kSide, kSide, CV_8UC3, cv::Scalar(shifted[0], shifted[1], shifted[2])).reshape(1)), 0);
-  EXPECT_THROW(continue_photo_tone(s.photo, s.alpha, s.average, tone, cv::Mat(4, 4, CV_8U), off, fill), Error);
+  EXPECT_EQ(
+      cv::countNonZero(fill.reshape(1) != cv::Mat(kSide, kSide, CV_8UC3,
+                                                  cv::Scalar(shifted[0], shifted[1], shifted[2]))
+                                              .reshape(1)),
+      0);
+  EXPECT_THROW(
+      continue_photo_tone(s.photo, s.alpha, s.average, tone, cv::Mat(4, 4, CV_8U), off, fill),
+      Error);
 }
 
 // The photo's left half darkens from top to bottom (a shading ramp); the fill right of
@@ -87,7 +100,8 @@ TEST(FillTone, TheFillFollowsThePhotosLocalToneAlongTheEdge) {
   continue_photo_tone(s.photo, s.alpha, s.average, ToneShift{}, s.ramp, p, fill);
   double worst = 0;
   for (int y = 64; y < kSide - 64; y += 64)
-    worst = std::max(worst, std::abs(double(fill.at<cv::Vec3b>(y, kSide / 2 + 3)[2]) - s.photo.at<cv::Vec3b>(y, 0)[2]));
+    worst = std::max(worst, std::abs(double(fill.at<cv::Vec3b>(y, kSide / 2 + 3)[2]) -
+                                     s.photo.at<cv::Vec3b>(y, 0)[2]));
   EXPECT_GT(worst, 5);
 }
 
@@ -123,6 +137,35 @@ TEST(FillTone, AnEnclosedGapTakesThePhotoOnEitherSideNotTheAveragesFeature) {
   difference_only.colour_reach = 0;
   continue_photo_tone(s.photo, s.alpha, s.average, ToneShift{}, s.ramp, difference_only, fill);
   EXPECT_GT(fill.at<cv::Vec3b>(kSide / 2, x)[2], mid[2] + 25);
+}
+
+// The one-pass upsample-and-add against the two OpenCV calls it replaced (cv::resize's
+// INTER_LINEAR into CV_16SC3, cv::add of mixed types saturating to bytes): random
+// differences of either sign large enough to saturate, the fill's 8x and an odd ratio.
+TEST(FillTone, TheUpsampledDifferenceIsOpenCvsResizeAndAddWithinALevel) {
+  cv::RNG rng(5);
+  for (const auto& [low_size, size] : {std::pair<cv::Size, cv::Size>{{64, 64}, {512, 512}},
+                                       std::pair<cv::Size, cv::Size>{{37, 23}, {300, 170}}}) {
+    cv::Mat low(low_size, CV_16SC3), image(size, CV_8UC3);
+    rng.fill(low, cv::RNG::UNIFORM, -300, 300);
+    rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+    cv::Mat up, want;
+    cv::resize(low, up, size, 0, 0, cv::INTER_LINEAR);
+    cv::add(image, up, want, cv::noArray(), CV_8UC3);
+    cv::Mat got = image.clone();
+    add_upsampled(low, got);
+    cv::Mat d;
+    cv::absdiff(got, want, d);
+    double worst = 0;
+    cv::minMaxLoc(d.reshape(1), nullptr, &worst);
+    EXPECT_LE(worst, 1.0) << low_size << " -> " << size;
+    const int off = cv::countNonZero(d.reshape(1));
+    EXPECT_LT(off, 0.02 * d.total() * 3) << low_size << " -> " << size;
+    std::printf("%dx%d -> %dx%d: %d of %zu values one level off\n", low_size.width, low_size.height,
+                size.width, size.height, off, d.total() * 3);
+  }
+  cv::Mat image(8, 8, CV_8UC3);
+  EXPECT_THROW(add_upsampled(cv::Mat(2, 2, CV_32FC3), image), Error);
 }
 
 }  // namespace
