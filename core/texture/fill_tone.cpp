@@ -90,6 +90,71 @@ cv::Mat mix(const cv::Mat& a, const cv::Mat& b, const cv::Mat& w) {
 
 }  // namespace
 
+void cell_means(const cv::Mat& photo, const cv::Mat& alpha, const cv::Mat& fill, cv::Size grid,
+                cv::Mat& photo_lo, cv::Mat& used_lo, cv::Mat& fill_lo) {
+  const int kx = photo.cols / grid.width, ky = photo.rows / grid.height;
+  if (kx * grid.width != photo.cols || ky * grid.height != photo.rows || kx < 1 || ky < 1) {
+    const cv::Mat used = alpha >= 253;
+    cv::Mat photo_only(photo.size(), CV_8UC3, cv::Scalar::all(0));
+    photo.copyTo(photo_only, used);
+    cv::resize(photo_only, photo_lo, grid, 0, 0, cv::INTER_AREA);
+    cv::resize(used, used_lo, grid, 0, 0, cv::INTER_AREA);
+    cv::resize(fill, fill_lo, grid, 0, 0, cv::INTER_AREA);
+    return;
+  }
+  photo_lo.create(grid, CV_8UC3);
+  used_lo.create(grid, CV_8U);
+  fill_lo.create(grid, CV_8UC3);
+  const float inv_area = 1.f / static_cast<float>(kx * ky);
+  // Down the cell's rows first, into one sum per texel and channel (contiguous: the compiler
+  // vectorises it), then across each cell. 16 bits hold up to 257 rows of 255.
+  const int n = 3 * photo.cols;
+  std::vector<uint16_t> ps(n), fs(n), us(photo.cols);
+  std::vector<uint8_t> keep(n);
+  for (int gy = 0; gy < grid.height; ++gy) {
+    std::vector<int> cp(3 * grid.width, 0), cf(3 * grid.width, 0), cu(grid.width, 0);
+    for (int y0 = gy * ky; y0 < (gy + 1) * ky; y0 += 257) {
+      std::fill(ps.begin(), ps.end(), 0);
+      std::fill(fs.begin(), fs.end(), 0);
+      std::fill(us.begin(), us.end(), 0);
+      for (int y = y0; y < std::min((gy + 1) * ky, y0 + 257); ++y) {
+        const uint8_t* p = photo.ptr<uint8_t>(y);
+        const uint8_t* a = alpha.ptr<uint8_t>(y);
+        const uint8_t* f = fill.ptr<uint8_t>(y);
+        for (int x = 0; x < photo.cols; ++x) {
+          const uint8_t m = a[x] >= 253 ? 0xFF : 0;
+          us[x] += m & 1;
+          keep[3 * x] = keep[3 * x + 1] = keep[3 * x + 2] = m;
+        }
+        for (int i = 0; i < n; ++i) {
+          ps[i] += p[i] & keep[i];
+          fs[i] += f[i];
+        }
+      }
+      for (int gx = 0; gx < grid.width; ++gx)
+        for (int x = gx * kx; x < (gx + 1) * kx; ++x) {
+          cu[gx] += us[x];
+          for (int c = 0; c < 3; ++c) {
+            cp[3 * gx + c] += ps[3 * x + c];
+            cf[3 * gx + c] += fs[3 * x + c];
+          }
+        }
+    }
+    // cv::resize's INTER_AREA at an integer ratio: the cell's sum times 1 / area, rounded
+    // to nearest even (saturate_cast of a float).
+    uint8_t* po = photo_lo.ptr<uint8_t>(gy);
+    uint8_t* uo = used_lo.ptr<uint8_t>(gy);
+    uint8_t* fo = fill_lo.ptr<uint8_t>(gy);
+    for (int gx = 0; gx < grid.width; ++gx) {
+      uo[gx] = cv::saturate_cast<uint8_t>(static_cast<float>(255 * cu[gx]) * inv_area);
+      for (int c = 0; c < 3; ++c) {
+        po[3 * gx + c] = cv::saturate_cast<uint8_t>(static_cast<float>(cp[3 * gx + c]) * inv_area);
+        fo[3 * gx + c] = cv::saturate_cast<uint8_t>(static_cast<float>(cf[3 * gx + c]) * inv_area);
+      }
+    }
+  }
+}
+
 void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv::Mat& average,
                          const ToneShift& tone, const cv::Mat& border_ramp, const FillToneParams& p,
                          cv::Mat& fill_out) {
@@ -104,13 +169,8 @@ void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv
   const int n = std::min(p.grid, face_bgr.cols);
   const cv::Size grid(n, n);
   // The photo part's mean colour per grid cell, over its fully used texels.
-  const cv::Mat used = alpha >= 253;
-  cv::Mat photo_only(face_bgr.size(), CV_8UC3, cv::Scalar::all(0));
-  face_bgr.copyTo(photo_only, used);
   cv::Mat photo_lo, weight_lo, fill_lo;
-  cv::resize(photo_only, photo_lo, grid, 0, 0, cv::INTER_AREA);
-  cv::resize(used, weight_lo, grid, 0, 0, cv::INTER_AREA);
-  cv::resize(fill_out, fill_lo, grid, 0, 0, cv::INTER_AREA);
+  cell_means(face_bgr, alpha, fill_out, grid, photo_lo, weight_lo, fill_lo);
   photo_lo.convertTo(photo_lo, CV_32FC3);
   fill_lo.convertTo(fill_lo, CV_32FC3);
   weight_lo.convertTo(weight_lo, CV_32F, 1.0 / 255);

@@ -47,4 +47,13 @@ void continue_photo_tone(const cv::Mat& face_bgr, const cv::Mat& alpha, const cv
 // (their fixed-point weights round differently). low: CV_16SC3; image: CV_8UC3.
 void add_upsampled(const cv::Mat& low, cv::Mat& image);
 
+// The fill's low-resolution grid of the photo part: per cell of `grid`, the mean of the photo
+// over its fully used texels (alpha >= 253; the others count as black), the mean of that
+// mask (255 = all used) and the mean of the fill, all bytes, as cv::resize's INTER_AREA of
+// the masked photo, the mask and the fill gives them; in one pass where the grid divides the
+// image (the 2048² tile into 256² cells: the three resizes, the masked copy and its zeroed
+// image were ~14 % of a texture build's instructions), by those calls otherwise.
+void cell_means(const cv::Mat& photo, const cv::Mat& alpha, const cv::Mat& fill, cv::Size grid,
+                cv::Mat& photo_lo, cv::Mat& used_lo, cv::Mat& fill_lo);
+
 }  // namespace headcast

@@ -168,5 +168,33 @@ TEST(FillTone, TheUpsampledDifferenceIsOpenCvsResizeAndAddWithinALevel) {
   EXPECT_THROW(add_upsampled(cv::Mat(2, 2, CV_32FC3), image), Error);
 }
 
+// The grid's cell means in one pass against the OpenCV calls they replaced, exactly: the
+// masked photo, the mask and the fill, INTER_AREA to the grid, at the tile's ratio (8) and
+// at one the grid does not divide (the calls themselves then), and with cells of more rows
+// than 16-bit sums hold.
+TEST(FillTone, TheCellMeansAreOpenCvsAreaResizeExactly) {
+  cv::RNG rng(11);
+  for (const auto& [size, grid] : {std::pair<cv::Size, cv::Size>{{512, 512}, {64, 64}},
+                                   std::pair<cv::Size, cv::Size>{{96, 40}, {12, 10}},
+                                   std::pair<cv::Size, cv::Size>{{100, 70}, {30, 20}},
+                                   std::pair<cv::Size, cv::Size>{{16, 600}, {2, 2}}}) {
+    cv::Mat photo(size, CV_8UC3), alpha(size, CV_8U), fill(size, CV_8UC3);
+    rng.fill(photo, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(fill, cv::RNG::UNIFORM, 0, 256);
+    rng.fill(alpha, cv::RNG::UNIFORM, 240, 256);  // about 1 in 5 texels below 253
+    const cv::Mat used = alpha >= 253;
+    cv::Mat photo_only(size, CV_8UC3, cv::Scalar::all(0));
+    photo.copyTo(photo_only, used);
+    cv::Mat want_p, want_u, want_f, got_p, got_u, got_f;
+    cv::resize(photo_only, want_p, grid, 0, 0, cv::INTER_AREA);
+    cv::resize(used, want_u, grid, 0, 0, cv::INTER_AREA);
+    cv::resize(fill, want_f, grid, 0, 0, cv::INTER_AREA);
+    cell_means(photo, alpha, fill, grid, got_p, got_u, got_f);
+    EXPECT_EQ(cv::norm(got_p, want_p, cv::NORM_INF), 0) << size << " -> " << grid;
+    EXPECT_EQ(cv::norm(got_u, want_u, cv::NORM_INF), 0) << size << " -> " << grid;
+    EXPECT_EQ(cv::norm(got_f, want_f, cv::NORM_INF), 0) << size << " -> " << grid;
+  }
+}
+
 }  // namespace
 }  // namespace headcast
