@@ -177,7 +177,7 @@ TEST(FillTone, TheCellMeansAreOpenCvsAreaResizeExactly) {
   for (const auto& [size, grid] : {std::pair<cv::Size, cv::Size>{{512, 512}, {64, 64}},
                                    std::pair<cv::Size, cv::Size>{{96, 40}, {12, 10}},
                                    std::pair<cv::Size, cv::Size>{{100, 70}, {30, 20}},
-                                   std::pair<cv::Size, cv::Size>{{16, 600}, {2, 2}}}) {
+                                   std::pair<cv::Size, cv::Size>{{16, 1200}, {2, 2}}}) {
     cv::Mat photo(size, CV_8UC3), alpha(size, CV_8U), fill(size, CV_8UC3);
     rng.fill(photo, cv::RNG::UNIFORM, 0, 256);
     rng.fill(fill, cv::RNG::UNIFORM, 0, 256);
