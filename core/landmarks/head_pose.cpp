@@ -6,12 +6,12 @@
 #include <string>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 
 #include "core/common/error.h"
 #include "core/landmarks/mesh_ict_correspondence.h"
 #include "core/model/face_model.h"
+#include "core/render/camera.h"
 
 namespace headcast {
 namespace {
@@ -72,45 +72,47 @@ Candidate seed_from(const HeadPose& pose) {
   return c;
 }
 
-// Sum of squared reprojection errors (px^2) of the model points through (R, t), or +inf
-// if one of them is not in front of the camera.
-double reprojection_cost(const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
-                         const std::vector<cv::Point2d>& img, const std::vector<cv::Point3d>& obj,
-                         const PoseIntrinsics& k) {
+// Sum of squared reprojection errors (px^2) of the model points through the camera, or
+// +inf if one of them is not in front of it.
+double reprojection_cost(const Camera& cam, const std::vector<cv::Point2d>& img,
+                         const std::vector<Eigen::Vector3d>& obj) {
   double sq = 0;
   for (size_t i = 0; i < obj.size(); ++i) {
-    const Eigen::Vector3d c = R * Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z) + t;
-    if (c.z() <= 1e-9) return std::numeric_limits<double>::infinity();
-    const double u = k.fx * c.x() / c.z() + k.cx - img[i].x;
-    const double v = k.fy * c.y() / c.z() + k.cy - img[i].y;
-    sq += u * u + v * v;
+    if (cam.to_camera(obj[i]).z() <= 1e-9) return std::numeric_limits<double>::infinity();
+    sq += (cam.project(obj[i]) - Eigen::Vector2d(img[i].x, img[i].y)).squaredNorm();
   }
   return sq;
 }
 
-// Refines a seed with Levenberg-Marquardt on the reprojection error (the camera moved in
-// its own frame, X_c -> exp([w]x) X_c + d, as the photometric fits move it); empty if no
-// pose near it has every point in front of the camera. In Eigen: OpenCV's iterative
-// solvePnP, which this replaces, minimised the same cost through its C API and numeric
-// plumbing at ~8x the instructions, and the 468-point pose of every tracked frame and
-// texture view runs it (docs/PERFORMANCE.md).
+// Refines a seed with Levenberg-Marquardt on the reprojection error, the camera moved in
+// its own frame as the photometric fits move it (Camera::moved); empty if no pose near it
+// has every point in front of the camera. In Eigen: OpenCV's iterative solvePnP, which this
+// replaces, minimised the same cost through its C API and numeric plumbing at ~8x the
+// instructions, and the 468-point pose of every tracked frame and texture view runs it
+// (docs/PERFORMANCE.md).
 std::optional<Candidate> refine(Candidate c, const std::vector<cv::Point2d>& img,
-                                const std::vector<cv::Point3d>& obj, const PoseIntrinsics& k) {
-  Eigen::Matrix3d R = rotation_of(c.rvec);
-  Eigen::Vector3d t(c.tvec.at<double>(0), c.tvec.at<double>(1), c.tvec.at<double>(2));
-  double cost = reprojection_cost(R, t, img, obj, k);
+                                const std::vector<cv::Point3d>& obj_cv, const PoseIntrinsics& k) {
+  Camera cam;
+  cam.fx = k.fx;
+  cam.fy = k.fy;
+  cam.cx = k.cx;
+  cam.cy = k.cy;
+  cam.R = rotation_of(c.rvec);
+  cam.t = Eigen::Vector3d(c.tvec.at<double>(0), c.tvec.at<double>(1), c.tvec.at<double>(2));
+  std::vector<Eigen::Vector3d> obj;
+  for (const cv::Point3d& p : obj_cv) obj.emplace_back(p.x, p.y, p.z);
+  double cost = reprojection_cost(cam, img, obj);
   if (!std::isfinite(cost)) return std::nullopt;
   double lambda = 1e-3;
   for (int it = 0; it < 100; ++it) {
     Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
     for (size_t i = 0; i < obj.size(); ++i) {
-      const Eigen::Vector3d X = R * Eigen::Vector3d(obj[i].x, obj[i].y, obj[i].z) + t;
-      const double iz = 1.0 / X.z();
-      const Eigen::Vector2d r(k.fx * X.x() * iz + k.cx - img[i].x,
-                              k.fy * X.y() * iz + k.cy - img[i].y);
-      Eigen::Matrix<double, 2, 3> P;
-      P << k.fx * iz, 0, -k.fx * X.x() * iz * iz, 0, k.fy * iz, -k.fy * X.y() * iz * iz;
+      const Eigen::Vector3d X = cam.to_camera(obj[i]);
+      const double iz = 1.0 / X.z();  // X's projection, with the Jacobian's 1 / z
+      const Eigen::Vector2d r(cam.fx * X.x() * iz + cam.cx - img[i].x,
+                              cam.fy * X.y() * iz + cam.cy - img[i].y);
+      const Eigen::Matrix<double, 2, 3> P = cam.projection_jacobian(X);
       Eigen::Matrix3d skew;  // d(w x X)/dw = -[X]x
       skew << 0, X.z(), -X.y(), -X.z(), 0, X.x(), X.y(), -X.x(), 0;
       Eigen::Matrix<double, 2, 6> J;
@@ -125,18 +127,12 @@ std::optional<Candidate> refine(Candidate c, const std::vector<cv::Point2d>& img
       D.diagonal() *= 1 + lambda;
       const Eigen::Matrix<double, 6, 1> step = D.ldlt().solve(b);
       if (!step.allFinite()) return std::nullopt;
-      const Eigen::Vector3d w = step.head<3>();
-      const double angle = w.norm();
-      const Eigen::Matrix3d dR = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
-                                           : Eigen::Matrix3d::Identity();
-      const Eigen::Matrix3d R2 = dR * R;
-      const Eigen::Vector3d t2 = dR * t + step.tail<3>();
-      const double cost2 = reprojection_cost(R2, t2, img, obj, k);
-      if (cost2 < cost) {
-        const double gain = cost - cost2;
-        R = R2;
-        t = t2;
-        cost = cost2;
+      const Camera next = cam.moved(step.head<3>(), step.tail<3>());
+      const double next_cost = reprojection_cost(next, img, obj);
+      if (next_cost < cost) {
+        const double gain = cost - next_cost;
+        cam = next;
+        cost = next_cost;
         lambda = std::max(1e-9, lambda * 0.1);
         accepted = true;
         // Converged: the step no longer moves the pose or lowers the cost measurably.
@@ -149,9 +145,9 @@ std::optional<Candidate> refine(Candidate c, const std::vector<cv::Point2d>& img
   }
   cv::Mat rm(3, 3, CV_64F);
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) rm.at<double>(i, j) = R(i, j);
+    for (int j = 0; j < 3; ++j) rm.at<double>(i, j) = cam.R(i, j);
   cv::Rodrigues(rm, c.rvec);
-  c.tvec = (cv::Mat_<double>(3, 1) << t.x(), t.y(), t.z());
+  c.tvec = (cv::Mat_<double>(3, 1) << cam.t.x(), cam.t.y(), cam.t.z());
   c.rms = std::sqrt(cost / double(img.size()));
   return c;
 }
