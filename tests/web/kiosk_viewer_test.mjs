@@ -67,17 +67,48 @@ try {
   await kiosk.click('#token-form button');
 
   await waitFor(kiosk, 'the camera shows frames with landmarks', () => window.__hc.camera && window.__hc.camera.landmarkFrames >= 5);
-  // Read until it shows one (once in ~15 runs a read of the canvas came back blank while
-  // frames were being drawn; a camera that shows nothing still fails here, after 45 s).
-  const lit = await waitFor(kiosk, 'the camera canvas shows a picture', () => {
+  // What the screen shows, not what a context reads back: the camera canvas belongs to the
+  // page's camera worker (an OffscreenCanvas) where the browser has one, so a screenshot of
+  // the canvas is decoded in the page and its lit pixels counted. Read until it shows one
+  // (once in ~15 runs a read came back blank while frames were being drawn; a camera that
+  // shows nothing still fails here, after 45 s). The sample's room is lit nearly everywhere
+  // (~100 %); the landmarks and the pose line over a black canvas light ~5 %.
+  const cameraBox = await (await kiosk.$('#camera')).boundingBox();
+  let lit = 0;
+  for (const until = Date.now() + 45000; lit <= 0.5 && Date.now() < until;) {
+    const png = await kiosk.screenshot({ clip: cameraBox, encoding: 'base64' });
+    lit = await kiosk.evaluate(async (b64) => {
+      const bitmap = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
+      const c = new OffscreenCanvas(bitmap.width, bitmap.height), ctx = c.getContext('2d');
+      ctx.drawImage(bitmap, 0, 0);
+      const d = ctx.getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i] + d[i + 1] + d[i + 2] > 60) ++n;
+      return n / (c.width * c.height);
+    }, png);
+    if (lit <= 0.5) await new Promise((r) => setTimeout(r, 250));
+  }
+  const inWorker = await kiosk.evaluate(() => window.__hc.camera.worker);
+  console.log(`the camera is drawn ${inWorker ? 'by its worker (OffscreenCanvas)' : 'on the page\'s thread'}`);
+  check(lit > 0.5, `the camera canvas shows a picture (${(100 * lit).toFixed(1)} % lit pixels)`);
+
+  check(inWorker, 'this Chromium draws the camera in its worker');
+  // The page's-thread way (browsers without OffscreenCanvas), the same drawing code.
+  const onPage = await browser.newPage();
+  logPageErrors(onPage, 'kiosk, camera on the page');
+  await onPage.evaluateOnNewDocument((t) => sessionStorage.setItem('headcast.token', t), token);
+  await onPage.goto(`${daemon.url}/?camera_thread=page&render_fps=1${pageQuery}`);
+  await waitFor(onPage, 'the page\'s-thread camera shows frames with landmarks', () => window.__hc.camera && window.__hc.camera.landmarkFrames >= 5);
+  const pageLit = await onPage.evaluate(() => {
     const c = document.getElementById('camera');
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
     let n = 0;
     for (let i = 0; i < d.length; i += 4) if (d[i] + d[i + 1] + d[i + 2] > 60) ++n;
-    const f = n / (c.width * c.height);
-    return f > 0.05 && f;
+    return { worker: window.__hc.camera.worker, lit: n / (c.width * c.height) };
   });
-  check(lit > 0.05, `the camera canvas shows a picture (${(100 * lit).toFixed(1)} % lit pixels)`);
+  check(!pageLit.worker && pageLit.lit > 0.5, `?camera_thread=page draws the camera on the page's thread (${(100 * pageLit.lit).toFixed(1)} % lit)`);
+  await onPage.close();
+  await kiosk.bringToFront();
 
   const first = await waitFor(kiosk, 'a first mesh version is rendered', () => window.__hc.view.state.renderedMeshVersion >= 1 && window.__hc.view.state);
   const session = first.session, v1 = first.renderedMeshVersion;
@@ -147,6 +178,8 @@ try {
   const v = await viewer.evaluate(() => window.__hc.latency);
   const metrics = {
     camera_to_kiosk: summary(k.camera_ms),
+    // The same frames' messages arriving in the page (its camera worker): the rest is decoding and drawing.
+    camera_to_kiosk_arrived: summary(k.camera_arrived_ms || []),
     mesh_ready_to_rendered_kiosk: summary(k.mesh_ms),
     // The viewer is a background tab while the session runs (no animation frames), so its
     // "rendered" is not measured here (bench/web/viewer_latency.mjs does); the message

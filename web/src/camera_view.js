@@ -1,52 +1,92 @@
-// Pose messages with frame_jpeg -> the camera canvas, mirrored, with the 68 landmarks over
-// it. Latest-wins like the daemon's slots: while one frame decodes, only the newest waiting
-// pose is kept, so a slow page skips frames instead of falling behind.
-import { nowUnixUs } from './headcast.js';
+// The kiosk's camera: WatchPose with frame_jpeg -> the camera canvas, mirrored, with the 68
+// landmarks over it, latest-wins. Where the browser can (OffscreenCanvas, module workers)
+// the call and the drawing run in camera_worker.js, so that the page's own work (the
+// avatar) never holds a camera frame back; otherwise on the page's thread, the same code.
+import { proto, call, decode, token, nowUnixUs } from './headcast.js';
+import { drawCameraFrame, latestWins, poseSummary } from './camera_draw.js';
+
+function workerCanDraw() {
+  return typeof Worker !== 'undefined' && typeof OffscreenCanvas !== 'undefined' &&
+    typeof HTMLCanvasElement.prototype.transferControlToOffscreen === 'function';
+}
 
 export class CameraView {
-  constructor(canvas, poseText) {
+  constructor(canvas, poseText, { worker = workerCanDraw() } = {}) {
     this.canvas = canvas;
-    this.ctx = canvas.getContext('2d');
     this.poseText = poseText;
-    this.busy = false;
-    this.waiting = null;
-    window.__hc.camera = { frames: 0, landmarkFrames: 0, lastSequence: 0 };
+    this.useWorker = worker;
+    this.worker = null;
+    window.__hc.camera = { frames: 0, landmarkFrames: 0, lastSequence: 0, worker };
   }
 
-  show(pose) {
-    if (this.busy) { this.waiting = pose; return; }
-    this.busy = true;
-    this.draw(pose).catch(() => {}).finally(() => {
-      this.busy = false;
-      const next = this.waiting;
-      this.waiting = null;
-      if (next) this.show(next);
+  // Opens the call; onPose(summary) for every pose, onClose(event) at its end. Returns
+  // something with close(), like a WebSocket.
+  connect({ onPose, onClose }) {
+    return this.useWorker ? this.connectWorker(onPose, onClose) : this.connectHere(onPose, onClose);
+  }
+
+  connectWorker(onPose, onClose) {
+    let transfer = null;
+    if (!this.worker) {
+      this.worker = new Worker('/assets/camera_worker.js', { type: 'module' });
+      transfer = this.canvas.transferControlToOffscreen();  // once: the worker keeps it
+      this.worker.onerror = (e) => this.handlers.onClose({ code: 1006, reason: `the camera worker failed: ${e.message}` });
+    }
+    this.handlers = { onPose, onClose };
+    const id = (this.callId = (this.callId || 0) + 1);  // a stopped call's late end is not this one's
+    this.worker.onmessage = (ev) => {
+      const m = ev.data;
+      if (m.type === 'pose') { this.showPose(m.pose); this.handlers.onPose(m.pose); }
+      else if (m.type === 'drawn') this.counted(m.landmarks, m.sequence, m.latencyMs, m.arrivedMs);
+      else if (m.type === 'close' && m.id === this.callId) this.handlers.onClose({ code: m.code, reason: m.reason });
+    };
+    const start = { type: 'start', id, token: token() };
+    if (transfer) this.worker.postMessage({ ...start, canvas: transfer }, [transfer]);
+    else this.worker.postMessage(start);
+    return { close: () => this.worker.postMessage({ type: 'stop' }) };
+  }
+
+  connectHere(onPose, onClose) {
+    const ctx = this.ctx || (this.ctx = this.canvas.getContext('2d'));
+    const show = latestWins(async (pose) => {
+      const { drawn, landmarks } = await drawCameraFrame(this.canvas, ctx, pose);
+      const tracked = pose.tracked_unix_us;
+      if (drawn) this.counted(landmarks, pose.sequence, tracked > 0 ? (nowUnixUs() - tracked) / 1000 : null, tracked > 0 ? (pose.arrivedUs - tracked) / 1000 : null);
     });
+    let socket = null, stopped = false;
+    const closed = { close: () => { stopped = true; if (socket) socket.close(); } };
+    proto().then((P) => {
+      if (stopped) return;
+      socket = call('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
+        query: '?camera=1',
+        onMessage: (data) => {
+          const arrivedUs = nowUnixUs();
+          const pose = decode(P.Pose, data);
+          pose.arrivedUs = arrivedUs;
+          const summary = poseSummary(pose);
+          this.showPose(summary);
+          onPose(summary);
+          show(pose);
+        },
+        onClose,
+      });
+    });
+    return closed;
   }
 
-  async draw(pose) {
-    const p = pose;
+  showPose(p) {
     this.poseText.textContent = p.found
       ? `yaw ${p.yaw_deg.toFixed(0)}°  pitch ${p.pitch_deg.toFixed(0)}°  roll ${p.roll_deg.toFixed(0)}°`
       : 'no face';
-    if (!p.frame_jpeg || p.frame_jpeg.length === 0) return;
-    const bitmap = await createImageBitmap(new Blob([p.frame_jpeg], { type: 'image/jpeg' }));
-    const c = this.canvas, ctx = this.ctx;
-    if (c.width !== bitmap.width || c.height !== bitmap.height) { c.width = bitmap.width; c.height = bitmap.height; }
-    ctx.save();
-    ctx.setTransform(-1, 0, 0, 1, c.width, 0);  // a mirror: the person's left on the left
-    ctx.drawImage(bitmap, 0, 0);
-    bitmap.close();
-    const lm = p.landmarks_px;
-    if (lm && lm.length === 136) {
-      ctx.fillStyle = '#4fc3f7';
-      for (let i = 0; i < 136; i += 2) { ctx.beginPath(); ctx.arc(lm[i], lm[i + 1], 2.5, 0, 2 * Math.PI); ctx.fill(); }
-      window.__hc.camera.landmarkFrames++;
-    }
-    ctx.restore();
+  }
+
+  // latencyMs: the daemon's tracking of the frame -> drawn; arrivedMs: -> its message arrived.
+  counted(landmarks, sequence, latencyMs, arrivedMs) {
     const cam = window.__hc.camera;
     cam.frames++;
-    cam.lastSequence = p.sequence;
-    if (p.tracked_unix_us > 0) window.__hc.latency.camera_ms.push((nowUnixUs() - p.tracked_unix_us) / 1000);
+    if (landmarks) cam.landmarkFrames++;
+    cam.lastSequence = sequence;
+    if (latencyMs !== null) window.__hc.latency.camera_ms.push(latencyMs);
+    if (arrivedMs !== null) (window.__hc.latency.camera_arrived_ms = window.__hc.latency.camera_arrived_ms || []).push(arrivedMs);
   }
 }

@@ -1,6 +1,6 @@
 // The kiosk page `/`: the camera with its landmarks, the guidance, the slot pictures, and
 // the avatar turning as it improves; at the session's end, its GLB.
-import { proto, call, decode, closeReason, ensureToken, showError, authedFetch } from './headcast.js';
+import { proto, closeReason, ensureToken, showError, authedFetch } from './headcast.js';
 import { AvatarView, viewOptionsFromUrl } from './avatar_view.js';
 import { CameraView } from './camera_view.js';
 import { subscribeAvatar } from './avatar_stream.js';
@@ -8,7 +8,9 @@ import { arrowSymbol } from './guidance.js';
 
 const $ = (id) => document.getElementById(id);
 const view = new AvatarView($('avatar'), { spin: 0.35, ...viewOptionsFromUrl() });
-const camera = new CameraView($('camera'), $('pose'));
+// ?camera_thread=page draws the camera on the page's thread even where a worker could.
+const cameraOnPage = new URLSearchParams(location.search).get('camera_thread') === 'page';
+const camera = new CameraView($('camera'), $('pose'), cameraOnPage ? { worker: false } : {});
 window.__hc.view = view;
 window.__hc.slots = [false, false, false];
 let session = '', slotKeys = ['', '', ''], glbFor = '';
@@ -28,7 +30,9 @@ async function loadSlot(i, key) {
   const img = $(`slot-${i}`).querySelector('img');
   if (img.src) URL.revokeObjectURL(img.src);
   img.src = URL.createObjectURL(await r.blob());
-  await img.decode();  // shown (and its size known) before it counts as filled
+  // Shown (and its size known) before it counts as filled. A decode cut short by a newer
+  // picture of the slot (its src replaced) rejects: that newer call fills it.
+  try { await img.decode(); } catch { return; }
   if (slotKeys[i] !== key) return;
   $(`slot-${i}`).classList.add('filled');
   window.__hc.slots[i] = true;
@@ -64,7 +68,7 @@ function onStatus(s, id) {
 }
 
 async function start() {
-  const P = await proto();
+  await proto();
   let stopped = false, sockets = [];
   const retry = (text, ev) => {
     if (stopped) return;
@@ -76,13 +80,8 @@ async function start() {
   const connect = async () => {
     sockets = [];
     sockets.push(await subscribeAvatar(view, { onStatus, onEnd: retry, onError: showError }));
-    sockets.push(call('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
-      query: '?camera=1',
-      onMessage: (data) => {
-        const pose = decode(P.Pose, data);
-        camera.show(pose);
-        if (pose.session_id === session) view.setExpression(pose.expression_weights);
-      },
+    sockets.push(camera.connect({
+      onPose: (pose) => { if (pose.session_id === session) view.setExpression(pose.expression_weights); },
       onClose: (ev) => retry(closeReason(ev), ev),
     }));
   };

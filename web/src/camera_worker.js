@@ -1,0 +1,53 @@
+// The kiosk's camera off the page's thread: this worker owns the WatchPose call
+// (?camera=1), decodes each Pose and draws its frame onto the camera canvas, transferred
+// here as an OffscreenCanvas. What the page's thread does meanwhile (a texture version
+// decoding, a new session's mesh, the avatar's software WebGL) no longer delays a camera
+// frame; the page gets each pose's summary for its pose line and the avatar's expression.
+//
+// Messages in: { type: 'start', id, token, canvas? } (the canvas on the first), { type: 'stop' }.
+// Out: { type: 'pose', pose } per message; { type: 'drawn', landmarks, sequence, latencyMs,
+// arrivedMs } per frame drawn (from the daemon's tracking to drawn, and to its arrival here); { type: 'close', id, code, reason } when call `id` ends.
+import './protobuf.min.js';
+import { proto, decode, openCall, nowUnixUs } from './wire.js';
+import { drawCameraFrame, latestWins, poseSummary } from './camera_draw.js';
+
+let canvas = null, ctx = null, ws = null;
+
+const show = latestWins(async (pose) => {
+  const { drawn, landmarks } = await drawCameraFrame(canvas, ctx, pose);
+  if (!drawn) return;
+  const tracked = pose.tracked_unix_us;
+  const latencyMs = tracked > 0 ? (nowUnixUs() - tracked) / 1000 : null;
+  const arrivedMs = tracked > 0 ? (pose.arrivedUs - tracked) / 1000 : null;
+  postMessage({ type: 'drawn', landmarks, sequence: pose.sequence, latencyMs, arrivedMs });
+});
+
+async function start(id, token) {
+  const P = await proto();
+  if (ws) ws.close();
+  const socket = openCall('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
+    token,
+    query: '?camera=1',
+    onMessage: (data) => {
+      const arrivedUs = nowUnixUs();
+      const pose = decode(P.Pose, data);
+      pose.arrivedUs = arrivedUs;
+      postMessage({ type: 'pose', pose: poseSummary(pose) });
+      show(pose);
+    },
+    onClose: (ev) => { if (ws === socket) ws = null; postMessage({ type: 'close', id, code: ev.code, reason: ev.reason }); },
+  });
+  ws = socket;
+}
+
+onmessage = (ev) => {
+  const m = ev.data;
+  if (m.type === 'start') {
+    if (m.canvas) { canvas = m.canvas; ctx = canvas.getContext('2d'); }
+    start(m.id, m.token).catch((e) => postMessage({ type: 'close', id: m.id, code: 1006, reason: `the camera worker: ${e.message}` }));
+  } else if (m.type === 'stop' && ws) {
+    const socket = ws;
+    ws = null;
+    socket.close();
+  }
+};
