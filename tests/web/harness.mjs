@@ -81,7 +81,9 @@ export async function waitFor(page, what, fn, arg, timeoutMs = 45000) {
     return await h.jsonValue();
   } catch (e) {
     const state = await page.evaluate(() => JSON.stringify({ errors: window.__hc && window.__hc.errors, camera: window.__hc && window.__hc.camera,
-      view: window.__hc && window.__hc.view && window.__hc.view.state, slots: window.__hc && window.__hc.slots, push: window.__hc && window.__hc.push })).catch(() => '?');
+      view: window.__hc && window.__hc.view && window.__hc.view.state, slots: window.__hc && window.__hc.slots, push: window.__hc && window.__hc.push,
+      visibility: document.visibilityState, status: window.__hc && window.__hc.status && { state: window.__hc.status.state, mesh: window.__hc.status.mesh_version },
+      waitingToDraw: Boolean(window.__hc && window.__hc.view && window.__hc.view.pendingRender) })).catch(() => '?');
     fail(`${what}: not within ${timeoutMs / 1000} s (${e.message.split('\n')[0]}); page state ${state}`);
   }
 }

@@ -50,6 +50,24 @@ export async function checkMorphTargets(browser, url, render) {
         `${render}: a morph target's int16 deltas move the mesh (centre covered ${pc(neutral.centre)} -> ${pc(moved.centre)} at weight 1 -> ${pc(back.centre)} at 0)`);
   check(moved.right > 0.9 && moved.left < 0.05 && neutral.right < 0.05,
         `${render}: ... to the right, by the delta's sign (right strip ${pc(neutral.right)} -> ${pc(moved.right)}, left strip ${pc(moved.left)} at weight 1)`);
+  // Two mesh versions whose frames the GPU reports done in the opposite order (polls of
+  // fences can see them so): the view keeps reporting the newer one.
+  const reported = await page.evaluate(async () => {
+    const v = window.view, done = [], real = v.whenDrawn;
+    v.whenDrawn = (f) => done.push(f);
+    const positions = (dx) => { const p = new Float32Array(v.base); for (let i = 0; i < p.length; i += 3) p[i] += dx; return new Uint8Array(p.buffer); };
+    const drawn = async (n) => { while (done.length < n) await new Promise((r) => requestAnimationFrame(r)); };
+    await v.setMesh({ version: 2, encoding: 1, positions: positions(0.01), ready_unix_us: 0 });
+    await drawn(1);
+    await v.setMesh({ version: 3, encoding: 1, positions: positions(0.02), ready_unix_us: 0 });
+    await drawn(2);
+    v.whenDrawn = real;
+    done[1]();
+    done[0]();
+    return { rendered: v.state.renderedMeshVersion, applied: v.state.meshVersion };
+  });
+  check(reported.rendered === 3 && reported.applied === 3,
+        `${render}: a version's frame reported done after a newer one's leaves the newer shown (rendered v${reported.rendered} of v${reported.applied})`);
   // A texture of the session, then the next session's topology: the first session's
   // texture leaves the GPU (three.js frees nothing by itself; a kiosk has hundreds a day).
   const textures = await page.evaluate(async () => {

@@ -362,11 +362,19 @@ export class AvatarView {
     if (this.spin) this.turntable.rotation.y += this.spin * dt;
     if (this.cpuMorph && this.cpuMorph.dirty) this.applyCpuMorph();
     this.renderer.render(this.scene, this.camera);
+    this.state.framesDrawn = (this.state.framesDrawn || 0) + 1;
     if (this.pendingRender) {
       const r = this.pendingRender;
       this.pendingRender = null;
+      this.state.drawnPending = (this.state.drawnPending || 0) + 1;
       this.whenDrawn(() => {
+        this.state.drawnPending--;
         if (r.generation !== this.generation) return;  // a frame of the topology before
+        // The GPU finishes frames in order, but their polls may see them out of order (a
+        // newer version's poll runs first, the older one's a throttled second later): an
+        // older version done later must not move the state back (a viewer showed v14 and
+        // reported v13 for good). Its frame is done already, so it reports nothing.
+        if (r.version <= this.state.renderedMeshVersion) return;
         this.state.renderedMeshVersion = r.version;
         this.state.renderedVertexHash = r.hash;
         if (this.onRendered) this.onRendered(r);
