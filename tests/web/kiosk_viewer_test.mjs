@@ -99,14 +99,16 @@ try {
   await onPage.evaluateOnNewDocument((t) => sessionStorage.setItem('headcast.token', t), token);
   await onPage.goto(`${daemon.url}/?camera_thread=page&render_fps=1${pageQuery}`);
   await waitFor(onPage, 'the page\'s-thread camera shows frames with landmarks', () => window.__hc.camera && window.__hc.camera.landmarkFrames >= 5);
-  const pageLit = await onPage.evaluate(() => {
+  // Read until it shows one, as above (a read of a canvas being drawn can come back blank).
+  const pageLit = await waitFor(onPage, 'the page\'s-thread camera canvas shows a picture', () => {
     const c = document.getElementById('camera');
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
     let n = 0;
     for (let i = 0; i < d.length; i += 4) if (d[i] + d[i + 1] + d[i + 2] > 60) ++n;
-    return { worker: window.__hc.camera.worker, lit: n / (c.width * c.height) };
+    const lit = n / (c.width * c.height);
+    return lit > 0.5 && { worker: window.__hc.camera.worker, lit };
   });
-  check(!pageLit.worker && pageLit.lit > 0.5, `?camera_thread=page draws the camera on the page's thread (${(100 * pageLit.lit).toFixed(1)} % lit)`);
+  check(!pageLit.worker, `?camera_thread=page draws the camera on the page's thread (${(100 * pageLit.lit).toFixed(1)} % lit)`);
   await onPage.close();
   await kiosk.bringToFront();
 
