@@ -9,19 +9,16 @@
 
 namespace headcast {
 
-cv::Mat render_textured_head(const FaceModel& model, const std::vector<float>& x,
-                             const cv::Mat& face_bgr, const Camera& camera, RenderOptions options) {
+namespace {
+
+// The visible surface of `x` drawn with `texture` through `uv` (model.triangle_uv()'s
+// indices): what both the face texture's and the atlas's renders are.
+cv::Mat render_with_uvs(const FaceModel& model, const std::vector<float>& x, const cv::Mat& texture,
+                        const std::vector<float>& uv, const Camera& camera, RenderOptions options) {
   if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
     throw Error("texture: the mesh to render has the wrong number of vertices");
-  if (face_bgr.type() != CV_8UC3 || face_bgr.empty())
-    throw Error("texture: the face texture is not 8-bit BGR");
-  // Every UV that is not the face's goes out of tile 0 (u + 16: no tile the renderer draws).
-  std::vector<float> uv = model.uv();
-  const GeometryRange& face = model.geometries()[kFace];
-  for (int i = 0; i < model.num_uvs(); ++i)
-    if (i < face.uv_first || i > face.uv_last) uv[2 * i] += 16.f;
   const std::vector<uint8_t> mask = visible_surface_mask(model);
-  options.texture = &face_bgr;
+  options.texture = &texture;
   options.texture_tile = 0;
   options.triangle_mask = &mask;
   const MeshView mesh{
@@ -30,12 +27,30 @@ cv::Mat render_textured_head(const FaceModel& model, const std::vector<float>& x
   return render_mesh(mesh, camera, options).color;
 }
 
-cv::Mat render_texture_unlit(const FaceModel& model, const std::vector<float>& x,
-                             const cv::Mat& face_bgr, const Camera& camera) {
+RenderOptions unlit() {
   RenderOptions o;
   o.lights.clear();
   o.ambient = 1.f;
-  return render_textured_head(model, x, face_bgr, camera, o);
+  return o;
+}
+
+}  // namespace
+
+cv::Mat render_textured_head(const FaceModel& model, const std::vector<float>& x,
+                             const cv::Mat& face_bgr, const Camera& camera, RenderOptions options) {
+  if (face_bgr.type() != CV_8UC3 || face_bgr.empty())
+    throw Error("texture: the face texture is not 8-bit BGR");
+  // Every UV that is not the face's goes out of tile 0 (u + 16: no tile the renderer draws).
+  std::vector<float> uv = model.uv();
+  const GeometryRange& face = model.geometries()[kFace];
+  for (int i = 0; i < model.num_uvs(); ++i)
+    if (i < face.uv_first || i > face.uv_last) uv[2 * i] += 16.f;
+  return render_with_uvs(model, x, face_bgr, uv, camera, options);
+}
+
+cv::Mat render_texture_unlit(const FaceModel& model, const std::vector<float>& x,
+                             const cv::Mat& face_bgr, const Camera& camera) {
+  return render_textured_head(model, x, face_bgr, camera, unlit());
 }
 
 cv::Mat landmark_hull_mask(cv::Size size, const Landmarks2d& lm) {
@@ -138,25 +153,13 @@ TextureAtlas texture_atlas(const FaceModel& model, const TextureResult& tex) {
 
 cv::Mat render_avatar(const FaceModel& model, const std::vector<float>& x,
                       const TextureAtlas& atlas, const Camera& camera, RenderOptions options) {
-  if (x.size() != static_cast<size_t>(model.num_vertices()) * 3)
-    throw Error("texture: the mesh to render has the wrong number of vertices");
-  const std::vector<uint8_t> mask = visible_surface_mask(model);
-  options.texture = &atlas.bgr;
-  options.texture_tile = 0;
-  options.triangle_mask = &mask;
   options.albedo = atlas.albedo;
-  const MeshView mesh{
-      x.data(),        model.num_vertices(),      model.triangles().data(), model.num_triangles(),
-      atlas.uv.data(), model.triangle_uv().data()};
-  return render_mesh(mesh, camera, options).color;
+  return render_with_uvs(model, x, atlas.bgr, atlas.uv, camera, options);
 }
 
 cv::Mat render_avatar_unlit(const FaceModel& model, const std::vector<float>& x,
                             const TextureAtlas& atlas, const Camera& camera) {
-  RenderOptions o;
-  o.lights.clear();
-  o.ambient = 1.f;
-  return render_avatar(model, x, atlas, camera, o);
+  return render_avatar(model, x, atlas, camera, unlit());
 }
 
 namespace {
