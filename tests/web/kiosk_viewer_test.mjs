@@ -191,6 +191,23 @@ try {
   };
   console.log(`measured: ${JSON.stringify(metrics)}`);
   if (process.env.HEADCAST_WEB_METRICS) fs.writeFileSync(process.env.HEADCAST_WEB_METRICS, JSON.stringify(metrics, null, 2));
+
+  // A camera worker that fails (here: a start message whose canvas is not one, so the
+  // worker throws): the page says so, and the camera goes on, drawn on the page's thread.
+  const broken = await browser.newPage();
+  await broken.evaluateOnNewDocument((t) => sessionStorage.setItem('headcast.token', t), token);
+  await broken.goto(`${daemon.url}/?render_fps=1${pageQuery}`);
+  await waitFor(broken, 'a kiosk draws camera frames in its worker', () => window.__hc.camera && window.__hc.camera.worker && window.__hc.camera.frames >= 3);
+  await broken.evaluate(() => window.__hc.cameraView.worker.postMessage({ type: 'start', id: -1, canvas: {} }));
+  const recovered = await waitFor(broken, 'the camera goes on on the page\'s thread after its worker failed', () => {
+    const c = window.__hc.camera;
+    if (c.worker) return false;
+    if (window.__hc.framesAtFailure === undefined) window.__hc.framesAtFailure = c.frames;
+    return c.frames >= window.__hc.framesAtFailure + 3 && { errors: window.__hc.errors, onPage: Boolean(document.getElementById('camera').getContext('2d')) };  // a transferred canvas would throw
+  });
+  check(recovered.errors.some((e) => /camera worker failed/.test(e)) && recovered.onPage,
+        `a failed camera worker is reported ("${recovered.errors.find((e) => /camera worker/.test(e))}") and the camera is drawn on the page from then on`);
+  await broken.close();
 } finally {
   if (browser) await closeBrowser(browser);
   await stopDaemon(daemon);

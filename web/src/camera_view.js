@@ -30,7 +30,7 @@ export class CameraView {
     if (!this.worker) {
       this.worker = new Worker('/assets/camera_worker.js', { type: 'module' });
       transfer = this.canvas.transferControlToOffscreen();  // once: the worker keeps it
-      this.worker.onerror = (e) => this.handlers.onClose({ code: 1006, reason: `the camera worker failed: ${e.message}` });
+      this.worker.onerror = (e) => this.fallBackToPage(e.message);
     }
     this.handlers = { onPose, onClose };
     const id = (this.callId = (this.callId || 0) + 1);  // a stopped call's late end is not this one's
@@ -43,7 +43,23 @@ export class CameraView {
     const start = { type: 'start', id, token: token() };
     if (transfer) this.worker.postMessage({ ...start, canvas: transfer }, [transfer]);
     else this.worker.postMessage(start);
-    return { close: () => this.worker.postMessage({ type: 'stop' }) };
+    return { close: () => this.worker && this.worker.postMessage({ type: 'stop' }) };
+  }
+
+  // The worker failed (it did not load, or threw): it goes, and the camera is drawn on the
+  // page's thread from the next connect on, on a fresh canvas (the old one belongs to the
+  // worker for good). The call ends with the reason, so the page says so and reconnects.
+  fallBackToPage(message) {
+    if (!this.worker) return;
+    this.worker.terminate();
+    this.worker = null;
+    this.useWorker = false;
+    const fresh = this.canvas.cloneNode(false);
+    this.canvas.replaceWith(fresh);
+    this.canvas = fresh;
+    this.ctx = null;
+    window.__hc.camera.worker = false;
+    this.handlers.onClose({ code: 1006, reason: `the camera worker failed (${message || 'no reason given'}); the camera is drawn on the page from now on` });
   }
 
   connectHere(onPose, onClose) {

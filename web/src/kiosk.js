@@ -12,6 +12,7 @@ const view = new AvatarView($('avatar'), { spin: 0.35, ...viewOptionsFromUrl() }
 const cameraOnPage = new URLSearchParams(location.search).get('camera_thread') === 'page';
 const camera = new CameraView($('camera'), $('pose'), cameraOnPage ? { worker: false } : {});
 window.__hc.view = view;
+window.__hc.cameraView = camera;
 window.__hc.slots = [false, false, false];
 let session = '', slotKeys = ['', '', ''], glbFor = '';
 

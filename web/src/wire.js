@@ -40,7 +40,7 @@ export function closeReason(ev) {
   if (ev.code === 1000) return 'finished';
   if (ev.code === 4016) return `not allowed: ${ev.reason || 'token required'}. Enter the daemon's token.`;
   if (ev.code >= 4000) return `headcastd refused: ${ev.reason} (gRPC code ${ev.code - 4000})`;
-  if (ev.code === 1006) return 'the connection to headcastd was lost';
+  if (ev.code === 1006) return ev.reason || 'the connection to headcastd was lost';  // a browser's 1006 has none
   return `closed (${ev.code}${ev.reason ? ': ' + ev.reason : ''})`;
 }
 
