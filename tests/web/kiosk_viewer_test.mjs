@@ -198,6 +198,13 @@ try {
   await broken.evaluateOnNewDocument((t) => sessionStorage.setItem('headcast.token', t), token);
   await broken.goto(`${daemon.url}/?render_fps=1${pageQuery}`);
   await waitFor(broken, 'a kiosk draws camera frames in its worker', () => window.__hc.camera && window.__hc.camera.worker && window.__hc.camera.frames >= 3);
+  // First a call that ends (as on a daemon's restart): the page reconnects, in the worker.
+  const callBefore = await broken.evaluate(() => { window.__hc.framesAtStop = window.__hc.camera.frames; window.__hc.cameraView.worker.postMessage({ type: 'stop' }); return window.__hc.cameraView.callId; });
+  const resumed = await waitFor(broken, 'the worker\'s camera resumes after its call ended', (before) => {
+    const v = window.__hc.cameraView, c = window.__hc.camera;
+    return v.callId > before && c.worker && c.frames >= window.__hc.framesAtStop + 3 && { callId: v.callId };
+  }, callBefore);
+  check(resumed.callId === callBefore + 1, `after its call ended the kiosk's camera reconnected once, in its worker (call ${callBefore} -> ${resumed.callId})`);
   await broken.evaluate(() => window.__hc.cameraView.worker.postMessage({ type: 'start', id: -1, canvas: {} }));
   const recovered = await waitFor(broken, 'the camera goes on on the page\'s thread after its worker failed', () => {
     const c = window.__hc.camera;

@@ -6,29 +6,36 @@
 export async function drawCameraFrame(canvas, ctx, pose) {
   if (!pose.frame_jpeg || pose.frame_jpeg.length === 0) return { drawn: false, landmarks: false };
   const bitmap = await createImageBitmap(new Blob([pose.frame_jpeg], { type: 'image/jpeg' }));
-  if (canvas.width !== bitmap.width || canvas.height !== bitmap.height) { canvas.width = bitmap.width; canvas.height = bitmap.height; }
-  ctx.save();
-  ctx.setTransform(-1, 0, 0, 1, canvas.width, 0);  // a mirror: the person's left on the left
-  ctx.drawImage(bitmap, 0, 0);
-  bitmap.close();
   const lm = pose.landmarks_px;
   const landmarks = Boolean(lm && lm.length === 136);
-  if (landmarks) {
-    ctx.fillStyle = '#4fc3f7';
-    for (let i = 0; i < 136; i += 2) { ctx.beginPath(); ctx.arc(lm[i], lm[i + 1], 2.5, 0, 2 * Math.PI); ctx.fill(); }
+  try {
+    if (canvas.width !== bitmap.width || canvas.height !== bitmap.height) { canvas.width = bitmap.width; canvas.height = bitmap.height; }
+    ctx.save();
+    try {
+      ctx.setTransform(-1, 0, 0, 1, canvas.width, 0);  // a mirror: the person's left on the left
+      ctx.drawImage(bitmap, 0, 0);
+      if (landmarks) {
+        ctx.fillStyle = '#4fc3f7';
+        for (let i = 0; i < 136; i += 2) { ctx.beginPath(); ctx.arc(lm[i], lm[i + 1], 2.5, 0, 2 * Math.PI); ctx.fill(); }
+      }
+    } finally {
+      ctx.restore();
+    }
+  } finally {
+    bitmap.close();
   }
-  ctx.restore();
   return { drawn: true, landmarks };
 }
 
 // Latest-wins like the daemon's slots: while one frame draws, only the newest waiting pose
-// is kept, so a slow page skips frames instead of falling behind. draw(pose) -> Promise.
-export function latestWins(draw) {
+// is kept, so a slow page skips frames instead of falling behind. draw(pose) -> Promise;
+// onError(error) for a frame that could not be drawn (one bad frame must not stop the rest).
+export function latestWins(draw, onError = () => {}) {
   let busy = false, waiting = null;
   const show = (pose) => {
     if (busy) { waiting = pose; return; }
     busy = true;
-    draw(pose).catch(() => {}).finally(() => {
+    draw(pose).catch(onError).finally(() => {
       busy = false;
       const next = waiting;
       waiting = null;

@@ -5,9 +5,28 @@
 import { proto, call, decode, token, nowUnixUs } from './headcast.js';
 import { drawCameraFrame, latestWins, poseSummary } from './camera_draw.js';
 
+// OffscreenCanvas, and module workers: a browser that does not know { type: 'module' } never
+// reads the option (Firefox before 114 would load the worker as a classic script and fail).
 function workerCanDraw() {
-  return typeof Worker !== 'undefined' && typeof OffscreenCanvas !== 'undefined' &&
-    typeof HTMLCanvasElement.prototype.transferControlToOffscreen === 'function';
+  if (typeof Worker === 'undefined' || typeof OffscreenCanvas === 'undefined' ||
+      typeof HTMLCanvasElement.prototype.transferControlToOffscreen !== 'function') return false;
+  let modules = false;
+  const url = URL.createObjectURL(new Blob([''], { type: 'text/javascript' }));
+  try {
+    new Worker(url, { get type() { modules = true; return 'module'; } }).terminate();
+  } catch (e) {
+    modules = false;
+  } finally {
+    URL.revokeObjectURL(url);
+  }
+  return modules;
+}
+
+// The tests' figures, bounded: a kiosk page stays open for days.
+function record(name, value) {
+  const l = window.__hc.latency, a = l[name] || (l[name] = []);
+  if (a.length >= 10000) a.splice(0, 5000);
+  a.push(value);
 }
 
 export class CameraView {
@@ -22,14 +41,22 @@ export class CameraView {
   // Opens the call; onPose(summary) for every pose, onClose(event) at its end. Returns
   // something with close(), like a WebSocket.
   connect({ onPose, onClose }) {
+    if (this.useWorker && !this.worker) {
+      try {
+        this.worker = new Worker('/assets/camera_worker.js', { type: 'module' });
+      } catch (e) {  // e.g. a SecurityError: the canvas is still the page's
+        this.useWorker = false;
+        window.__hc.camera.worker = false;
+      }
+    }
     return this.useWorker ? this.connectWorker(onPose, onClose) : this.connectHere(onPose, onClose);
   }
 
   connectWorker(onPose, onClose) {
     let transfer = null;
-    if (!this.worker) {
-      this.worker = new Worker('/assets/camera_worker.js', { type: 'module' });
+    if (!this.transferred) {
       transfer = this.canvas.transferControlToOffscreen();  // once: the worker keeps it
+      this.transferred = true;
       this.worker.onerror = (e) => this.fallBackToPage(e.message);
     }
     this.handlers = { onPose, onClose };
@@ -39,6 +66,7 @@ export class CameraView {
       if (m.type === 'pose') { this.showPose(m.pose); this.handlers.onPose(m.pose); }
       else if (m.type === 'drawn') this.counted(m.landmarks, m.sequence, m.latencyMs, m.arrivedMs);
       else if (m.type === 'close' && m.id === this.callId) this.handlers.onClose({ code: m.code, reason: m.reason });
+      else if (m.type === 'failed') this.fallBackToPage(m.message);
     };
     const start = { type: 'start', id, token: token() };
     if (transfer) this.worker.postMessage({ ...start, canvas: transfer }, [transfer]);
@@ -54,6 +82,7 @@ export class CameraView {
     this.worker.terminate();
     this.worker = null;
     this.useWorker = false;
+    this.transferred = false;
     const fresh = this.canvas.cloneNode(false);
     this.canvas.replaceWith(fresh);
     this.canvas = fresh;
@@ -84,7 +113,7 @@ export class CameraView {
           onPose(summary);
           show(pose);
         },
-        onClose,
+        onClose: (ev) => { if (!stopped) onClose(ev); },  // not a call this page closed itself
       });
     });
     return closed;
@@ -102,7 +131,7 @@ export class CameraView {
     cam.frames++;
     if (landmarks) cam.landmarkFrames++;
     cam.lastSequence = sequence;
-    if (latencyMs !== null) window.__hc.latency.camera_ms.push(latencyMs);
-    if (arrivedMs !== null) (window.__hc.latency.camera_arrived_ms = window.__hc.latency.camera_arrived_ms || []).push(arrivedMs);
+    if (latencyMs !== null) record('camera_ms', latencyMs);
+    if (arrivedMs !== null) record('camera_arrived_ms', arrivedMs);
   }
 }

@@ -6,12 +6,16 @@
 //
 // Messages in: { type: 'start', id, token, canvas? } (the canvas on the first), { type: 'stop' }.
 // Out: { type: 'pose', pose } per message; { type: 'drawn', landmarks, sequence, latencyMs,
-// arrivedMs } per frame drawn (from the daemon's tracking to drawn, and to its arrival here); { type: 'close', id, code, reason } when call `id` ends.
+// arrivedMs } per frame drawn (from the daemon's tracking to drawn, and to its arrival
+// here); { type: 'close', id, code, reason } when call `id` ends; { type: 'failed', message }
+// when it cannot draw (the page then draws on its own thread).
 import './protobuf.min.js';
 import { proto, decode, openCall, nowUnixUs } from './wire.js';
 import { drawCameraFrame, latestWins, poseSummary } from './camera_draw.js';
 
 let canvas = null, ctx = null, ws = null;
+let current = null;  // the call being started or running; null once stopped
+let failures = 0;    // frames in a row that could not be drawn
 
 const show = latestWins(async (pose) => {
   const { drawn, landmarks } = await drawCameraFrame(canvas, ctx, pose);
@@ -19,11 +23,17 @@ const show = latestWins(async (pose) => {
   const tracked = pose.tracked_unix_us;
   const latencyMs = tracked > 0 ? (nowUnixUs() - tracked) / 1000 : null;
   const arrivedMs = tracked > 0 ? (pose.arrivedUs - tracked) / 1000 : null;
+  failures = 0;
   postMessage({ type: 'drawn', landmarks, sequence: pose.sequence, latencyMs, arrivedMs });
+}, (e) => {
+  // A corrupt frame is skipped; a worker that cannot draw at all asks the page to.
+  if (++failures === 10) postMessage({ type: 'failed', message: `10 frames in a row could not be drawn: ${e && e.message}` });
 });
 
 async function start(id, token) {
+  current = id;
   const P = await proto();
+  if (current !== id) return;  // stopped, or started again, while the messages loaded
   if (ws) ws.close();
   const socket = openCall('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
     token,
@@ -45,7 +55,9 @@ onmessage = (ev) => {
   if (m.type === 'start') {
     if (m.canvas) { canvas = m.canvas; ctx = canvas.getContext('2d'); }
     start(m.id, m.token).catch((e) => postMessage({ type: 'close', id: m.id, code: 1006, reason: `the camera worker: ${e.message}` }));
-  } else if (m.type === 'stop' && ws) {
+  } else if (m.type === 'stop') {
+    current = null;
+    if (!ws) return;
     const socket = ws;
     ws = null;
     socket.close();

@@ -19,7 +19,8 @@ export function proto() {
           SessionState: root.lookupEnum('headcast.v1.SessionState').values,
           GuidanceArrow: root.lookupEnum('headcast.v1.GuidanceArrow').values,
         };
-      });
+      })
+      .catch((e) => { rootPromise = null; throw e; });  // the next call tries again
   }
   return rootPromise;
 }
