@@ -19,8 +19,8 @@
 #include <optional>
 #include <sstream>
 
-#include "core/common/binary_io.h"
 #include "core/avatar/avatar_builder.h"
+#include "core/common/binary_io.h"
 #include "core/common/error.h"
 #include "core/database/database_cache.h"
 #include "core/fitting/landmark_fit.h"
@@ -30,10 +30,10 @@
 #include "core/shape/shape_reconstructor.h"
 #include "service/headcast_service.h"
 #include "service/http/web_server.h"
+#include "service/listen_address.h"
 #include "service/log.h"
 #include "service/metrics_server.h"
 #include "service/nats/nats_publisher.h"
-#include "service/listen_address.h"
 #include "service/stats_report.h"
 
 namespace headcast::service {
@@ -125,6 +125,7 @@ PipelineConfig pipeline_config(const DaemonConfig& c, AvatarTextureFn texture,
   p.reconstruction.method = parse_shape_method(c.method);
   p.reconstruction.nice = c.reconstruction_nice;
   p.tracking.focal_px = c.focal_px;
+  p.tracking.search_stride = c.search_stride;
   p.store.dir = c.out_dir;
   p.store.max_files = c.out_max_files;
   p.store.max_bytes = c.out_max_bytes;
@@ -162,7 +163,7 @@ ServiceLimits service_limits(const DaemonConfig& c) {
 
 struct Daemon::Parts {
   FaceModel model;
-  std::optional<HeadDatabase> db;            // only for the methods that use it
+  std::optional<HeadDatabase> db;  // only for the methods that use it
   std::optional<ShapeReconstructor> regions;
   LandmarkFitter fitter;
   ShapeMethods shape;
@@ -186,12 +187,14 @@ struct Daemon::Parts {
         builder(model, shape, builder_params(c, bool(texture))),
         topology(AvatarTopology::build(model)),
         hub(stats),
-        pipeline(model, shape, topology, make_landmark_detector(parse_landmarker(c.landmarker), c.landmark_model),
-                 capture::open_frame_source(c.source.empty() ? default_source() : c.source,
-                                            decode_limits(c)),
-                 hub, stats,
-                 pipeline_config(c, builder.textured() ? builder.slot_textures() : std::move(texture),
-                                 std::move(camera_state), &fitter)),
+        pipeline(
+            model, shape, topology,
+            make_landmark_detector(parse_landmarker(c.landmarker), c.landmark_model),
+            capture::open_frame_source(c.source.empty() ? default_source() : c.source,
+                                       decode_limits(c)),
+            hub, stats,
+            pipeline_config(c, builder.textured() ? builder.slot_textures() : std::move(texture),
+                            std::move(camera_state), &fitter)),
         service(model, topology, hub, pipeline, stats,
                 c.token_file.empty() ? "" : read_token_file(c.token_file), service_limits(c)) {}
 };
@@ -219,7 +222,8 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   std::shared_ptr<grpc::ServerCredentials> creds = grpc::InsecureServerCredentials();
   if (!config.tls_cert.empty()) {
     grpc::SslServerCredentialsOptions ssl;
-    ssl.pem_key_cert_pairs.push_back({read_text_file(config.tls_key), read_text_file(config.tls_cert)});
+    ssl.pem_key_cert_pairs.push_back(
+        {read_text_file(config.tls_key), read_text_file(config.tls_cert)});
     creds = grpc::SslServerCredentials(ssl);
   }
   grpc::ServerBuilder builder;
@@ -232,8 +236,8 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   // Frames up to 4x the push limit (at least 16 MiB) still arrive whole, so the handler
   // can answer them RESOURCE_EXHAUSTED in band and the stream goes on; only beyond that
   // does gRPC itself end the stream (also RESOURCE_EXHAUSTED).
-  builder.SetMaxReceiveMessageSize(
-      static_cast<int>(std::clamp<size_t>(4 * config.max_push_frame_bytes, size_t{16} << 20, size_t{1} << 30)));
+  builder.SetMaxReceiveMessageSize(static_cast<int>(
+      std::clamp<size_t>(4 * config.max_push_frame_bytes, size_t{16} << 20, size_t{1} << 30)));
   server_ = builder.BuildAndStart();
   if (!server_ || port_ == 0)
     throw Error("cannot listen on '" + config.listen + "': " + why_cannot_listen(config.listen));
@@ -257,13 +261,15 @@ Daemon::Daemon(const DaemonConfig& config, AvatarTextureFn texture) {
   if (config.give_up_after_s > 0)
     watchdog_ = std::thread([this, s = config.give_up_after_s] { watch_for_frames(s); });
   HC_LOG_INFO("listening on %s (port %d)%s%s; source %s", config.listen.c_str(), port_,
-              config.tls_cert.empty() ? "" : ", TLS", config.token_file.empty() ? "" : ", token required",
+              config.tls_cert.empty() ? "" : ", TLS",
+              config.token_file.empty() ? "" : ", token required",
               parts_->pipeline.source_description().c_str());
   if (config.focal_px > 0)
     HC_LOG_INFO("head pose: focal length %.0f px (--focal)", config.focal_px);
   else
-    HC_LOG_INFO("head pose: focal length assumed to be the frame width (a 53 degree horizontal "
-                "field of view); --focal gives the camera's own");
+    HC_LOG_INFO(
+        "head pose: focal length assumed to be the frame width (a 53 degree horizontal "
+        "field of view); --focal gives the camera's own");
 }
 
 Daemon::~Daemon() {

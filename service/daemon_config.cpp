@@ -109,6 +109,10 @@ const std::vector<DaemonOption>& daemon_options() {
       {"reconstruction-nice",
        "How much nicer than the camera path the reconstruction thread runs, 0-19 (0: the same)",
        &C::reconstruction_nice},
+      {"search-stride",
+       "With no face in view for a second, detect on every Nth frame only (1: every frame; an "
+       "empty booth then spends 1/N of the detector's time)",
+       &C::search_stride},
       // Hostile input, faults and load (docs/OPERATIONS.md).
       {"max-frame-pixels",
        "Largest frame (width x height) from any source; larger ones are refused from their header",
@@ -122,7 +126,8 @@ const std::vector<DaemonOption>& daemon_options() {
        &C::max_get_avatar_per_peer},
       {"max-push-streams-per-peer", "Concurrent PushFrames streams per host (0: no limit)",
        &C::max_push_streams_per_peer},
-      {"max-avatar-transfers", "GetAvatar calls sending at once, over all hosts; the rest wait (0: no limit)",
+      {"max-avatar-transfers",
+       "GetAvatar calls sending at once, over all hosts; the rest wait (0: no limit)",
        &C::max_avatar_transfers},
       {"reflection", "Serve gRPC server reflection (off by default)", &C::reflection},
       {"metrics", "Serve Prometheus metrics over plain HTTP at host:port (e.g. 127.0.0.1:9464)",
@@ -178,10 +183,12 @@ void DaemonConfig::check() const {
     throw Error("--texture-size must be 0 or at least 64");
   if (reconstruction_nice < 0 || reconstruction_nice > 19)
     throw Error("--reconstruction-nice must be 0-19");
+  if (search_stride < 1 || search_stride > 30) throw Error("--search-stride must be 1-30");
   if (max_frame_pixels < 64 * 64) throw Error("--max-frame-pixels must be at least 4096 (64x64)");
   if (max_subscribers_per_peer < 0 || max_get_avatar_per_peer < 0 || max_push_streams_per_peer < 0)
     throw Error("the per-peer stream limits must be 0 (no limit) or positive");
-  if (max_avatar_transfers < 0) throw Error("--max-avatar-transfers must be 0 (no limit) or positive");
+  if (max_avatar_transfers < 0)
+    throw Error("--max-avatar-transfers must be 0 (no limit) or positive");
   parse_shape_method(method);  // throws naming the valid ones
   publish.check();
   parse_landmarker(landmarker);

@@ -18,26 +18,29 @@
 namespace headcast::service {
 
 struct DaemonConfig {
-  std::string source;                   // empty: default_source()
+  std::string source;  // empty: default_source()
   std::string listen = "127.0.0.1:50051";
-  std::string db;                       // empty: default_database_path() (built on first use)
-  bool build_db = false;                // build a missing explicitly named db instead of failing
-  std::string out_dir;                  // empty: finished avatars only in memory
-  std::string token_file;               // empty: no authentication
-  std::string tls_cert, tls_key;        // both or neither
-  std::string landmark_model;           // empty: dlib's default model
+  std::string db;                 // empty: default_database_path() (built on first use)
+  bool build_db = false;          // build a missing explicitly named db instead of failing
+  std::string out_dir;            // empty: finished avatars only in memory
+  std::string token_file;         // empty: no authentication
+  std::string tls_cert, tls_key;  // both or neither
+  std::string landmark_model;     // empty: dlib's default model
   std::string landmarker = landmarker_name(kDefaultLandmarker);  // core/landmarks/landmarker.h
   double gone_timeout_s = kDefaultGoneTimeoutS;  // a face absent this long ends the session
-  double give_up_after_s = 0;           // no frame for this long: exit 1 (0: retry forever)
+  double give_up_after_s = 0;  // no frame for this long: exit 1 (0: retry forever)
   size_t max_push_frame_bytes = kDefaultMaxPushFrameBytes;
   double max_push_fps = 60;
-  int texture_size = 2048;              // face texture side; 0: untextured avatars
+  int texture_size = 2048;  // face texture side; 0: untextured avatars
   // The camera's focal length in pixels for the head pose and the fit; 0: the frame width
   // (a 53 degree horizontal field of view), an assumption the log names as one.
   double focal_px = 0;
-  int reconstruction_nice = 10;         // the reconstruction thread's nice, above the process's
+  int reconstruction_nice = 10;  // the reconstruction thread's nice, above the process's
+  // With no face for a second, the tracker detects on every search_stride-th frame only
+  // (TrackerParams::search_stride; 1: every frame).
+  int search_stride = 3;
   std::string method = shape_method_name(kDefaultShapeMethod);  // shape method
-  PublishConfig publish;                // --publish: the kiosk in a fleet (service/nats/)
+  PublishConfig publish;  // --publish: the kiosk in a fleet (service/nats/)
   // Hostile input, faults and load (docs/OPERATIONS.md).
   uint64_t max_frame_pixels = uint64_t{4096} * 4096;  // every way in; refused from the header
   size_t out_max_files = 0;            // --out-dir keeps at most this many avatars (0: all)

@@ -39,14 +39,15 @@ void FaceTracker::reset() {
   tracking_ = false;
   last_ = {};
   frames_since_detection_ = 0;
+  frames_searching_ = 0;
   box_model_.reset();
   smoother_.reset();
 }
 
 cv::Mat FaceTracker::checked(const cv::Mat& image) {
   if (image.empty()) throw Error("face tracker: empty frame");
-  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 &&
-                                 image.channels() != 4))
+  if (image.depth() != CV_8U ||
+      (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
     throw Error("face tracker needs 8-bit gray, BGR or BGRA frames (got OpenCV type " +
                 std::to_string(image.type()) + ")");
   if (image.size() != frame_size_) {
@@ -89,8 +90,8 @@ FaceTracker::Fit FaceTracker::fit(const cv::Mat& image, const cv::Rect2f& box) c
   return fitted(image, detector_->fit(image, box), box, nullptr);
 }
 
-FaceTracker::Fit FaceTracker::fitted(const cv::Mat& image, FaceLandmarks landmarks, const cv::Rect2f& box,
-                                     const HeadPose* guess) const {
+FaceTracker::Fit FaceTracker::fitted(const cv::Mat& image, FaceLandmarks landmarks,
+                                     const cv::Rect2f& box, const HeadPose* guess) const {
   Fit f;
   f.box = box;
   f.implied_box = box;
@@ -138,7 +139,8 @@ double FaceTracker::quality(const Fit& f, bool confirmed) const {
   double q_pose = 1 - ramp(rms, params_.good_rms, params_.max_rms);
   // A landmarker that says whether it sees a face (the mesh network's presence) is heard.
   if (detector_->follows_own_roi())
-    q_pose = std::min(q_pose, ramp(f.landmarks.confidence, params_.min_presence, params_.good_presence));
+    q_pose =
+        std::min(q_pose, ramp(f.landmarks.confidence, params_.min_presence, params_.good_presence));
   if (confirmed) return q_pose;
   const double similarity = patch_similarity(f.patch, last_.patch);
   return std::min(q_pose, ramp(similarity, params_.min_similarity, params_.good_similarity));
@@ -175,6 +177,7 @@ void FaceTracker::start(const cv::Mat& image, const FaceLandmarks& detection, Tr
   const double q = quality(f, true);
   if (q <= 0) return;  // a detection whose points make no pose: keep searching
   tracking_ = true;
+  frames_searching_ = 0;
   ++track_id_;
   publish(f, q, out);
 }
@@ -199,6 +202,13 @@ TrackedFace FaceTracker::track(const cv::Mat& frame, int64_t timestamp_us, uint6
   out.intrinsics = intrinsics_;
 
   if (!tracking_) {
+    // A long search detects on every search_stride-th frame only (TrackerParams).
+    const int n = ++frames_searching_;
+    if (n > params_.search_full_rate && params_.search_stride > 1 &&
+        (n - params_.search_full_rate) % params_.search_stride != 0) {
+      ++stats_.searches_skipped;
+      return out;
+    }
     const std::vector<FaceLandmarks> faces = detect(image);
     out.detected = true;
     if (const FaceLandmarks* best = pick_new_face(faces)) start(image, *best, out);
@@ -226,6 +236,7 @@ TrackedFace FaceTracker::track(const cv::Mat& frame, int64_t timestamp_us, uint6
       // Lost (a cut, the subject left, an occlusion): start over with whoever is in view.
       ++stats_.lost;
       tracking_ = false;
+      frames_searching_ = 0;  // a fresh search: every frame detects for a while
       if (const FaceLandmarks* best = pick_new_face(faces)) start(image, *best, out);
       return out;
     }

@@ -26,7 +26,8 @@
 // follows_own_roi(): the mesh landmarker), step 1 is its follow() from the previous frame's
 // points, the fit quality also takes its face presence, and there is no safety-net
 // detection: BlazeFace runs only when the face is lost.
-// While searching, every frame is a detection; of several faces the one with the largest
+// While searching, every frame is a detection for the first search_full_rate frames, then
+// every search_stride-th; of several faces the one with the largest
 // sqrt(area) * (1 - 0.5 * distance from the image centre / half diagonal) wins.
 //
 // The detector runs on a copy scaled so that its short side is detect_short_side pixels
@@ -57,8 +58,8 @@ struct TrackerParams {
   // to 9 degrees right at the +-30 degree slots (measured over 8 identities, yaw -40..40,
   // pitch +-5).
   JawHandling jaw = JawHandling::kAllPoints;
-  int redetect_interval = 30;    // frames between safety-net detections while tracking
-                                 // (not for a landmarker that follows its own ROI)
+  int redetect_interval = 30;  // frames between safety-net detections while tracking
+                               // (not for a landmarker that follows its own ROI)
   // A landmarker that reports face presence (mesh): mapped from [min, good] to [0, 1] and
   // part of fit_quality.
   double min_presence = 0.5, good_presence = 0.9;
@@ -67,7 +68,15 @@ struct TrackerParams {
   double refit_iou = 0.8;        // the fitted points' box this far from the fit box: fit again
   double min_similarity = 0.3, good_similarity = 0.7;  // appearance -> quality mapping
   double good_rms = 0.04, max_rms = 0.10;              // reprojection RMS / box width
-  int detect_short_side = 400;   // detector input scale (see above); 0: full resolution
+  int detect_short_side = 400;  // detector input scale (see above); 0: full resolution
+  // An empty view: the first search_full_rate frames of a search detect on every frame (a
+  // face that just left or turned away, a cut); after that only every search_stride-th
+  // frame does, and the others say "no face" at once. An empty booth then spends a third
+  // of the detector's time (HOG: 19-39 ms a frame here), and its camera frames reach the
+  // kiosk page without that wait (docs/PERFORMANCE.md); a face that walks in is found at
+  // most search_stride - 1 frames later. search_stride 1: every frame.
+  int search_full_rate = 15;
+  int search_stride = 3;
   FaceBoxParams box;
   PoseSmootherParams smoothing;
 };
@@ -75,10 +84,11 @@ struct TrackerParams {
 // Counters for logs, tests and benchmarks.
 struct TrackerStats {
   uint64_t frames = 0;
-  uint64_t detections = 0;          // detector runs
-  uint64_t lost = 0;                // tracks ended because the fit went bad
-  uint64_t reanchored = 0;          // detections that matched the tracked face
-  uint64_t refits = 0;              // second shape-predictor fits after fast motion
+  uint64_t detections = 0;        // detector runs
+  uint64_t lost = 0;              // tracks ended because the fit went bad
+  uint64_t reanchored = 0;        // detections that matched the tracked face
+  uint64_t refits = 0;            // second shape-predictor fits after fast motion
+  uint64_t searches_skipped = 0;  // searching frames that ran no detector (search_stride)
 };
 
 class FaceTracker {
@@ -111,7 +121,8 @@ class FaceTracker {
   std::vector<FaceLandmarks> detect(const cv::Mat& image);
   Fit fit(const cv::Mat& image, const cv::Rect2f& box) const;
   // guess: the previous frame's pose while following (the dense pose's only start).
-  Fit fitted(const cv::Mat& image, FaceLandmarks landmarks, const cv::Rect2f& box, const HeadPose* guess) const;
+  Fit fitted(const cv::Mat& image, FaceLandmarks landmarks, const cv::Rect2f& box,
+             const HeadPose* guess) const;
   Fit follow(const cv::Mat& image);
   Fit from_detection(const cv::Mat& image, const FaceLandmarks& detection);
   // confirmed: a detection just found the face, so its appearance needs no check.
@@ -133,6 +144,7 @@ class FaceTracker {
   Fit last_;  // the tracked face's latest fit
   uint64_t track_id_ = 0;
   int frames_since_detection_ = 0;
+  int frames_searching_ = 0;  // frames of the current search (none while tracking)
   TrackerStats stats_;
 };
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/common/error.h"
+#include "core/tracking/face_tracker.h"
 #include "service/daemon_config.h"
 
 namespace headcast::service {
@@ -35,6 +36,7 @@ TEST(DaemonOptions, ConfigKeysAreTheFlagNamesWithUnderscores) {
                                           "max-push-fps",
                                           "texture-size",
                                           "reconstruction-nice",
+                                          "search-stride",
                                           "max-frame-pixels",
                                           "out-max-files",
                                           "out-max-bytes",
@@ -133,6 +135,17 @@ TEST(DaemonOptions, ABadGiveUpAfterIsRefused) {
   EXPECT_THROW(c.check(), Error);
   c.give_up_after_s = 0;
   EXPECT_NO_THROW(c.check());
+}
+
+TEST(DaemonOptions, TheSearchStrideIsTheTrackersAndBounded) {
+  DaemonConfig c;
+  EXPECT_EQ(c.search_stride, TrackerParams{}.search_stride);
+  c.search_stride = 1;  // every frame
+  EXPECT_NO_THROW(c.check());
+  c.search_stride = 0;
+  EXPECT_THROW(c.check(), Error);
+  c.search_stride = 31;
+  EXPECT_THROW(c.check(), Error);
 }
 
 }  // namespace

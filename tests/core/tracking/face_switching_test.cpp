@@ -61,7 +61,8 @@ TEST(FaceSwitching, PicksTheLargerCentralFaceWhenBothAreThereFromTheStart) {
   const SyntheticSubject other(ict_model(), subject_at(-215, -90, 85, 7));
   FaceTracker tracker = testing::make_tracker();
   const HeadRender a = main_face.render({});
-  const cv::Mat frame = testing::composite(a.image, other.render({}).image, other.setup().background);
+  const cv::Mat frame =
+      testing::composite(a.image, other.render({}).image, other.setup().background);
   const TrackedFace t = tracker.track(frame, 0, 0);
   ASSERT_TRUE(t.found);
   EXPECT_TRUE(t.detected);
@@ -98,7 +99,8 @@ TEST(FaceSwitching, SearchesWhenTheFaceLeavesAndFindsItAgain) {
   const SyntheticSubject subject(ict_model(), SubjectSetup{});
   const cv::Mat wall(480, 640, CV_8UC3, cv::Scalar(120, 110, 90));
   FaceTracker tracker = testing::make_tracker();
-  for (int i = 0; i < 5; ++i) ASSERT_TRUE(tracker.track(subject.render(gentle(i)).image, i, i).found);
+  for (int i = 0; i < 5; ++i)
+    ASSERT_TRUE(tracker.track(subject.render(gentle(i)).image, i, i).found);
   const TrackedFace gone = tracker.track(wall, 5, 5);
   EXPECT_FALSE(gone.found);
   EXPECT_EQ(gone.state, TrackingState::kSearching);
@@ -109,6 +111,37 @@ TEST(FaceSwitching, SearchesWhenTheFaceLeavesAndFindsItAgain) {
   EXPECT_TRUE(back.found);
   EXPECT_EQ(back.state, TrackingState::kTracking);
   EXPECT_EQ(back.track_id, 2u);
+}
+
+TEST(FaceSwitching, ALongSearchDetectsOnEveryThirdFrameAndStillFindsTheFace) {
+  const SyntheticSubject subject(ict_model(), SubjectSetup{});
+  const cv::Mat wall(480, 640, CV_8UC3, cv::Scalar(120, 110, 90));
+  FaceTracker tracker = testing::make_tracker();
+  ASSERT_EQ(tracker.params().search_full_rate, 15);
+  ASSERT_EQ(tracker.params().search_stride, 3);
+  // An empty view from the start: frames 1-15 of the search detect, then 18, 21, 24, ...
+  std::vector<int> detected;
+  for (int n = 1; n <= 25; ++n) {
+    const TrackedFace t = tracker.track(wall, n, n);
+    EXPECT_FALSE(t.found);
+    EXPECT_EQ(t.state, TrackingState::kSearching);
+    if (t.detected) detected.push_back(n);
+  }
+  std::vector<int> expected;
+  for (int n = 1; n <= 15; ++n) expected.push_back(n);
+  for (int n : {18, 21, 24}) expected.push_back(n);
+  EXPECT_EQ(detected, expected);
+  EXPECT_EQ(tracker.stats().detections, 18u);
+  EXPECT_EQ(tracker.stats().searches_skipped, 7u);
+  // The subject walks in on frame 26 (a skipped one): found on 27, the next detection.
+  const cv::Mat face = subject.render({}).image;
+  EXPECT_FALSE(tracker.track(face, 26, 26).found);
+  const TrackedFace found = tracker.track(face, 27, 27);
+  EXPECT_TRUE(found.found);
+  EXPECT_TRUE(found.detected);
+  // Lost again: a fresh search detects on every frame at first.
+  for (int n = 28; n <= 30; ++n) EXPECT_FALSE(tracker.track(wall, n, n).found);
+  EXPECT_EQ(tracker.stats().detections, 19u + 3u);
 }
 
 TEST(FaceTracker, RejectsBadFramesWithAnError) {
