@@ -203,7 +203,7 @@ TrackedFace FaceTracker::track(const cv::Mat& frame, int64_t timestamp_us, uint6
 
   if (!tracking_) {
     // A long search detects on every search_stride-th frame only (TrackerParams).
-    const int n = ++frames_searching_;
+    const int64_t n = ++frames_searching_;
     if (n > params_.search_full_rate && params_.search_stride > 1 &&
         (n - params_.search_full_rate) % params_.search_stride != 0) {
       ++stats_.searches_skipped;

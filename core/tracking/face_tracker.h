@@ -144,7 +144,7 @@ class FaceTracker {
   Fit last_;  // the tracked face's latest fit
   uint64_t track_id_ = 0;
   int frames_since_detection_ = 0;
-  int frames_searching_ = 0;  // frames of the current search (none while tracking)
+  int64_t frames_searching_ = 0;  // this search's frames (64-bit: years of an empty booth)
   TrackerStats stats_;
 };
 
