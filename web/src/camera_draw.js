@@ -1,9 +1,41 @@
-// One camera frame (a Pose with frame_jpeg) onto a 2D canvas, mirrored, with the 68
-// landmarks over it; for the kiosk's camera worker and for its main-thread fallback alike.
+// The kiosk's camera call and its drawing: a Pose with frame_jpeg onto a 2D canvas,
+// mirrored, with the 68 landmarks over it; for the kiosk's camera worker and for its
+// page's-thread fallback alike (no window, no document).
+import { decode, openCall, nowUnixUs } from './wire.js';
+
+// Opens WatchPose?camera=1 and draws its frames onto canvas/ctx, latest-wins. onPose(summary)
+// for every message, onDrawn({ landmarks, sequence, latencyMs, arrivedMs }) for every frame
+// drawn (from the daemon's tracking of it to drawn, and to its message's arrival; null
+// without a tracking time), onDrawError(error) for one that could not be drawn, onClose(event)
+// at the call's end. Returns the WebSocket.
+export function openCameraCall(P, { token, canvas, ctx, onPose, onDrawn, onDrawError, onClose }) {
+  const show = latestWins(async (pose) => {
+    const { drawn, landmarks } = await drawCameraFrame(canvas, ctx, pose);
+    if (!drawn) return;
+    const tracked = pose.tracked_unix_us;
+    onDrawn({
+      landmarks, sequence: pose.sequence,
+      latencyMs: tracked > 0 ? (nowUnixUs() - tracked) / 1000 : null,
+      arrivedMs: tracked > 0 ? (pose.arrivedUs - tracked) / 1000 : null,
+    });
+  }, onDrawError);
+  return openCall('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
+    token,
+    query: '?camera=1',
+    onMessage: (data) => {
+      const arrivedUs = nowUnixUs();
+      const pose = decode(P.Pose, data);
+      pose.arrivedUs = arrivedUs;
+      onPose(poseSummary(pose));
+      show(pose);
+    },
+    onClose,
+  });
+}
 
 // Resolves to { drawn, landmarks } once the frame is on the canvas (drawn: false for a pose
 // without a picture).
-export async function drawCameraFrame(canvas, ctx, pose) {
+async function drawCameraFrame(canvas, ctx, pose) {
   if (!pose.frame_jpeg || pose.frame_jpeg.length === 0) return { drawn: false, landmarks: false };
   const bitmap = await createImageBitmap(new Blob([pose.frame_jpeg], { type: 'image/jpeg' }));
   const lm = pose.landmarks_px;
@@ -30,7 +62,7 @@ export async function drawCameraFrame(canvas, ctx, pose) {
 // Latest-wins like the daemon's slots: while one frame draws, only the newest waiting pose
 // is kept, so a slow page skips frames instead of falling behind. draw(pose) -> Promise;
 // onError(error) for a frame that could not be drawn (one bad frame must not stop the rest).
-export function latestWins(draw, onError = () => {}) {
+function latestWins(draw, onError = () => {}) {
   let busy = false, waiting = null;
   const show = (pose) => {
     if (busy) { waiting = pose; return; }
@@ -46,7 +78,7 @@ export function latestWins(draw, onError = () => {}) {
 }
 
 // What the page needs of a pose besides its picture (the worker posts only this).
-export function poseSummary(p) {
+function poseSummary(p) {
   return {
     found: p.found, yaw_deg: p.yaw_deg, pitch_deg: p.pitch_deg, roll_deg: p.roll_deg,
     session_id: p.session_id, sequence: p.sequence, expression_weights: p.expression_weights,

@@ -2,8 +2,8 @@
 // landmarks over it, latest-wins. Where the browser can (OffscreenCanvas, module workers)
 // the call and the drawing run in camera_worker.js, so that the page's own work (the
 // avatar) never holds a camera frame back; otherwise on the page's thread, the same code.
-import { proto, call, decode, token, nowUnixUs } from './headcast.js';
-import { drawCameraFrame, latestWins, poseSummary } from './camera_draw.js';
+import { proto, token } from './headcast.js';
+import { openCameraCall } from './camera_draw.js';
 
 // OffscreenCanvas, and module workers: a browser that does not know { type: 'module' } never
 // reads the option (Firefox before 114 would load the worker as a classic script and fail).
@@ -41,30 +41,32 @@ export class CameraView {
   // Opens the call; onPose(summary) for every pose, onClose(event) at its end. Returns
   // something with close(), like a WebSocket.
   connect({ onPose, onClose }) {
-    if (this.useWorker && !this.worker) {
-      try {
-        this.worker = new Worker('/assets/camera_worker.js', { type: 'module' });
-      } catch (e) {  // e.g. a SecurityError: the canvas is still the page's
-        this.useWorker = false;
-        window.__hc.camera.worker = false;
-      }
-    }
-    return this.useWorker ? this.connectWorker(onPose, onClose) : this.connectHere(onPose, onClose);
+    const transfer = this.useWorker && !this.worker ? this.startWorker() : null;
+    return this.useWorker ? this.connectWorker(onPose, onClose, transfer) : this.connectHere(onPose, onClose);
   }
 
-  connectWorker(onPose, onClose) {
-    let transfer = null;
-    if (!this.transferred) {
-      transfer = this.canvas.transferControlToOffscreen();  // once: the worker keeps it
-      this.transferred = true;
-      this.worker.onerror = (e) => this.fallBackToPage(e.message);
+  // A new worker and the canvas it is to own (handed over with the first start), or null
+  // with the camera left on the page's thread (e.g. a SecurityError: the canvas is still the page's).
+  startWorker() {
+    try {
+      this.worker = new Worker('/assets/camera_worker.js', { type: 'module' });
+    } catch (e) {
+      this.useWorker = false;
+      window.__hc.camera.worker = false;
+      return null;
     }
+    this.worker.onerror = (e) => this.fallBackToPage(e.message);
+    return this.canvas.transferControlToOffscreen();  // once: the worker keeps it
+  }
+
+  // transfer: the canvas, on a new worker's first call.
+  connectWorker(onPose, onClose, transfer) {
     this.handlers = { onPose, onClose };
     const id = (this.callId = (this.callId || 0) + 1);  // a stopped call's late end is not this one's
     this.worker.onmessage = (ev) => {
       const m = ev.data;
       if (m.type === 'pose') { this.showPose(m.pose); this.handlers.onPose(m.pose); }
-      else if (m.type === 'drawn') this.counted(m.landmarks, m.sequence, m.latencyMs, m.arrivedMs);
+      else if (m.type === 'drawn') this.counted(m);
       else if (m.type === 'close' && m.id === this.callId) this.handlers.onClose({ code: m.code, reason: m.reason });
       else if (m.type === 'failed') this.fallBackToPage(m.message);
     };
@@ -82,7 +84,6 @@ export class CameraView {
     this.worker.terminate();
     this.worker = null;
     this.useWorker = false;
-    this.transferred = false;
     const fresh = this.canvas.cloneNode(false);
     this.canvas.replaceWith(fresh);
     this.canvas = fresh;
@@ -93,30 +94,17 @@ export class CameraView {
 
   connectHere(onPose, onClose) {
     const ctx = this.ctx || (this.ctx = this.canvas.getContext('2d'));
-    const show = latestWins(async (pose) => {
-      const { drawn, landmarks } = await drawCameraFrame(this.canvas, ctx, pose);
-      const tracked = pose.tracked_unix_us;
-      if (drawn) this.counted(landmarks, pose.sequence, tracked > 0 ? (nowUnixUs() - tracked) / 1000 : null, tracked > 0 ? (pose.arrivedUs - tracked) / 1000 : null);
-    });
     let socket = null, stopped = false;
-    const closed = { close: () => { stopped = true; if (socket) socket.close(); } };
     proto().then((P) => {
       if (stopped) return;
-      socket = call('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
-        query: '?camera=1',
-        onMessage: (data) => {
-          const arrivedUs = nowUnixUs();
-          const pose = decode(P.Pose, data);
-          pose.arrivedUs = arrivedUs;
-          const summary = poseSummary(pose);
-          this.showPose(summary);
-          onPose(summary);
-          show(pose);
-        },
+      socket = openCameraCall(P, {
+        token: token(), canvas: this.canvas, ctx,
+        onPose: (summary) => { this.showPose(summary); onPose(summary); },
+        onDrawn: (d) => this.counted(d),
         onClose: (ev) => { if (!stopped) onClose(ev); },  // not a call this page closed itself
       });
     });
-    return closed;
+    return { close: () => { stopped = true; if (socket) socket.close(); } };
   }
 
   showPose(p) {
@@ -125,8 +113,9 @@ export class CameraView {
       : 'no face';
   }
 
-  // latencyMs: the daemon's tracking of the frame -> drawn; arrivedMs: -> its message arrived.
-  counted(landmarks, sequence, latencyMs, arrivedMs) {
+  // openCameraCall's onDrawn: latencyMs from the daemon's tracking of the frame to drawn,
+  // arrivedMs to its message's arrival.
+  counted({ landmarks, sequence, latencyMs, arrivedMs }) {
     const cam = window.__hc.camera;
     cam.frames++;
     if (landmarks) cam.landmarkFrames++;

@@ -10,40 +10,25 @@
 // here); { type: 'close', id, code, reason } when call `id` ends; { type: 'failed', message }
 // when it cannot draw (the page then draws on its own thread).
 import './protobuf.min.js';
-import { proto, decode, openCall, nowUnixUs } from './wire.js';
-import { drawCameraFrame, latestWins, poseSummary } from './camera_draw.js';
+import { proto } from './wire.js';
+import { openCameraCall } from './camera_draw.js';
 
 let canvas = null, ctx = null, ws = null;
 let current = null;  // the call being started or running; null once stopped
 let failures = 0;    // frames in a row that could not be drawn
-
-const show = latestWins(async (pose) => {
-  const { drawn, landmarks } = await drawCameraFrame(canvas, ctx, pose);
-  if (!drawn) return;
-  const tracked = pose.tracked_unix_us;
-  const latencyMs = tracked > 0 ? (nowUnixUs() - tracked) / 1000 : null;
-  const arrivedMs = tracked > 0 ? (pose.arrivedUs - tracked) / 1000 : null;
-  failures = 0;
-  postMessage({ type: 'drawn', landmarks, sequence: pose.sequence, latencyMs, arrivedMs });
-}, (e) => {
-  // A corrupt frame is skipped; a worker that cannot draw at all asks the page to.
-  if (++failures === 10) postMessage({ type: 'failed', message: `10 frames in a row could not be drawn: ${e && e.message}` });
-});
 
 async function start(id, token) {
   current = id;
   const P = await proto();
   if (current !== id) return;  // stopped, or started again, while the messages loaded
   if (ws) ws.close();
-  const socket = openCall('WatchPose', P.WatchPoseRequest.encode({}).finish(), {
-    token,
-    query: '?camera=1',
-    onMessage: (data) => {
-      const arrivedUs = nowUnixUs();
-      const pose = decode(P.Pose, data);
-      pose.arrivedUs = arrivedUs;
-      postMessage({ type: 'pose', pose: poseSummary(pose) });
-      show(pose);
+  const socket = openCameraCall(P, {
+    token, canvas, ctx,
+    onPose: (pose) => postMessage({ type: 'pose', pose }),
+    onDrawn: (d) => { failures = 0; postMessage({ type: 'drawn', ...d }); },
+    // A corrupt frame is skipped; a worker that cannot draw at all asks the page to.
+    onDrawError: (e) => {
+      if (++failures === 10) postMessage({ type: 'failed', message: `10 frames in a row could not be drawn: ${e && e.message}` });
     },
     onClose: (ev) => { if (ws === socket) ws = null; postMessage({ type: 'close', id, code: ev.code, reason: ev.reason }); },
   });
