@@ -78,8 +78,9 @@ double reprojection_cost(const Camera& cam, const std::vector<cv::Point2d>& img,
                          const std::vector<Eigen::Vector3d>& obj) {
   double sq = 0;
   for (size_t i = 0; i < obj.size(); ++i) {
-    if (cam.to_camera(obj[i]).z() <= 1e-9) return std::numeric_limits<double>::infinity();
-    sq += (cam.project(obj[i]) - Eigen::Vector2d(img[i].x, img[i].y)).squaredNorm();
+    const Eigen::Vector3d X = cam.to_camera(obj[i]);
+    if (X.z() <= 1e-9) return std::numeric_limits<double>::infinity();
+    sq += (cam.pixel_of(X) - Eigen::Vector2d(img[i].x, img[i].y)).squaredNorm();
   }
   return sq;
 }
@@ -109,9 +110,7 @@ std::optional<Candidate> refine(Candidate c, const std::vector<cv::Point2d>& img
     Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
     for (size_t i = 0; i < obj.size(); ++i) {
       const Eigen::Vector3d X = cam.to_camera(obj[i]);
-      const double iz = 1.0 / X.z();  // X's projection, with the Jacobian's 1 / z
-      const Eigen::Vector2d r(cam.fx * X.x() * iz + cam.cx - img[i].x,
-                              cam.fy * X.y() * iz + cam.cy - img[i].y);
+      const Eigen::Vector2d r = cam.pixel_of(X) - Eigen::Vector2d(img[i].x, img[i].y);
       const Eigen::Matrix<double, 2, 3> P = cam.projection_jacobian(X);
       Eigen::Matrix3d skew;  // d(w x X)/dw = -[X]x
       skew << 0, X.z(), -X.y(), -X.z(), 0, X.x(), X.y(), -X.x(), 0;

@@ -41,7 +41,10 @@ struct Camera {
   }
   // Pixel of a model point (x right, y down, origin at the top-left pixel's corner).
   Eigen::Vector2d project(const Eigen::Vector3d& model_point) const {
-    const Eigen::Vector3d c = to_camera(model_point);
+    return pixel_of(to_camera(model_point));
+  }
+  // The same for a point already in the camera's frame (to_camera's result).
+  Eigen::Vector2d pixel_of(const Eigen::Vector3d& c) const {
     return {fx * c.x() / c.z() + cx, fy * c.y() / c.z() + cy};
   }
 
